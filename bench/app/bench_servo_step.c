@@ -46,7 +46,10 @@ int main(int argc, char **argv)
         u[i] = (float)(ee.u - 12 + 6 * (i % 5));
         v[i] = (float)(ee.v - 16 + 8 * (i / 5));
     }
-    servo_run_seed(sr, &rig, u, v, 15);
+    /* S* the tip of their surface (the default MAVRIC source), walked
+     * along the image's +u axis: the step's cost includes the walk. */
+    const double tip_dir[2] = {1.0, 0.0};
+    servo_run_seed(sr, &rig, u, v, 15, tip_dir);
     double S[3], G[3] = {ee.u + 80, ee.v - 60, ee.depth_m * 1e3 + 30}, a[MV_MAX_DOF];
     servo_verdict verdict;
     const int iters = 2000;

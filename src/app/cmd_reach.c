@@ -66,7 +66,7 @@ static int cmd_reach(int argc, char **argv)
 {
     rig_options o = {0};
     const char *method = "mavric", *goal = NULL;
-    int goals = 9, max_steps = 150, explore_steps = -1, json = 0, quiet = 0;
+    int goals = 9, max_steps = 150, explore_steps = -1, json = 0, quiet = 0, tip = 1;
     double radius_cm = 15.0, eta = 0.0;
     const arg_spec specs[] = {
         RIG_ARG_SPECS(o),
@@ -77,6 +77,7 @@ static int cmd_reach(int argc, char **argv)
         {"--goal", ARG_STRING, &goal, "U,V,MM", "one explicit goal in camera coordinates instead of the set", 0, 0, 0},
         {"--explore-steps", ARG_INT, &explore_steps, "N", "self-recognition actions (default: the scenario's)", 0, 1000, 0},
         {"--eta", ARG_DOUBLE, &eta, "X", "servo rate eta (default 0.5)", 0.001, 2, 0},
+        {"--tip", ARG_INT, &tip, "0|1", "1: the MRCP is the tip of the top-K particles' surface, found again on every frame (default 1); 0: their mean (the paper's)", 0, 1, 0},
         {"--quiet", ARG_FLAG, &quiet, 0, "no progress lines", 0, 0, 0},
         {"--json", ARG_FLAG, &json, 0, "print one JSON object with the results as the last line", 0, 0, 0},
         {0},
@@ -134,6 +135,7 @@ static int cmd_reach(int argc, char **argv)
         tp.servo.servo.eta = eta;
     if (explore_steps >= 0)
         tp.explore.steps = explore_steps;
+    tp.recog.tip_extend = tip;
     telemetry_run_info(rig.tel, "reach", argc, argv, &rig.sc, rig.width, rig.height, rig.dof, rig.log_frames,
                        tm == TASK_MAVRIC ? &tp.recog : NULL);
     task *t = NULL;

@@ -24,7 +24,7 @@ typedef struct {
     double noise_var, noise_rel, grid_spacing, threshold, outlier_var, trim, candidate_sep;
     int steps_given, depth_given, noise_var_given, noise_rel_given;
     double depth_gate;
-    int compensate_camera;
+    int compensate_camera, tip;
 } recognize_flags;
 
 static void json_triple(const double v[3])
@@ -54,11 +54,13 @@ static void print_json(const mv_rig *rig, const recognize_flags *f, const recog_
     printf(",\"motion_px\":");
     json_number(stdout, res->motion_px);
     printf(",\"noise_draws\":%d,\"fine_win\":%d,\"fine_guess\":%d", p->noise_draws, p->fine_win_px, p->fine_guess);
-    printf(",\"compensate_camera\":%d", p->compensate_camera);
+    printf(",\"compensate_camera\":%d,\"tip\":%d", p->compensate_camera, p->tip_extend);
     printf(",\"top_k\":%d,\"top_used\":%d,\"steps\":%d,\"mrcp\":", p->top_k, res->top_n, res->steps);
     json_triple(res->mrcp);
     printf(",\"mrcp0\":");
     json_triple(res->mrcp0);
+    printf(",\"top_mean\":");
+    json_triple(res->mean);
     printf(",\"ee_error_cm\":");
     json_number(stdout, have_eval ? ev->ee_error_cm : NAN);
     printf(",\"ee_error_px\":");
@@ -120,7 +122,7 @@ static int cmd_recognize(int argc, char **argv)
         .candidate_sep = rp.candidate_sep_px, .fine_win = rp.fine_win_px, .fine_guess = rp.fine_guess, .depth_gate = rp.lk.depth_gate_mm,
         .grid_spacing = rp.grid_spacing_px, .threshold = NAN, .outlier_var = rp.outlier_min_var_px2, .trim = rp.mrcp_trim,
         .use_depth = rp.resp.use_depth,
-        .compensate_camera = rp.compensate_camera,
+        .compensate_camera = rp.compensate_camera, .tip = rp.tip_extend,
     };
     const arg_spec specs[] = {
         RIG_ARG_SPECS(o),
@@ -141,6 +143,7 @@ static int cmd_recognize(int argc, char **argv)
         {"--threshold", ARG_DOUBLE, &f.threshold, "T", "control-point threshold delta: nats for mavric (default 0.7), px moved for maxmotion (default 20)", 0, 1e6, 0},
         {"--outlier-var", ARG_DOUBLE, &f.outlier_var, "PX2", "control points need a 2-D position variance over the exploration of at least this, px^2 (default 4)", 0, 1e6, 0},
         {"--mrcp-trim", ARG_DOUBLE, &f.trim, "X", "leave out of the MRCP the top-K particles farther from their median than X times the median distance (default 3; 0: the paper's plain mean)", 0, 100, 0},
+        {"--tip", ARG_INT, &f.tip, "0|1", "1: move the MRCP from the top-K particles' mean to the tip of their surface on the depth image, away from the body's centre (default 1); 0: the paper's mean", 0, 1, 0},
         {"--clusters", ARG_INT, &f.clusters, "K", "links: K-means clusters of the control points (default 10; 0: none)", 0, 64, 0},
         {"--compensate-camera", ARG_INT, &f.compensate_camera, "0|1", "1: score displacements relative to the static scene's image motion, a robust affine model per frame pair fitted to the coarse tracks, for a moving (handheld) camera; used only when that motion is at least 0.5 px per step; 0: as tracked (default 1)", 0, 1, 0},
         {"--use-depth", ARG_INT, &f.use_depth, "0|1", "score (du, dv, ddepth) (1, default) or (du, dv) (0)", 0, 1, &f.depth_given},
@@ -155,7 +158,9 @@ static int cmd_recognize(int argc, char **argv)
         "Self-recognition (paper, sec. III-A): N small random joint-velocity actions, every frame\n"
         "kept; Shi-Tomasi corners on frame 0 tracked through all frames and scored by their\n"
         "responsiveness I(dS; A) (coarse stage); 15x15 grids around the best re-tracked and\n"
-        "scored (fine stage); the MRCP is the mean (u, v, depth) of the top K. Control points\n"
+        "scored (fine stage); the MRCP is the mean (u, v, depth) of the top K, moved to the tip\n"
+        "of their surface on the depth image (--tip; the particles cannot sit on a thin or\n"
+        "untextured tip, but the surface they are on reaches it). Control points\n"
         "are the coarse particles above the threshold that pass the position-variance outlier\n"
         "test, clustered into links by K-means on their position histories.\n"
         "With the simulator the result is evaluated against ground truth the method never\n"
@@ -230,6 +235,7 @@ static int cmd_recognize(int argc, char **argv)
     rp.seed = rig.sc.sim.seed;
     rp.clusters = f.clusters;
     rp.mrcp_trim = f.trim;
+    rp.tip_extend = f.tip;
     rp.outlier_min_var_px2 = f.outlier_var;
     if (isfinite(f.threshold)) {
         rp.control_threshold_nats = f.threshold;

@@ -105,6 +105,9 @@ mv_status eval_follow(task *t, mv_rig *rig, double (*path)[2], int n_path, eval_
         c.off[1] = ee.v - S[1];
     }
     c.drawing = rig->world != NULL;
+    /* A C of a few cm hardly turns the tool: the tip's offset measured on
+     * the way to the start is held for the drawing (servo_run_hold_tip). */
+    servo_run_hold_tip(t->sr, 1);
     /* Pen down: the first sample is where the drawing starts. */
     if (c.drawing)
         on_step(&c, rig, 0, S);
@@ -118,6 +121,7 @@ mv_status eval_follow(task *t, mv_rig *rig, double (*path)[2], int n_path, eval_
         else if (gr.end != SERVO_END_GAVE_UP)
             break; /* lost or fault: the robot is stopped */
     }
+    servo_run_hold_tip(t->sr, 0);
     stats((const double(*)[2])path, n_path, (const double(*)[2])out->ee, out->n, &out->rms_px, &out->max_px);
     stats((const double(*)[2])path, n_path, (const double(*)[2])out->mrcp, out->n, &out->rms_mrcp_px,
           &out->max_mrcp_px);

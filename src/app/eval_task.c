@@ -84,7 +84,7 @@ static mv_status recognise(task *t, mv_rig *rig)
     float u[RECOG_MAX_TOP_K], v[RECOG_MAX_TOP_K];
     int n = mrcp_top_k(&t->res, NULL, NULL, u, v, NULL);
     telemetry_phase(rig->tel, rig_time_s(rig), "servo", rig->sc.name);
-    return servo_run_seed(t->sr, rig, u, v, n);
+    return servo_run_seed(t->sr, rig, u, v, n, t->res.tip_dir);
 }
 
 mv_status task_begin(task *t, mv_rig *rig)
@@ -127,7 +127,7 @@ mv_status task_restart_at_first_frame(task *t, mv_rig *rig)
     }
     if (t->n_top < 1)
         return MV_FAIL(MV_ERR_STATE, "no recognition to restart from");
-    return servo_run_seed(t->sr, rig, t->u0, t->v0, t->n_top);
+    return servo_run_seed(t->sr, rig, t->u0, t->v0, t->n_top, t->res.tip_dir0);
 }
 
 mv_status task_goal(task *t, mv_rig *rig, const double *G, int goal_index, servo_step_fn fn, void *ctx,

@@ -5,6 +5,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "recog/tip.h"
 #include "track/lk.h"
 #include "track/pyramid.h"
 #include "track/trackset.h"
@@ -12,6 +13,16 @@
 /* Live history before trackset_keep_last: only the current frame matters to
  * the servo, so a short ring keeps the copy cheap. */
 #define LIVE_FRAMES 32
+
+/* See drop_depth_jumps: a servo step moves a part at most ~30 mm in depth. */
+#define DEPTH_JUMP_MM 50.0f
+
+/* Offsets of the tip from Sm whose median is used (place_tip). */
+#define TIP_HISTORY 5
+/* The live walk's radius: 1.5 times the tip's distance from the points at
+ * the seed plus this, at least twice this: close enough around a bare
+ * gripper's fingertips that the wrist's far side stays out. */
+#define TIP_RADIUS_MARGIN_PX 10.0
 
 struct servo_run {
     servo_run_params p;
@@ -30,6 +41,17 @@ struct servo_run {
     float pu[RECOG_MAX_TOP_K], pv[RECOG_MAX_TOP_K], pd[RECOG_MAX_TOP_K];
     uint8_t mem_uv[RECOG_MAX_TOP_K], mem_d[RECOG_MAX_TOP_K];
     double off[3];
+    double Sm[3];         /* the members' mean + off: S* itself without the tip */
+    /* tip (recog/tip.h): S* = Sm + the tip's offset from it, the walk's
+     * tip found on every frame less Sm, as the median of the last
+     * TIP_HISTORY offsets found: a frame whose walk ran onto another
+     * surface does not move S*, and a part that turns moves it a few
+     * frames late. The walk's direction is the offset's. */
+    tip_finder tip;
+    int tip_on, tip_held, n_off, next_off;
+    double off_hist[TIP_HISTORY][3];
+    double tip_off[3];     /* the median offset in use */
+    double tip_radius;     /* the walk's radius (TIP_RADIUS_MARGIN_PX) */
     /* the other source (Oracle VS) */
     servo_measure_fn fn;
     void *fn_ctx;
@@ -56,6 +78,7 @@ servo_run_params servo_run_params_default(void)
     memset(&p, 0, sizeof p);
     recog_params rp = recog_params_default();
     p.lk = servo_run_live_lk(&rp);
+    p.tip = rp.tip;
     p.servo = servo_params_default();
     /* Tuned on the simulator (tools/eval-reach.sh): 0.5 halves the error per
      * step when J is right and still converges when J is off by up to a
@@ -106,6 +129,7 @@ void servo_run_destroy(servo_run *sr)
     pyr_destroy(&sr->pyr[1]);
     lk_destroy(&sr->lk);
     trackset_destroy(&sr->ts);
+    tip_destroy(&sr->tip);
     free(sr);
 }
 
@@ -149,6 +173,8 @@ mv_status servo_run_create(const servo_run_params *p, const mv_rig *rig, servo_r
         s = lk_init(&sr->lk, &p->lk, RECOG_MAX_TOP_K);
     if (s == MV_OK)
         s = trackset_init(&sr->ts, &tp);
+    if (s == MV_OK)
+        s = tip_init(&sr->tip, &p->tip, rig->width, rig->height);
     if (s != MV_OK) {
         servo_run_destroy(sr);
         return s;
@@ -212,16 +238,16 @@ static void update_mrcp(servo_run *sr)
     }
     if (cu > 0) {
         if (changed_uv) {
-            sr->off[0] = sr->S[0] - pu / cu;
-            sr->off[1] = sr->S[1] - pv / cu;
+            sr->off[0] = sr->Sm[0] - pu / cu;
+            sr->off[1] = sr->Sm[1] - pv / cu;
         }
-        sr->S[0] = su / cu + sr->off[0];
-        sr->S[1] = sv / cu + sr->off[1];
+        sr->Sm[0] = su / cu + sr->off[0];
+        sr->Sm[1] = sv / cu + sr->off[1];
     }
     if (cd > 0) {
         if (changed_d)
-            sr->off[2] = sr->S[2] - pd / cd;
-        sr->S[2] = sd / cd + sr->off[2];
+            sr->off[2] = sr->Sm[2] - pd / cd;
+        sr->Sm[2] = sd / cd + sr->off[2];
     }
     /* A point whose depth came back rejoins at the next change. */
     for (int i = 0; i < ts->n; i++) {
@@ -235,7 +261,93 @@ static void update_mrcp(servo_run *sr)
     sr->n_points = n;
 }
 
-mv_status servo_run_seed(servo_run *sr, const mv_rig *rig, const float *u, const float *v, int n)
+/* A live point whose depth reading jumped by more than DEPTH_JUMP_MM in
+ * one frame has slid off its part onto what lies behind (a thin tool near
+ * the camera moves tens of px a step): it is dropped as lost, so that
+ * neither S* nor the tip walk follows the table. */
+static void drop_depth_jumps(servo_run *sr)
+{
+    trackset *ts = &sr->ts;
+    const int t = ts->frames - 1;
+    if (t < 1)
+        return;
+    for (int i = 0; i < ts->n; i++) {
+        const float d1 = trackset_depth_mm(ts, i)[t], d0 = trackset_depth_mm(ts, i)[t - 1];
+        if (ts->alive[i] && d1 > 0 && d0 > 0 && fabsf(d1 - d0) > DEPTH_JUMP_MM)
+            servo_run_lose_point(sr, i);
+    }
+}
+
+static double median_of(double *x, int n) /* sorts x: n <= TIP_HISTORY */
+{
+    for (int i = 1; i < n; i++)
+        for (int j = i; j > 0 && x[j - 1] > x[j]; j--) {
+            double t = x[j];
+            x[j] = x[j - 1];
+            x[j - 1] = t;
+        }
+    return n % 2 ? x[n / 2] : 0.5 * (x[n / 2 - 1] + x[n / 2]);
+}
+
+/* With tip_on, the walk on this frame's depth along the offset in use; its
+ * tip - Sm joins the history, and S* = Sm + the history's median. */
+static void place_tip(servo_run *sr, int slot)
+{
+    memcpy(sr->S, sr->Sm, sizeof sr->S);
+    if (!sr->tip_on)
+        return;
+    const trackset *ts = &sr->ts;
+    const int t = ts->frames - 1;
+    float u[RECOG_MAX_TOP_K], v[RECOG_MAX_TOP_K];
+    int n = 0;
+    for (int i = 0; t >= 0 && i < ts->n; i++)
+        if (ts->alive[i]) {
+            u[n] = trackset_u(ts, i)[t];
+            v[n] = trackset_v(ts, i)[t];
+            n++;
+        }
+    mv_image_u16 dv = depth_view(sr, slot);
+    double tip[3];
+    if (n > 0 && !sr->tip_held && tip_find(&sr->tip, &dv, u, v, n, sr->tip_off, sr->tip_radius, tip, NULL) == MV_OK) {
+        for (int k = 0; k < 3; k++)
+            sr->off_hist[sr->next_off][k] = tip[k] - sr->Sm[k];
+        sr->next_off = (sr->next_off + 1) % TIP_HISTORY;
+        if (sr->n_off < TIP_HISTORY)
+            sr->n_off++;
+        for (int k = 0; k < 3; k++) {
+            double x[TIP_HISTORY];
+            for (int j = 0; j < sr->n_off; j++)
+                x[j] = sr->off_hist[j][k];
+            sr->tip_off[k] = median_of(x, sr->n_off);
+        }
+    }
+    for (int k = 0; k < 3; k++)
+        sr->S[k] = sr->Sm[k] + sr->tip_off[k];
+}
+
+/* At the seed: the tip on the seed frame by the walk along dir starts the
+ * history. tip_on stays 0 when there is no direction or no tip. */
+static void seed_tip(servo_run *sr, const float *u, const float *v, int n, const double *dir)
+{
+    sr->tip_on = sr->tip_held = 0;
+    sr->n_off = sr->next_off = 0;
+    if (!dir || !(hypot(dir[0], dir[1]) > 0))
+        return;
+    mv_image_u16 dv = depth_view(sr, 0);
+    double tip[3];
+    if (tip_find(&sr->tip, &dv, u, v, n, dir, 0, tip, NULL) != MV_OK)
+        return;
+    for (int k = 0; k < 3; k++)
+        sr->tip_off[k] = sr->off_hist[0][k] = tip[k] - sr->Sm[k];
+    sr->n_off = sr->next_off = 1;
+    sr->tip_radius = fmin(fmax(1.5 * hypot(sr->tip_off[0], sr->tip_off[1]) + TIP_RADIUS_MARGIN_PX, 2 * TIP_RADIUS_MARGIN_PX),
+                          sr->tip.p.radius_px);
+    memcpy(sr->S, tip, sizeof tip);
+    sr->tip_on = 1;
+}
+
+mv_status servo_run_seed(servo_run *sr, const mv_rig *rig, const float *u, const float *v, int n,
+                         const double *tip_dir)
 {
     if (!sr || !rig || !u || !v || n < 1 || n > RECOG_MAX_TOP_K)
         return MV_FAIL(MV_ERR_ARG, "need 1..%d points to seed, got %d", RECOG_MAX_TOP_K, n);
@@ -266,10 +378,12 @@ mv_status servo_run_seed(servo_run *sr, const mv_rig *rig, const float *u, const
             cd++;
         }
     }
-    sr->S[0] = su / n;
-    sr->S[1] = sv / n;
-    sr->S[2] = cd ? sd / cd : 0.0;
+    sr->Sm[0] = su / n;
+    sr->Sm[1] = sv / n;
+    sr->Sm[2] = cd ? sd / cd : 0.0;
     sr->off[0] = sr->off[1] = sr->off[2] = 0.0;
+    memcpy(sr->S, sr->Sm, sizeof sr->S);
+    seed_tip(sr, u, v, n, tip_dir);
     sr->n_points = n;
     sr->seeded = 1;
     servo_restart(&sr->core);
@@ -303,7 +417,9 @@ mv_status servo_run_measure(servo_run *sr, const mv_rig *rig, double S[3], int *
         if ((s = trackset_advance(&sr->ts, &sr->lk, &sr->pyr[sr->cur], &sr->pyr[nxt], &dv)) != MV_OK)
             return s;
         sr->cur = nxt;
+        drop_depth_jumps(sr);
         update_mrcp(sr);
+        place_tip(sr, nxt);
         s = sr->n_points >= sr->p.min_points ? MV_OK : MV_ERR_STATE;
     }
     servo_run_last(sr, S, n_points);
@@ -316,6 +432,12 @@ void servo_run_last(const servo_run *sr, double S[3], int *n_points)
         memcpy(S, sr->S, sizeof sr->S);
     if (n_points)
         *n_points = sr->n_points;
+}
+
+void servo_run_hold_tip(servo_run *sr, int hold)
+{
+    if (sr)
+        sr->tip_held = hold != 0;
 }
 
 void servo_run_lose_point(servo_run *sr, int i)

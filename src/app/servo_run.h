@@ -7,7 +7,12 @@
  *    live with Lucas-Kanade on every new frame, S* the mean of those still
  *    tracked. When a point drops, the survivors' mean jumps by the dropped
  *    point's share; that jump is carried as an offset so that neither the
- *    Broyden update nor the error see a motion the robot did not make.
+ *    Broyden update nor the error see a motion the robot did not make. A
+ *    point whose depth jumps by more than 50 mm in a frame has slid onto
+ *    the background and is dropped. Seeded with recognition's tip
+ *    direction, S* is instead that mean plus the tip's offset from it
+ *    (recog/tip.h), walked again on every frame's depth and taken as the
+ *    median of the last five offsets;
  *    Below min_points survivors the robot is stopped and the goal ends with
  *    SERVO_END_LOST (the caller re-runs self-recognition or gives up);
  *  - any other source through servo_measure_fn (Oracle VS: the true
@@ -31,6 +36,7 @@ typedef struct {
     int min_points;      /* below this many tracked top-K points the robot stops (3) */
     double vel_cap_rad_s;/* extra bound on every joint below robot_vel_limit; <= 0: none (0) */
     lk_params lk;        /* the live tracker (servo_run_live_lk) */
+    tip_params tip;      /* the surface walk when seeded with a tip direction (recognition's) */
 } servo_run_params;
 
 /* The live tracker for the top-K points recognition found with `rp`: the
@@ -79,8 +85,12 @@ servo *servo_run_core(servo_run *sr);
 /* MAVRIC's source: seed the live set with the top-K particles of `res` at
  * positions u, v (px, n of them; pass the result's last-frame positions
  * right after exploration, or its frame-0 positions in a world reset to
- * frame 0) on the rig's current frame. Also starts the servo afresh. */
-mv_status servo_run_seed(servo_run *sr, const mv_rig *rig, const float *u, const float *v, int n);
+ * frame 0) on the rig's current frame. With tip_dir (recognition's
+ * tip_dir0 or tip_dir for the same frame) S* is the tip of their surface
+ * along it (recog/tip.h), carried on every frame; NULL or zero: their mean.
+ * Also starts the servo afresh. */
+mv_status servo_run_seed(servo_run *sr, const mv_rig *rig, const float *u, const float *v, int n,
+                         const double *tip_dir);
 /* Uses `fn` instead of the live MRCP (Oracle VS); starts the servo afresh. */
 void servo_run_set_source(servo_run *sr, servo_measure_fn fn, void *ctx);
 
@@ -97,6 +107,11 @@ void servo_run_last(const servo_run *sr, double S[3], int *n_points);
  * error only for bad arguments. */
 mv_status servo_run_goal(servo_run *sr, mv_rig *rig, const double *G, int goal_index, servo_step_fn step_fn,
                          void *step_ctx, servo_goal_result *out);
+
+/* 1: the tip's offset from the points is held as it is (S* = their mean +
+ * it) until 0 or the next seed; for short image-plane paths, where the part
+ * hardly turns and a re-measured offset would only add its jitter. */
+void servo_run_hold_tip(servo_run *sr, int hold);
 
 /* Test hook: marks live point i as lost (as an occlusion would). */
 void servo_run_lose_point(servo_run *sr, int i);

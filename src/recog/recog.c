@@ -38,6 +38,9 @@ recog_params recog_params_default(void)
         .grid_spacing_px = 2.0,
         .resp = resp_params_default(),
         .mrcp_trim = 3.0,
+        .tip_extend = 1,
+        .tip_ref = 60,
+        .tip = tip_params_default(),
         /* Handheld camera (seeds 1-4): body recall 0.00 -> 0.34; the fixed-camera
          * scenarios' camera motion measures 0.007 px per step, below the
          * 0.5 px gate (camera_motion.h), so they are unchanged bit for bit. */
@@ -91,6 +94,8 @@ static mv_status check_knobs(const recog_params *p)
                        p->noise_rel, p->motion_rank, p->noise_draws, p->candidate_sep_px);
     if (p->fine_guess != 0 && p->fine_guess != 1)
         return MV_FAIL(MV_ERR_ARG, "fine_guess must be 0 or 1, got %d", p->fine_guess);
+    if ((p->tip_extend != 0 && p->tip_extend != 1) || p->tip_ref < 1)
+        return MV_FAIL(MV_ERR_ARG, "need tip_extend 0 or 1 and tip_ref >= 1 (%d, %d)", p->tip_extend, p->tip_ref);
     if (p->compensate_camera != 0 && p->compensate_camera != 1)
         return MV_FAIL(MV_ERR_ARG, "compensate_camera must be 0 or 1, got %d", p->compensate_camera);
     if (!(p->outlier_min_var_px2 >= 0) || p->clusters < 0 || p->clusters > KMEANS_MAX_K)
@@ -199,6 +204,8 @@ mv_status recog_init(const recog_params *p, recog **out)
     TAKE(r->labels, p->max_corners);
     if ((s = cam_motion_init(&r->cam, r->max_stage, frames)) != MV_OK)
         goto fail;
+    if ((s = tip_init(&r->tip, &p->tip, p->max_width, p->max_height)) != MV_OK)
+        goto fail;
 
     resp_params rp = p->resp;
     rp.max_steps = p->max_steps > rp.k + 1 ? p->max_steps : rp.k + 1;
@@ -234,6 +241,7 @@ void recog_destroy(recog *r)
     trackset_destroy(&r->ts[1]);
     mv_arena_destroy(&r->arena);
     cam_motion_destroy(&r->cam);
+    tip_destroy(&r->tip);
     free(r->action_ring);
     free(r->actions);
     free(r->seed_u);
@@ -282,6 +290,7 @@ mv_status recog_set_params(recog *r, const recog_params *p)
     np.fine_win_px = o->fine_win_px;
     np.corner_quality = o->corner_quality;
     np.corner_min_distance_px = o->corner_min_distance_px;
+    np.tip = o->tip; /* the finder was sized at init */
     r->p = np;
     r->resp.p.noise_var_px2 = np.resp.noise_var_px2;
     r->resp.p.seed = np.resp.seed;
@@ -392,6 +401,42 @@ static void mrcp_of(const recog_particle *top, int n, double first[3], double la
     last[2] = d1 ? s1[2] / d1 : 0;
 }
 
+/* tip_extend at frame t (0 or the last): from the top-K particles' mean
+ * along the direction from the best coarse particles' mean to it. mrcp[]
+ * is left as the mean when there is no depth, the direction is shorter
+ * than 2 px (the body's centre on the MRCP) or the walk finds nothing. */
+static void extend_to_tip(recog *r, const recog_result *res, int t, double mrcp[3], double dir_out[2],
+                          int *region_px)
+{
+    mv_image_u16 d = frame_store_depth(&r->frames, t);
+    if (!d.data || res->top_n < 1)
+        return;
+    const int first = t == 0, nref = res->particles_coarse < r->p.tip_ref ? res->particles_coarse : r->p.tip_ref;
+    double ru = 0, rv = 0;
+    for (int i = 0; i < nref; i++) {
+        ru += first ? res->coarse[i].u0_px : res->coarse[i].u_px;
+        rv += first ? res->coarse[i].v0_px : res->coarse[i].v_px;
+    }
+    if (nref < 1)
+        return;
+    float u[RECOG_MAX_TOP_K], v[RECOG_MAX_TOP_K];
+    for (int i = 0; i < res->top_n; i++) {
+        u[i] = first ? res->top[i].u0_px : res->top[i].u_px;
+        v[i] = first ? res->top[i].v0_px : res->top[i].v_px;
+    }
+    double dir[2] = {mrcp[0] - ru / nref, mrcp[1] - rv / nref}, tip[3];
+    if (hypot(dir[0], dir[1]) < 2.0 || tip_find(&r->tip, &d, u, v, res->top_n, dir, 0, tip, region_px) != MV_OK)
+        return;
+    /* The servo's direction: towards where the tip was found, or the
+     * body's when the tip is the mean itself. */
+    double moved = hypot(tip[0] - mrcp[0], tip[1] - mrcp[1]), dl = hypot(dir[0], dir[1]);
+    if (dir_out) {
+        dir_out[0] = moved > 1.0 ? (tip[0] - mrcp[0]) / moved : dir[0] / dl;
+        dir_out[1] = moved > 1.0 ? (tip[1] - mrcp[1]) / moved : dir[1] / dl;
+    }
+    memcpy(mrcp, tip, sizeof tip);
+}
+
 mv_status recog_run(recog *r, recog_result *out)
 {
     if (!r || !out)
@@ -465,7 +510,13 @@ mv_status recog_run(recog *r, recog_result *out)
     out->top_n = n_last < r->p.top_k ? n_last : r->p.top_k;
     memcpy(out->top, last, (size_t)out->top_n * sizeof *out->top);
     out->top_n = trim_top(out->top, out->top_n, r->p.mrcp_trim, &out->top_trimmed);
-    mrcp_of(out->top, out->top_n, out->mrcp0, out->mrcp);
+    mrcp_of(out->top, out->top_n, out->mean0, out->mean);
+    memcpy(out->mrcp0, out->mean0, sizeof out->mrcp0);
+    memcpy(out->mrcp, out->mean, sizeof out->mrcp);
+    if (r->p.tip_extend) {
+        extend_to_tip(r, out, 0, out->mrcp0, out->tip_dir0, NULL);
+        extend_to_tip(r, out, frames - 1, out->mrcp, out->tip_dir, &out->tip_region_px);
+    }
 
     return recog_control_points(r, r->coarse, n_coarse, out);
 }

@@ -31,6 +31,7 @@
 #include "mi/responsiveness.h"
 #include "recog/frame_store.h"
 #include "recog/kmeans.h"
+#include "recog/tip.h"
 #include "track/corners.h"
 #include "track/lk.h"
 #include "track/trackset.h"
@@ -73,6 +74,12 @@ typedef struct {
     double mrcp_trim;          /* top-K particles farther from their median (last frame) than
                                   mrcp_trim times the median such distance (at least 3 px) are
                                   left out of the MRCP (3; 0: the paper's plain mean) */
+    int tip_extend;            /* 1: the MRCP is moved from the top-K particles' mean to the tip of
+                                  their surface on the depth image, in the direction from the body's
+                                  centre (the mean of the best tip_ref coarse particles) towards
+                                  them (recog/tip.h); 0: the paper's mean (1) */
+    int tip_ref;               /* coarse particles whose mean is the body's centre (60) */
+    tip_params tip;            /* the surface walk (tip_params_default) */
     int compensate_camera;     /* 1: before scoring, both stages' displacements are taken relative to
                                   the static scene's image motion, a robust affine model per frame
                                   pair fitted to the coarse tracks (recog/camera_motion.h), for a
@@ -132,6 +139,12 @@ typedef struct {
     double noise_var_px2;          /* noise variance the scores were computed with, px^2 */
     double mrcp0[3];               /* MRCP at frame 0: u px, v px, depth mm (mean of non-zero readings) */
     double mrcp[3];                /* MRCP at the last frame */
+    double mean0[3], mean[3];      /* the top-K particles' mean at frame 0 and the last frame: the
+                                      MRCP itself without tip_extend */
+    double tip_dir0[2], tip_dir[2]; /* frame 0 and the last frame: unit direction from the mean
+                                      towards the MRCP (the servo carries it on); zero when the MRCP
+                                      is the mean (no tip_extend, or no surface found) */
+    int tip_region_px;             /* last frame: pixels of the surface walked (0 without it) */
     int n_control;                 /* control points: coarse particles with cluster >= 0 */
     int n_clusters;                /* links found */
     int outliers;                  /* above the threshold but discarded by the variance test */

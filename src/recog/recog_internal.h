@@ -42,6 +42,7 @@ struct recog {
     mv_arena arena;        /* the scorer's and k-means' workspace */
     resp_scorer resp;
     kmeans km;
+    tip_finder tip;        /* tip_extend's surface walk */
 };
 
 /* Orders n indices by score, best first (ties: lower index first). */

@@ -42,7 +42,7 @@ static int seed_near_ee(servo_run *sr, mv_rig *rig)
             }
         }
     assert_int_equal(n, 15);
-    return servo_run_seed(sr, rig, u, v, 15);
+    return servo_run_seed(sr, rig, u, v, 15, NULL);
 }
 
 /* Stopped: the last command was zero. The simulator draws its additive

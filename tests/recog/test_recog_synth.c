@@ -227,8 +227,10 @@ static void test_live_mrcp_follows_the_surviving_top_k(void **state)
     int n = 0;
     assert_int_equal(mrcp_live(&ts, m, &n), MV_OK);
     assert_int_equal(n, res.top_n);
-    assert_near(m[0], res.mrcp[0], 1e-3);
-    assert_near(m[1], res.mrcp[1], 1e-3);
+    /* The live set's mean is the particles' mean (res.mean), which the
+     * tip walk (res.mrcp) starts from. */
+    assert_near(m[0], res.mean[0], 1e-3);
+    assert_near(m[1], res.mean[1], 1e-3);
     /* One point lost: the MRCP is the mean of the others. */
     ts.alive[0] = 0;
     ts.n_alive--;

@@ -1,0 +1,238 @@
+#include "recog/tip.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define TIP_MAX_BAND 256 /* band pixels whose depths are kept for the median */
+#define TIP_MAX_SEEDS 256
+
+tip_params tip_params_default(void)
+{
+    return (tip_params){.step_mm = 6.0, .radius_px = 160.0, .band_px = 2.0, .seed_tol_mm = 15.0, .leak_frac = 0.5, .min_radius_px = 40.0};
+}
+
+mv_status tip_init(tip_finder *tf, const tip_params *p, int max_width, int max_height)
+{
+    if (!tf || !p)
+        return MV_FAIL(MV_ERR_ARG, "need a tip finder and parameters");
+    memset(tf, 0, sizeof *tf);
+    if (!(p->step_mm > 0) || !(p->radius_px >= 1 && p->radius_px <= 1000) || !(p->band_px >= 0) || !(p->seed_tol_mm >= 0) ||
+        !(p->leak_frac > 0 && p->leak_frac <= 1) || !(p->min_radius_px >= 1))
+        return MV_FAIL(MV_ERR_ARG, "tip: need step_mm > 0, radius_px in 1..1000, band_px >= 0, seed_tol_mm >= 0, "
+                                   "leak_frac in (0, 1], min_radius_px >= 1 (%g, %g, %g, %g, %g, %g)",
+                       p->step_mm, p->radius_px, p->band_px, p->seed_tol_mm, p->leak_frac, p->min_radius_px);
+    if (max_width < 1 || max_height < 1)
+        return MV_FAIL(MV_ERR_ARG, "tip: image size %dx%d", max_width, max_height);
+    int side = 2 * (int)ceil(p->radius_px) + 1;
+    tf->p = *p;
+    tf->max_width = max_width;
+    tf->max_height = max_height;
+    tf->queue_cap = side * side;
+    tf->seen = calloc((size_t)max_width * (size_t)max_height, 1);
+    tf->queue = malloc((size_t)tf->queue_cap * sizeof *tf->queue);
+    if (!tf->seen || !tf->queue) {
+        tip_destroy(tf);
+        return MV_FAIL(MV_ERR_NOMEM, "no memory for the tip finder");
+    }
+    return MV_OK;
+}
+
+void tip_destroy(tip_finder *tf)
+{
+    if (!tf)
+        return;
+    free(tf->seen);
+    free(tf->queue);
+    memset(tf, 0, sizeof *tf);
+}
+
+static void sort_u16(uint16_t *a, int n) /* insertion sort: n <= TIP_MAX_BAND */
+{
+    for (int i = 1; i < n; i++)
+        for (int j = i; j > 0 && a[j - 1] > a[j]; j--) {
+            uint16_t t = a[j];
+            a[j] = a[j - 1];
+            a[j - 1] = t;
+        }
+}
+
+/* The region of the surface the seeds are on, within radius r of (cu, cv),
+ * into tf->queue[0..*count); every taken pixel is marked in tf->seen.
+ * Returns 0 when it grew past `limit` pixels (a leak: it stopped there). */
+static int grow(tip_finder *tf, const mv_image_u16 *depth, const float *u, const float *v, int n, double cu,
+                double cv, double r, int dmed, int limit, int *count)
+{
+    const int w = depth->width, h = depth->height, step = (int)floor(tf->p.step_mm);
+    const double r2 = r * r;
+#define DEPTH(x, y) depth->data[(size_t)(y) * depth->stride + (x)]
+#define INSIDE(x, y) ((x) >= 0 && (y) >= 0 && (x) < w && (y) < h && ((x) - cu) * ((x) - cu) + ((y) - cv) * ((y) - cv) <= r2)
+    int head = 0, tail = 0;
+    for (int i = 0; i < n; i++) {
+        int x = (int)lround(u[i]), y = (int)lround(v[i]);
+        if (!INSIDE(x, y) || DEPTH(x, y) == 0 || tf->seen[(size_t)y * w + x] ||
+            abs((int)DEPTH(x, y) - dmed) > tf->p.seed_tol_mm)
+            continue;
+        tf->seen[(size_t)y * w + x] = 1;
+        tf->queue[tail++] = y * w + x;
+    }
+    /* Breadth first over 4-neighbours on one surface. */
+    static const int NX[4] = {1, -1, 0, 0}, NY[4] = {0, 0, 1, -1};
+    while (head < tail && tail <= limit) {
+        const int at = tf->queue[head++], x = at % w, y = at / w;
+        const int d = DEPTH(x, y);
+        for (int k = 0; k < 4; k++) {
+            const int X = x + NX[k], Y = y + NY[k];
+            if (!INSIDE(X, Y) || tf->seen[(size_t)Y * w + X])
+                continue;
+            const int D = DEPTH(X, Y);
+            if (D == 0 || abs(D - d) > step)
+                continue;
+            tf->seen[(size_t)Y * w + X] = 1;
+            tf->queue[tail++] = Y * w + X;
+        }
+    }
+#undef INSIDE
+#undef DEPTH
+    *count = tail;
+    return tail <= limit;
+}
+
+static void unmark(tip_finder *tf, int count)
+{
+    for (int i = 0; i < count; i++)
+        tf->seen[tf->queue[i]] = 0;
+}
+
+/* The seeds' surface into tf->queue[0..*count) (marked in tf->seen; the
+ * caller unmarks), with the leak rule; (cu, cv) is the particles' mean. */
+static mv_status walk(tip_finder *tf, const mv_image_u16 *depth, const float *u, const float *v, int n,
+                      double radius_px, double *cu_out, double *cv_out, int *count)
+{
+    *count = 0;
+    const int w = depth->width, h = depth->height;
+    double cu = 0, cv = 0;
+    for (int i = 0; i < n; i++) {
+        cu += u[i];
+        cv += v[i];
+    }
+    cu /= n;
+    cv /= n;
+    *cu_out = cu;
+    *cv_out = cv;
+    /* Seeds: the particles on the surface most of them are on (within
+     * seed_tol_mm of their median depth), so that one point drifted onto
+     * the table does not walk the table. */
+    uint16_t sd[TIP_MAX_SEEDS];
+    int ns = 0;
+    for (int i = 0; i < n && ns < TIP_MAX_SEEDS; i++) {
+        int x = (int)lround(u[i]), y = (int)lround(v[i]);
+        if (x >= 0 && y >= 0 && x < w && y < h && depth->data[(size_t)y * depth->stride + x] > 0)
+            sd[ns++] = depth->data[(size_t)y * depth->stride + x];
+    }
+    if (ns == 0)
+        return MV_ERR_STATE;
+    sort_u16(sd, ns);
+    const int dmed = sd[ns / 2];
+    /* A region filling more than leak_frac of its disc has run onto a
+     * large surface (the table, through the arm's base): halve the radius
+     * and walk again, down to min_radius_px. */
+    double r = radius_px > 0 && radius_px < tf->p.radius_px ? radius_px : tf->p.radius_px;
+    for (;;) {
+        int limit = (int)(tf->p.leak_frac * M_PI * r * r);
+        if (limit > tf->queue_cap)
+            limit = tf->queue_cap;
+        int ok = grow(tf, depth, u, v, n, cu, cv, r, dmed, limit, count);
+        if (ok || r / 2 < tf->p.min_radius_px)
+            break;
+        unmark(tf, *count);
+        r /= 2;
+    }
+    return *count > 0 ? MV_OK : MV_ERR_STATE;
+}
+
+static int check_call(const tip_finder *tf, const mv_image_u16 *depth, const float *u, const float *v)
+{
+    return tf && tf->seen && depth && depth->data && u && v && depth->width <= tf->max_width &&
+           depth->height <= tf->max_height;
+}
+
+mv_status tip_find(tip_finder *tf, const mv_image_u16 *depth, const float *u, const float *v, int n,
+                   const double dir[2], double radius_px, double tip[3], int *region_px)
+{
+    if (region_px)
+        *region_px = 0;
+    if (!check_call(tf, depth, u, v) || !dir || !tip)
+        return MV_FAIL(MV_ERR_ARG, "tip: need a finder, a depth image within its size, particles and outputs");
+    const double dn = hypot(dir[0], dir[1]);
+    if (n < 1 || !(dn > 0))
+        return MV_ERR_STATE;
+    const double gx = dir[0] / dn, gy = dir[1] / dn;
+    const int w = depth->width;
+    double cu, cv;
+    int tail = 0;
+    mv_status s = walk(tf, depth, u, v, n, radius_px, &cu, &cv, &tail);
+    if (s == MV_OK) {
+        double best = -INFINITY;
+        for (int i = 0; i < tail; i++) {
+            const double pr = (tf->queue[i] % w - cu) * gx + (tf->queue[i] / w - cv) * gy;
+            if (pr > best)
+                best = pr;
+        }
+        uint16_t band[TIP_MAX_BAND];
+        int nb = 0, nd = 0;
+        double su = 0, sv = 0;
+        for (int i = 0; i < tail; i++) {
+            const int x = tf->queue[i] % w, y = tf->queue[i] / w;
+            if ((x - cu) * gx + (y - cv) * gy < best - tf->p.band_px)
+                continue;
+            su += x;
+            sv += y;
+            nb++;
+            if (nd < TIP_MAX_BAND)
+                band[nd++] = depth->data[(size_t)y * depth->stride + x];
+        }
+        if (nd == 0) { /* not reached: the extreme pixel is in its own band */
+            s = MV_ERR_STATE;
+        } else {
+            sort_u16(band, nd);
+            tip[0] = su / nb;
+            tip[1] = sv / nb;
+            tip[2] = nd % 2 ? band[nd / 2] : 0.5 * (band[nd / 2 - 1] + band[nd / 2]);
+        }
+    }
+    unmark(tf, tail);
+    if (region_px)
+        *region_px = tail;
+    return s;
+}
+
+mv_status tip_depth_at(tip_finder *tf, const mv_image_u16 *depth, const float *u, const float *v, int n,
+                       const double at[2], double near_px, double radius_px, double *depth_mm)
+{
+    if (!check_call(tf, depth, u, v) || !at || !depth_mm)
+        return MV_FAIL(MV_ERR_ARG, "tip: need a finder, a depth image within its size, particles and outputs");
+    if (n < 1)
+        return MV_ERR_STATE;
+    const int w = depth->width;
+    double cu, cv;
+    int tail = 0;
+    mv_status s = walk(tf, depth, u, v, n, radius_px, &cu, &cv, &tail);
+    if (s == MV_OK) {
+        uint16_t near[TIP_MAX_BAND];
+        int nd = 0;
+        for (int i = 0; i < tail && nd < TIP_MAX_BAND; i++) {
+            const int x = tf->queue[i] % w, y = tf->queue[i] / w;
+            if ((x - at[0]) * (x - at[0]) + (y - at[1]) * (y - at[1]) <= near_px * near_px)
+                near[nd++] = depth->data[(size_t)y * depth->stride + x];
+        }
+        if (nd == 0) {
+            s = MV_ERR_STATE;
+        } else {
+            sort_u16(near, nd);
+            *depth_mm = nd % 2 ? near[nd / 2] : 0.5 * (near[nd / 2 - 1] + near[nd / 2]);
+        }
+    }
+    unmark(tf, tail);
+    return s;
+}

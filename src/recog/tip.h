@@ -1,0 +1,75 @@
+/* The tip of the responsive part: where the MRCP's surface ends.
+ *
+ * Responsiveness grows with the distance from the joints that move a part
+ * (paper, "Handling rigid objects": the far end of a rod is the most
+ * responsive), so the most responsive point of the end link is its extreme
+ * point away from the rest of the body. The particles cannot sit there: a
+ * pencil's cone, a marker's felt tip or a fingertip is a few pixels of
+ * nearly uniform colour against the table, and their tracks are lost (in
+ * the simulator most fine-grid points within 12 px of a marker's tip end
+ * "did not converge" within two frames). The mean of the particles that do
+ * survive sits centimetres back along the part.
+ *
+ * tip_find walks the rest of the way on the depth image, which needs no
+ * texture: it grows the region of pixels connected to the particles through
+ * depth steps of at most step_mm between 4-neighbours (one surface; the
+ * table behind a tool is centimetres away), within radius_px of the
+ * particles' mean (less when it leaks, see leak_frac), and returns the mean position and median depth of the
+ * region's pixels within band_px of its extreme point along `dir`, the
+ * direction in which responsiveness grows (the caller's: from the body's
+ * centre towards the particles at recognition, and from the particles'
+ * mean towards the last tip while servoing).
+ *
+ * Memory: tip_init takes a visited mask and a queue for the largest image;
+ * tip_find allocates nothing. */
+#ifndef MV_RECOG_TIP_H
+#define MV_RECOG_TIP_H
+
+#include <stdint.h>
+
+#include "common/mv_image.h"
+#include "common/mv_status.h"
+
+typedef struct {
+    double step_mm;   /* neighbours join when their depths differ by at most this (6: four times the
+                         simulated sensor's 1.5 mm noise, a fifth of a tool's height above the table) */
+    double radius_px; /* the region stays within this of the particles' mean (160: a wrench's
+                         survivors sit up to ~120 px back on its handle) */
+    double band_px;   /* the tip: region pixels within this of the extreme projection (2) */
+    double seed_tol_mm; /* only particles within this of the particles' median depth seed the
+                           region (15) */
+    double leak_frac; /* a region filling more than this fraction of its disc has run onto a large
+                         surface (the amputated arm's base joins the table): the walk is redone
+                         with half the radius (0.5) */
+    double min_radius_px; /* ... down to this radius (40) */
+} tip_params;
+
+tip_params tip_params_default(void);
+
+typedef struct {
+    tip_params p;
+    int max_width, max_height;
+    uint8_t *seen;   /* owned: max_width * max_height, all zero between calls */
+    int32_t *queue;  /* owned: the region's pixels, (2 radius + 1)^2 at most */
+    int queue_cap;
+} tip_finder;
+
+mv_status tip_init(tip_finder *tf, const tip_params *p, int max_width, int max_height);
+void tip_destroy(tip_finder *tf); /* accepts NULL and a zeroed finder */
+
+/* tip[0..2] = u px, v px, depth mm of the region's extreme along dir (any
+ * length but zero), walking at most radius_px from the particles' mean
+ * (<= 0 or above the params': the params'). *region_px, when given, is the
+ * region's size.
+ * MV_ERR_STATE (not logged: the servo calls this every step) when no
+ * particle has a depth reading or dir is zero. */
+mv_status tip_find(tip_finder *tf, const mv_image_u16 *depth, const float *u, const float *v, int n,
+                   const double dir[2], double radius_px, double tip[3], int *region_px);
+
+/* The median depth of the surface's pixels within near_px of `at` (u, v
+ * px), the surface walked as tip_find does: the depth of a tip placed by
+ * other means. MV_ERR_STATE (not logged) when none is that near. */
+mv_status tip_depth_at(tip_finder *tf, const mv_image_u16 *depth, const float *u, const float *v, int n,
+                       const double at[2], double near_px, double radius_px, double *depth_mm);
+
+#endif

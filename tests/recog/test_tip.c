@@ -1,0 +1,147 @@
+/* The tip walk on synthetic depth images: a rod above a table. */
+#include "mv_test.h"
+
+#include <math.h>
+#include <string.h>
+
+#include "recog/tip.h"
+
+#define W 240
+#define H 180
+
+static uint16_t depth[W * H];
+
+/* A table sloping away from 1000 mm, and a rod 7 px thick from (x0, y0) to
+ * (x1, y1) at 800 mm rising 0.2 mm per px along it: it ends at (x1, y1). */
+static void scene(double x0, double y0, double x1, double y1)
+{
+    const double len = hypot(x1 - x0, y1 - y0), ux = (x1 - x0) / len, uy = (y1 - y0) / len;
+    for (int y = 0; y < H; y++)
+        for (int x = 0; x < W; x++) {
+            double along = (x - x0) * ux + (y - y0) * uy, across = -(x - x0) * uy + (y - y0) * ux;
+            int on = along >= 0 && along <= len && fabs(across) <= 3.5;
+            depth[y * W + x] = (uint16_t)(on ? 800 - 0.2 * along : 1000 + 0.5 * y);
+        }
+}
+
+static void particles_on_rod(double x0, double y0, double x1, double y1, float *u, float *v, int n)
+{
+    for (int i = 0; i < n; i++) { /* spread over 20..50% of its length */
+        double t = 0.2 + 0.3 * i / (n - 1);
+        u[i] = (float)(x0 + t * (x1 - x0));
+        v[i] = (float)(y0 + t * (y1 - y0));
+    }
+}
+
+static void test_the_walk_ends_at_the_rods_far_end(void **state)
+{
+    tip_finder tf;
+    tip_params p = tip_params_default();
+    assert_int_equal(tip_init(&tf, &p, W, H), MV_OK);
+    const double x0 = 30, y0 = 40, x1 = 190, y1 = 130;
+    scene(x0, y0, x1, y1);
+    float u[15], v[15];
+    particles_on_rod(x0, y0, x1, y1, u, v, 15);
+    mv_image_u16 d = mv_image_u16_view(depth, W, H, W);
+    /* Roughly towards the far end (20 degrees off): the rod's end is still
+     * its extreme. */
+    const double a = atan2(y1 - y0, x1 - x0) + 20 * M_PI / 180, dir[2] = {cos(a), sin(a)};
+    double tip[3];
+    int region = 0;
+    unsigned long before = alloc_count();
+    assert_int_equal(tip_find(&tf, &d, u, v, 15, dir, 0, tip, &region), MV_OK);
+    assert_int_equal(alloc_count(), before);
+    if (!(hypot(tip[0] - x1, tip[1] - y1) <= 3.0))
+        fail_msg("tip at (%.1f, %.1f), the rod ends at (%.0f, %.0f)", tip[0], tip[1], x1, y1);
+    const double len = hypot(x1 - x0, y1 - y0);
+    assert_near(tip[2], 800 - 0.2 * len, 2.0);
+    assert_true(region > 500 && region < 2000); /* the rod (about 7 x 160 px), not the table */
+    /* Towards the near end instead: the walk goes the other way. */
+    const double back[2] = {-dir[0], -dir[1]};
+    assert_int_equal(tip_find(&tf, &d, u, v, 15, back, 0, tip, NULL), MV_OK);
+    assert_true(hypot(tip[0] - x0, tip[1] - y0) <= 3.0);
+    /* The same again: the visited mask was cleared. */
+    double again[3];
+    assert_int_equal(tip_find(&tf, &d, u, v, 15, back, 0, again, NULL), MV_OK);
+    assert_true(memcmp(tip, again, sizeof tip) == 0);
+    tip_destroy(&tf);
+}
+
+static void test_a_point_drifted_onto_the_table_does_not_walk_it(void **state)
+{
+    tip_finder tf;
+    tip_params p = tip_params_default();
+    assert_int_equal(tip_init(&tf, &p, W, H), MV_OK);
+    const double x0 = 30, y0 = 90, x1 = 200, y1 = 90;
+    scene(x0, y0, x1, y1);
+    float u[15], v[15];
+    particles_on_rod(x0, y0, x1, y1, u, v, 15);
+    v[3] += 12; /* on the table beside the rod */
+    mv_image_u16 d = mv_image_u16_view(depth, W, H, W);
+    const double dir[2] = {1, 0};
+    double tip[3];
+    int region = 0;
+    assert_int_equal(tip_find(&tf, &d, u, v, 15, dir, 0, tip, &region), MV_OK);
+    assert_true(hypot(tip[0] - x1, tip[1] - y1) <= 3.0);
+    assert_true(region < 2000);
+    tip_destroy(&tf);
+}
+
+static void test_a_region_filling_its_disc_is_walked_again_smaller(void **state)
+{
+    tip_finder tf;
+    tip_params p = tip_params_default();
+    p.radius_px = 80;
+    p.min_radius_px = 20;
+    assert_int_equal(tip_init(&tf, &p, W, H), MV_OK);
+    for (int i = 0; i < W * H; i++) /* one flat surface: every walk leaks */
+        depth[i] = 900;
+    float u[3] = {120, 121, 122}, v[3] = {90, 90, 90};
+    mv_image_u16 d = mv_image_u16_view(depth, W, H, W);
+    const double dir[2] = {1, 0};
+    double tip[3];
+    int region = 0;
+    assert_int_equal(tip_find(&tf, &d, u, v, 3, dir, 0, tip, &region), MV_OK);
+    /* 80 -> 40 -> 20 px: stopped at the 20 px disc's leak limit. */
+    assert_true(region <= (int)(p.leak_frac * M_PI * 20 * 20) + 4); /* + one pixel's neighbours */
+    assert_true(tip[0] > 121 && tip[0] <= 121 + 20);
+    /* A caller's smaller radius bounds the walk the same way. */
+    assert_int_equal(tip_find(&tf, &d, u, v, 3, dir, 10, tip, &region), MV_OK);
+    assert_true(tip[0] <= 121 + 10);
+    tip_destroy(&tf);
+}
+
+static void test_no_depth_or_no_direction_is_no_tip(void **state)
+{
+    tip_finder tf;
+    tip_params p = tip_params_default();
+    assert_int_equal(tip_init(&tf, &p, W, H), MV_OK);
+    memset(depth, 0, sizeof depth);
+    float u[2] = {50, 60}, v[2] = {50, 50};
+    mv_image_u16 d = mv_image_u16_view(depth, W, H, W);
+    double tip[3], dir[2] = {1, 0}, zero[2] = {0, 0};
+    assert_int_equal(tip_find(&tf, &d, u, v, 2, dir, 0, tip, NULL), MV_ERR_STATE);
+    scene(30, 50, 200, 50);
+    assert_int_equal(tip_find(&tf, &d, u, v, 2, zero, 0, tip, NULL), MV_ERR_STATE);
+    assert_int_equal(tip_find(&tf, &d, u, v, 0, dir, 0, tip, NULL), MV_ERR_STATE);
+    mv_image_u16 big = mv_image_u16_view(depth, W + 1, H, W + 1);
+    assert_int_equal(tip_find(&tf, &big, u, v, 2, dir, 0, tip, NULL), MV_ERR_ARG);
+    tip_destroy(&tf);
+    p.step_mm = 0;
+    assert_int_equal(tip_init(&tf, &p, W, H), MV_ERR_ARG);
+    p = tip_params_default();
+    p.leak_frac = 1.5;
+    assert_int_equal(tip_init(&tf, &p, W, H), MV_ERR_ARG);
+    tip_destroy(&tf); /* a zeroed finder */
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_the_walk_ends_at_the_rods_far_end),
+        cmocka_unit_test(test_a_point_drifted_onto_the_table_does_not_walk_it),
+        cmocka_unit_test(test_a_region_filling_its_disc_is_walked_again_smaller),
+        cmocka_unit_test(test_no_depth_or_no_direction_is_no_tip),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
