@@ -25,6 +25,7 @@ typedef struct {
     int steps_given, depth_given, noise_var_given, noise_rel_given;
     double depth_gate;
     int compensate_camera, tip;
+    double tip_band;
 } recognize_flags;
 
 static void json_triple(const double v[3])
@@ -122,7 +123,7 @@ static int cmd_recognize(int argc, char **argv)
         .candidate_sep = rp.candidate_sep_px, .fine_win = rp.fine_win_px, .fine_guess = rp.fine_guess, .depth_gate = rp.lk.depth_gate_mm,
         .grid_spacing = rp.grid_spacing_px, .threshold = NAN, .outlier_var = rp.outlier_min_var_px2, .trim = rp.mrcp_trim,
         .use_depth = rp.resp.use_depth,
-        .compensate_camera = rp.compensate_camera, .tip = rp.tip_extend,
+        .compensate_camera = rp.compensate_camera, .tip = rp.tip_extend, .tip_band = rp.tip.band_px,
     };
     const arg_spec specs[] = {
         RIG_ARG_SPECS(o),
@@ -144,6 +145,7 @@ static int cmd_recognize(int argc, char **argv)
         {"--outlier-var", ARG_DOUBLE, &f.outlier_var, "PX2", "control points need a 2-D position variance over the exploration of at least this, px^2 (default 4)", 0, 1e6, 0},
         {"--mrcp-trim", ARG_DOUBLE, &f.trim, "X", "leave out of the MRCP the top-K particles farther from their median than X times the median distance (default 3; 0: the paper's plain mean)", 0, 100, 0},
         {"--tip", ARG_INT, &f.tip, "0|1", "1: move the MRCP from the top-K particles' mean to the tip of their surface on the depth image, away from the body's centre (default 1); 0: the paper's mean", 0, 1, 0},
+        {"--tip-band", ARG_DOUBLE, &f.tip_band, "PX", "the tip is the mean of the surface's pixels within PX of its extreme along the walk (default 8)", 0, 100, 0},
         {"--clusters", ARG_INT, &f.clusters, "K", "links: K-means clusters of the control points (default 10; 0: none)", 0, 64, 0},
         {"--compensate-camera", ARG_INT, &f.compensate_camera, "0|1", "1: score displacements relative to the static scene's image motion, a robust affine model per frame pair fitted to the coarse tracks, for a moving (handheld) camera; used only when that motion is at least 0.5 px per step; 0: as tracked (default 1)", 0, 1, 0},
         {"--use-depth", ARG_INT, &f.use_depth, "0|1", "score (du, dv, ddepth) (1, default) or (du, dv) (0)", 0, 1, &f.depth_given},
@@ -236,6 +238,7 @@ static int cmd_recognize(int argc, char **argv)
     rp.clusters = f.clusters;
     rp.mrcp_trim = f.trim;
     rp.tip_extend = f.tip;
+    rp.tip.band_px = f.tip_band;
     rp.outlier_min_var_px2 = f.outlier_var;
     if (isfinite(f.threshold)) {
         rp.control_threshold_nats = f.threshold;

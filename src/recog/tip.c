@@ -9,7 +9,7 @@
 
 tip_params tip_params_default(void)
 {
-    return (tip_params){.step_mm = 6.0, .radius_px = 160.0, .band_px = 2.0, .seed_tol_mm = 15.0, .leak_frac = 0.5, .min_radius_px = 40.0};
+    return (tip_params){.step_mm = 6.0, .radius_px = 160.0, .band_px = 8.0, .seed_tol_mm = 15.0, .leak_frac = 0.5, .min_radius_px = 40.0};
 }
 
 mv_status tip_init(tip_finder *tf, const tip_params *p, int max_width, int max_height)

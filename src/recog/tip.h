@@ -35,7 +35,11 @@ typedef struct {
                          simulated sensor's 1.5 mm noise, a fifth of a tool's height above the table) */
     double radius_px; /* the region stays within this of the particles' mean (160: a wrench's
                          survivors sit up to ~120 px back on its handle) */
-    double band_px;   /* the tip: region pixels within this of the extreme projection (2) */
+    double band_px;   /* the tip: the mean of the region's pixels within this of the extreme
+                         projection (8: the end of a blunt part is a face, and its centre is the
+                         point to give; 10 seeds, median cm at 2 -> 8 px: amputated forearm
+                         1.76 -> 0.87, wrench 0.57 -> 0.88, marker 0.21 -> 0.51, pencil 0.11
+                         -> 0.45) */
     double seed_tol_mm; /* only particles within this of the particles' median depth seed the
                            region (15) */
     double leak_frac; /* a region filling more than this fraction of its disc has run onto a large

@@ -37,6 +37,7 @@ static void test_the_walk_ends_at_the_rods_far_end(void **state)
 {
     tip_finder tf;
     tip_params p = tip_params_default();
+    p.band_px = 2; /* the extreme itself (the default band averages the end's last 8 px) */
     assert_int_equal(tip_init(&tf, &p, W, H), MV_OK);
     const double x0 = 30, y0 = 40, x1 = 190, y1 = 130;
     scene(x0, y0, x1, y1);
@@ -56,10 +57,19 @@ static void test_the_walk_ends_at_the_rods_far_end(void **state)
     const double len = hypot(x1 - x0, y1 - y0);
     assert_near(tip[2], 800 - 0.2 * len, 2.0);
     assert_true(region > 500 && region < 2000); /* the rod (about 7 x 160 px), not the table */
+    /* The default band: the centre of the rod's last 8 px, on its axis. */
+    tip_destroy(&tf);
+    p = tip_params_default();
+    assert_int_equal(tip_init(&tf, &p, W, H), MV_OK);
+    assert_int_equal(tip_find(&tf, &d, u, v, 15, dir, 0, tip, NULL), MV_OK);
+    const double ux = (x1 - x0) / len, uy = (y1 - y0) / len;
+    const double back_px = (x1 - tip[0]) * ux + (y1 - tip[1]) * uy, off_axis = fabs(-(tip[0] - x1) * uy + (tip[1] - y1) * ux);
+    if (!(back_px > 0 && back_px <= 6.0 && off_axis <= 2.5))
+        fail_msg("band tip %.1f px back from the end, %.1f px off the axis", back_px, off_axis);
     /* Towards the near end instead: the walk goes the other way. */
     const double back[2] = {-dir[0], -dir[1]};
     assert_int_equal(tip_find(&tf, &d, u, v, 15, back, 0, tip, NULL), MV_OK);
-    assert_true(hypot(tip[0] - x0, tip[1] - y0) <= 3.0);
+    assert_true(hypot(tip[0] - x0, tip[1] - y0) <= 6.0);
     /* The same again: the visited mask was cleared. */
     double again[3];
     assert_int_equal(tip_find(&tf, &d, u, v, 15, back, 0, again, NULL), MV_OK);
@@ -82,7 +92,7 @@ static void test_a_point_drifted_onto_the_table_does_not_walk_it(void **state)
     double tip[3];
     int region = 0;
     assert_int_equal(tip_find(&tf, &d, u, v, 15, dir, 0, tip, &region), MV_OK);
-    assert_true(hypot(tip[0] - x1, tip[1] - y1) <= 3.0);
+    assert_true(hypot(tip[0] - x1, tip[1] - y1) <= 5.0); /* the last 8 px' centre */
     assert_true(region < 2000);
     tip_destroy(&tf);
 }
