@@ -26,7 +26,7 @@ static int open_rig(mv_rig *rig, const char *scenario)
  * the top-K of self-recognition (tracking costs the same). */
 /* Fifteen points on the arm near the true end-effector, as self-recognition
  * would give: a grid around it, keeping the pixels that show arm 0. */
-static int seed_near_ee(servo_run *sr, mv_rig *rig)
+static int seed_near_ee(servo_run *sr, mv_rig *rig, const double *tip_dir)
 {
     sim_point ee;
     assert_int_equal(eval_world_ee(rig, &ee), MV_OK);
@@ -42,7 +42,7 @@ static int seed_near_ee(servo_run *sr, mv_rig *rig)
             }
         }
     assert_int_equal(n, 15);
-    return servo_run_seed(sr, rig, u, v, 15, NULL);
+    return servo_run_seed(sr, rig, u, v, 15, tip_dir);
 }
 
 /* Stopped: the last command was zero. The simulator draws its additive
@@ -109,7 +109,7 @@ static void test_that_a_lost_point_leaves_the_mrcp_on_the_survivors_without_a_ju
     servo_run *sr = NULL;
     assert_int_equal(servo_run_create(&p, &rig, &sr), MV_OK);
     assert_int_equal(rig_grab(&rig), MV_OK);
-    assert_int_equal(seed_near_ee(sr, &rig), MV_OK);
+    assert_int_equal(seed_near_ee(sr, &rig, NULL), MV_OK);
     double S0[3], S1[3];
     int n;
     servo_run_last(sr, S0, &n);
@@ -135,7 +135,7 @@ static void test_that_below_the_minimum_the_robot_stops_and_the_goal_reports_it(
     servo_run *sr = NULL;
     assert_int_equal(servo_run_create(&p, &rig, &sr), MV_OK);
     assert_int_equal(rig_grab(&rig), MV_OK);
-    assert_int_equal(seed_near_ee(sr, &rig), MV_OK);
+    assert_int_equal(seed_near_ee(sr, &rig, NULL), MV_OK);
     double S[3];
     servo_run_last(sr, S, NULL);
     double G[3] = {S[0] + 60, S[1] - 40, S[2]};
@@ -160,7 +160,9 @@ static void test_that_a_servo_step_allocates_nothing(void **state)
     servo_run *sr = NULL;
     assert_int_equal(servo_run_create(&p, &rig, &sr), MV_OK);
     assert_int_equal(rig_grab(&rig), MV_OK);
-    assert_int_equal(seed_near_ee(sr, &rig), MV_OK);
+    /* With a tip direction: S* is the walked tip, every step walks again. */
+    const double down[2] = {0.0, 1.0};
+    assert_int_equal(seed_near_ee(sr, &rig, down), MV_OK);
     double S[3];
     servo_run_last(sr, S, NULL);
     double G[3] = {S[0] - 50, S[1] - 30, S[2] + 20};

@@ -82,6 +82,26 @@ static void test_recognize_finds_the_tool_and_reports_json(void **state)
                 file_exists("run/links.png") && file_exists("run/particles.csv"));
 }
 
+/* The tip walk (--tip 1, the default) brings the MRCP from the top-K
+ * particles' mean, back on the marker's body, to its felt tip. */
+static void test_the_tip_walk_brings_the_mrcp_to_the_tools_tip(void **state)
+{
+    cmd_result r;
+    char args[1200];
+    double err[2];
+    for (int tip = 0; tip < 2; tip++) {
+        snprintf(args, sizeof args, "recognize --scenario %s --steps 30 --tip %d --out %s/tip%d --no-log --no-pictures --json",
+                 small_ini, tip, dir, tip);
+        cmd_run(&r, args);
+        assert_int_equal(r.status, 0);
+        assert_int_equal((int)json_num(r.out, "tip"), tip);
+        err[tip] = json_num(r.out, "ee_error_cm");
+    }
+    /* Measured: 3.17 cm for the mean, 1.09 cm at the tip. */
+    if (!(err[1] < 1.5 && err[1] < 0.6 * err[0]))
+        fail_msg("MRCP error %.2f cm with the tip walk, %.2f cm without", err[1], err[0]);
+}
+
 static void test_maxmotion_runs_behind_the_same_interface(void **state)
 {
     cmd_result r;
@@ -135,6 +155,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_recognize_finds_the_tool_and_reports_json),
+        cmocka_unit_test(test_the_tip_walk_brings_the_mrcp_to_the_tools_tip),
         cmocka_unit_test(test_maxmotion_runs_behind_the_same_interface),
         cmocka_unit_test(test_control_distractor_evaluates_against_the_driven_arm),
         cmocka_unit_test(test_bad_input_exits_2_with_one_message),
