@@ -26,11 +26,13 @@ static int open_rig(mv_rig *rig, const char *scenario)
  * the top-K of self-recognition (tracking costs the same). */
 /* Fifteen points on the arm near the true end-effector, as self-recognition
  * would give: a grid around it, keeping the pixels that show arm 0. */
+static float seed_u[15], seed_v[15]; /* where seed_near_ee put them */
+
 static int seed_near_ee(servo_run *sr, mv_rig *rig, const double *tip_dir)
 {
     sim_point ee;
     assert_int_equal(eval_world_ee(rig, &ee), MV_OK);
-    float u[15], v[15];
+    float *u = seed_u, *v = seed_v;
     int n = 0;
     for (int dy = -30; dy <= 30 && n < 15; dy += 5)
         for (int dx = -30; dx <= 30 && n < 15; dx += 5) {
@@ -127,6 +129,32 @@ static void test_that_a_lost_point_leaves_the_mrcp_on_the_survivors_without_a_ju
     rig_close(&rig);
 }
 
+/* A live point whose depth reading jumps by 100 mm between frames (as when
+ * it slides off a thin tool onto the table) is dropped; the others stay. */
+static void test_that_a_point_whose_depth_jumps_is_dropped(void **state)
+{
+    mv_rig rig;
+    assert_int_equal(open_rig(&rig, "scenarios/default.ini"), 0);
+    servo_run_params p = servo_run_params_default();
+    servo_run *sr = NULL;
+    assert_int_equal(servo_run_create(&p, &rig, &sr), MV_OK);
+    assert_int_equal(rig_grab(&rig), MV_OK);
+    assert_int_equal(seed_near_ee(sr, &rig, NULL), MV_OK);
+    /* The arm holds still; on the next frame five of the points read
+     * 100 mm deeper (a 7 x 7 patch around each). */
+    assert_int_equal(rig_grab(&rig), MV_OK);
+    for (int i = 0; i < 5; i++)
+        for (int y = (int)seed_v[i] - 3; y <= (int)seed_v[i] + 3; y++)
+            for (int x = (int)seed_u[i] - 3; x <= (int)seed_u[i] + 3; x++)
+                rig.depth_mm[(size_t)y * rig.width + x] += 100;
+    double S[3];
+    int n = 0;
+    servo_run_measure(sr, &rig, S, &n);
+    assert_int_equal(n, 10);
+    servo_run_destroy(sr);
+    rig_close(&rig);
+}
+
 static void test_that_below_the_minimum_the_robot_stops_and_the_goal_reports_it(void **state)
 {
     mv_rig rig;
@@ -218,6 +246,7 @@ int main(void)
         cmocka_unit_test(test_that_mavric_reaches_a_goal_on_a_short_run),
         cmocka_unit_test(test_that_oracle_reaches_within_a_centimetre),
         cmocka_unit_test(test_that_a_lost_point_leaves_the_mrcp_on_the_survivors_without_a_jump),
+        cmocka_unit_test(test_that_a_point_whose_depth_jumps_is_dropped),
         cmocka_unit_test(test_that_below_the_minimum_the_robot_stops_and_the_goal_reports_it),
         cmocka_unit_test(test_that_a_servo_step_allocates_nothing),
         cmocka_unit_test(test_that_a_goal_outside_the_image_is_refused_before_moving),
