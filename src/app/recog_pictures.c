@@ -6,7 +6,8 @@
 
 #include "drivers/cv_shim.h"
 
-static const uint8_t WHITE[3] = {255, 255, 255}, RED[3] = {230, 20, 20}, GREEN[3] = {20, 230, 40};
+static const uint8_t WHITE[3] = {255, 255, 255}, RED[3] = {230, 20, 20}, GREEN[3] = {20, 230, 40},
+                     CYAN[3] = {20, 220, 230};
 
 /* Ten distinct link colours (Tableau 10). */
 static const uint8_t LINK[10][3] = {
@@ -89,14 +90,23 @@ mv_status recog_pictures(const char *dir, const uint8_t *rgb0, uint8_t *img, int
     if ((s = save(dir, "fine.png", img, w, h)) != MV_OK && first == MV_OK)
         first = s;
 
-    /* mrcp: top-K in green, their mean in red (frame 0 positions) */
+    /* mrcp: top-K in green, the MRCP in red, and with the tip walk their
+     * mean in cyan joined to it (frame 0 positions) */
+    const int walked = res->tip_dir0[0] != 0 || res->tip_dir0[1] != 0;
     background(img, rgb0, w, h);
     for (int i = 0; i < res->top_n; i++)
         cvshim_draw_circle(img, w, h, res->top[i].u0_px, res->top[i].v0_px, 3, GREEN, 1);
+    if (res->top_n > 0 && walked) {
+        cvshim_draw_line(img, w, h, res->mean0[0], res->mean0[1], res->mrcp0[0], res->mrcp0[1], CYAN, 1);
+        cvshim_draw_circle(img, w, h, res->mean0[0], res->mean0[1], 4, CYAN, 1);
+    }
     if (res->top_n > 0)
         cvshim_draw_circle(img, w, h, res->mrcp0[0], res->mrcp0[1], 5, RED, 1);
     char text[96];
-    snprintf(text, sizeof text, "MRCP (red) = mean of the top %d (green)", res->top_n);
+    if (walked)
+        snprintf(text, sizeof text, "MRCP (red): tip of the surface of the top %d (green), mean (cyan)", res->top_n);
+    else
+        snprintf(text, sizeof text, "MRCP (red) = mean of the top %d (green)", res->top_n);
     cvshim_draw_text(img, w, h, 8, 20, text, WHITE, 0.5);
     if ((s = save(dir, "mrcp.png", img, w, h)) != MV_OK && first == MV_OK)
         first = s;
@@ -116,8 +126,11 @@ mv_status recog_pictures(const char *dir, const uint8_t *rgb0, uint8_t *img, int
         }
         for (int i = 0; i < res->top_n; i++)
             cvshim_draw_circle(img, w, h, (res->top[i].u0_px - x0 + 0.5) * zoom, (res->top[i].v0_px - y0 + 0.5) * zoom, 5, GREEN, 1);
+        if (walked)
+            cvshim_draw_circle(img, w, h, (res->mean0[0] - x0 + 0.5) * zoom, (res->mean0[1] - y0 + 0.5) * zoom, 6, CYAN, 1);
         cvshim_draw_circle(img, w, h, (res->mrcp0[0] - x0 + 0.5) * zoom, (res->mrcp0[1] - y0 + 0.5) * zoom, 8, RED, 1);
-        snprintf(text, sizeof text, "x%d around the MRCP: fine particles, top %d, MRCP", zoom, res->top_n);
+        snprintf(text, sizeof text, "x%d around the MRCP: fine particles, top %d (green)%s, MRCP (red)", zoom,
+                 res->top_n, walked ? ", their mean (cyan)" : "");
         cvshim_draw_text(img, w, h, 8, 20, text, WHITE, 0.5);
         if ((s = save(dir, "mrcp_zoom.png", img, w, h)) != MV_OK && first == MV_OK)
             first = s;
