@@ -66,7 +66,7 @@ static int cmd_reach(int argc, char **argv)
 {
     rig_options o = {0};
     const char *method = "mavric", *goal = NULL;
-    int goals = 9, max_steps = 150, explore_steps = -1, json = 0, quiet = 0, tip = 1;
+    int goals = 9, max_steps = 150, explore_steps = -1, json = 0, quiet = 0, tip = 1, rerecog = -1;
     double radius_cm = 15.0, eta = 0.0;
     const arg_spec specs[] = {
         RIG_ARG_SPECS(o),
@@ -78,6 +78,7 @@ static int cmd_reach(int argc, char **argv)
         {"--explore-steps", ARG_INT, &explore_steps, "N", "self-recognition actions (default: the scenario's)", 0, 1000, 0},
         {"--eta", ARG_DOUBLE, &eta, "X", "servo rate eta (default 0.5)", 0.001, 2, 0},
         {"--tip", ARG_INT, &tip, "0|1", "1: the MRCP is the tip of the top-K particles' surface, found again on every frame (default 1); 0: their mean (the paper's)", 0, 1, 0},
+        {"--rerecog", ARG_INT, &rerecog, "N", "self-recognitions per goal after the tracked points are lost (default 2)", 0, 10, 0},
         {"--quiet", ARG_FLAG, &quiet, 0, "no progress lines", 0, 0, 0},
         {"--json", ARG_FLAG, &json, 0, "print one JSON object with the results as the last line", 0, 0, 0},
         {0},
@@ -136,6 +137,8 @@ static int cmd_reach(int argc, char **argv)
     if (explore_steps >= 0)
         tp.explore.steps = explore_steps;
     tp.recog.tip_extend = tip;
+    if (rerecog >= 0)
+        tp.max_rerecog = rerecog;
     telemetry_run_info(rig.tel, "reach", argc, argv, &rig.sc, rig.width, rig.height, rig.dof, rig.log_frames,
                        tm == TASK_MAVRIC ? &tp.recog : NULL);
     task *t = NULL;

@@ -23,7 +23,10 @@ void task_params_default(const mv_rig *rig, task_params *p)
     p->recog.resp.seed = rig->sc.sim.seed;
     p->recog.seed = rig->sc.sim.seed;
     p->explore = rig->sc.explore;
-    p->max_rerecog = 1;
+    /* Up to two self-recognitions per goal after its points are lost:
+     * no-tool reaching, 20 seeds x 9 goals, ETR 0.917 with one, 0.978 with
+     * two (the bare fingers lose their points on some high goals). */
+    p->max_rerecog = 2;
 }
 
 void task_destroy(task *t)

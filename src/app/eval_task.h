@@ -18,7 +18,7 @@ typedef struct {
     servo_run_params servo;
     recog_params recog;    /* its sizes are set from the rig and the plan by task_create */
     explore_params explore;/* the self-recognition plan (the scenario's by default) */
-    int max_rerecog;       /* self-recognitions after losing the points, per task (1) */
+    int max_rerecog;       /* self-recognitions after losing the points, per goal (2) */
     int progress;          /* progress lines on stderr */
 } task_params;
 

@@ -52,6 +52,7 @@ struct servo_run {
     double off_hist[TIP_HISTORY][3];
     double tip_off[3];     /* the median offset in use */
     double tip_radius;     /* the walk's radius (TIP_RADIUS_MARGIN_PX) */
+    float guess_du[RECOG_MAX_TOP_K], guess_dv[RECOG_MAX_TOP_K]; /* predict_motion */
     /* the other source (Oracle VS) */
     servo_measure_fn fn;
     void *fn_ctx;
@@ -265,6 +266,34 @@ static void update_mrcp(servo_run *sr)
  * one frame has slid off its part onto what lies behind (a thin tool near
  * the camera moves tens of px a step): it is dropped as lost, so that
  * neither S* nor the tip walk follows the table. */
+/* The live points' mean motion over the last frame pair, as every point's
+ * initial guess for the next (servo steps change little from one to the
+ * next): a thin part that moved 15 px is then looked for where it went, not
+ * where it was, which the table behind it would win at the coarse levels.
+ * 0 when there is no last pair. */
+static int predict_motion(servo_run *sr)
+{
+    const trackset *ts = &sr->ts;
+    const int t = ts->frames - 1;
+    if (t < 1)
+        return 0;
+    double du = 0, dv = 0;
+    int n = 0;
+    for (int i = 0; i < ts->n; i++)
+        if (ts->alive[i]) {
+            du += trackset_u(ts, i)[t] - trackset_u(ts, i)[t - 1];
+            dv += trackset_v(ts, i)[t] - trackset_v(ts, i)[t - 1];
+            n++;
+        }
+    if (n == 0)
+        return 0;
+    for (int i = 0; i < ts->n; i++) {
+        sr->guess_du[i] = (float)(du / n);
+        sr->guess_dv[i] = (float)(dv / n);
+    }
+    return 1;
+}
+
 static void drop_depth_jumps(servo_run *sr)
 {
     trackset *ts = &sr->ts;
@@ -411,10 +440,12 @@ mv_status servo_run_measure(servo_run *sr, const mv_rig *rig, double S[3], int *
         const int nxt = sr->cur ^ 1;
         if ((s = take_frame(sr, rig, nxt)) != MV_OK)
             return s;
+        const int guess = predict_motion(sr);
         if (sr->ts.frames >= LIVE_FRAMES)
             trackset_keep_last(&sr->ts);
         mv_image_u16 dv = depth_view(sr, nxt);
-        if ((s = trackset_advance(&sr->ts, &sr->lk, &sr->pyr[sr->cur], &sr->pyr[nxt], &dv)) != MV_OK)
+        if ((s = trackset_advance_guess(&sr->ts, &sr->lk, &sr->pyr[sr->cur], &sr->pyr[nxt], &dv,
+                                        guess ? sr->guess_du : NULL, guess ? sr->guess_dv : NULL)) != MV_OK)
             return s;
         sr->cur = nxt;
         drop_depth_jumps(sr);
