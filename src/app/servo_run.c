@@ -5,6 +5,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "common/mv_median.h"
 #include "recog/tip.h"
 #include "track/lk.h"
 #include "track/pyramid.h"
@@ -307,17 +308,6 @@ static void drop_depth_jumps(servo_run *sr)
     }
 }
 
-static double median_of(double *x, int n) /* sorts x: n <= TIP_HISTORY */
-{
-    for (int i = 1; i < n; i++)
-        for (int j = i; j > 0 && x[j - 1] > x[j]; j--) {
-            double t = x[j];
-            x[j] = x[j - 1];
-            x[j - 1] = t;
-        }
-    return n % 2 ? x[n / 2] : 0.5 * (x[n / 2 - 1] + x[n / 2]);
-}
-
 /* With tip_on, the walk on this frame's depth along the offset in use; its
  * tip - Sm joins the history, and S* = Sm + the history's median. */
 static void place_tip(servo_run *sr, int slot)
@@ -347,7 +337,7 @@ static void place_tip(servo_run *sr, int slot)
             double x[TIP_HISTORY];
             for (int j = 0; j < sr->n_off; j++)
                 x[j] = sr->off_hist[j][k];
-            sr->tip_off[k] = median_of(x, sr->n_off);
+            sr->tip_off[k] = mv_median_sort(x, sr->n_off);
         }
     }
     for (int k = 0; k < 3; k++)

@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "common/mv_limits.h"
+#include "common/mv_median.h"
 #include "recog/mrcp.h"
 #include "recog/recog_internal.h"
 
@@ -339,17 +340,6 @@ mv_status recog_add_action(recog *r, const double *vel_rad_s, int dof)
     return MV_OK;
 }
 
-static double median_of(double *v, int n)
-{
-    for (int i = 1; i < n; i++) /* insertion sort: n <= RECOG_MAX_TOP_K */
-        for (int j = i; j > 0 && v[j - 1] > v[j]; j--) {
-            double t = v[j];
-            v[j] = v[j - 1];
-            v[j - 1] = t;
-        }
-    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
 /* Drops from top[] the particles far from the others: a rigid link ties
  * many particles at nearly the same score, and a few of them, far from the
  * rest, would pull the mean off the end-effector. Returns the count kept. */
@@ -363,10 +353,10 @@ static int trim_top(recog_particle *top, int n, double trim, int *trimmed)
         a[i] = top[i].u_px;
         b[i] = top[i].v_px;
     }
-    double mu = median_of(a, n), mv = median_of(b, n);
+    double mu = mv_median_sort(a, n), mv = mv_median_sort(b, n);
     for (int i = 0; i < n; i++)
         a[i] = dist[i] = hypot(top[i].u_px - mu, top[i].v_px - mv);
-    double md = median_of(a, n), limit = trim * md > 3.0 ? trim * md : 3.0;
+    double md = mv_median_sort(a, n), limit = trim * md > 3.0 ? trim * md : 3.0;
     int k = 0;
     for (int i = 0; i < n; i++)
         if (dist[i] <= limit)
