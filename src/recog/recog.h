@@ -12,7 +12,9 @@
  *   fine stage:   a grid_side x grid_side grid around each of the best
  *                 `candidates` coarse particles, re-tracked on the same
  *                 stored frames and scored again;
- *   MRCP:         the mean (u, v, depth) of the top_k scored particles;
+ *   MRCP:         the mean (u, v, depth) of the top_k scored particles,
+ *                 moved with tip_extend to the tip of the surface they are
+ *                 on in the depth image (recog/tip.h);
  *   control points: coarse particles scoring above a threshold whose 2-D
  *                 position variance passes the outlier test; links: K-means
  *                 on their position histories.
