@@ -395,8 +395,7 @@ static void mrcp_of(const recog_particle *top, int n, double first[3], double la
  * along the direction from the best coarse particles' mean to it. mrcp[]
  * is left as the mean when there is no depth, the direction is shorter
  * than 2 px (the body's centre on the MRCP) or the walk finds nothing. */
-static void extend_to_tip(recog *r, const recog_result *res, int t, double mrcp[3], double dir_out[2],
-                          int *region_px)
+static void extend_to_tip(recog *r, const recog_result *res, int t, double mrcp[3], double dir_out[2])
 {
     mv_image_u16 d = frame_store_depth(&r->frames, t);
     if (!d.data || res->top_n < 1)
@@ -415,15 +414,13 @@ static void extend_to_tip(recog *r, const recog_result *res, int t, double mrcp[
         v[i] = first ? res->top[i].v0_px : res->top[i].v_px;
     }
     double dir[2] = {mrcp[0] - ru / nref, mrcp[1] - rv / nref}, tip[3];
-    if (hypot(dir[0], dir[1]) < 2.0 || tip_find(&r->tip, &d, u, v, res->top_n, dir, 0, tip, region_px) != MV_OK)
+    if (hypot(dir[0], dir[1]) < 2.0 || tip_find(&r->tip, &d, u, v, res->top_n, dir, 0, tip, NULL) != MV_OK)
         return;
     /* The servo's direction: towards where the tip was found, or the
      * body's when the tip is the mean itself. */
     double moved = hypot(tip[0] - mrcp[0], tip[1] - mrcp[1]), dl = hypot(dir[0], dir[1]);
-    if (dir_out) {
-        dir_out[0] = moved > 1.0 ? (tip[0] - mrcp[0]) / moved : dir[0] / dl;
-        dir_out[1] = moved > 1.0 ? (tip[1] - mrcp[1]) / moved : dir[1] / dl;
-    }
+    dir_out[0] = moved > 1.0 ? (tip[0] - mrcp[0]) / moved : dir[0] / dl;
+    dir_out[1] = moved > 1.0 ? (tip[1] - mrcp[1]) / moved : dir[1] / dl;
     memcpy(mrcp, tip, sizeof tip);
 }
 
@@ -504,8 +501,8 @@ mv_status recog_run(recog *r, recog_result *out)
     memcpy(out->mrcp0, out->mean0, sizeof out->mrcp0);
     memcpy(out->mrcp, out->mean, sizeof out->mrcp);
     if (r->p.tip_extend) {
-        extend_to_tip(r, out, 0, out->mrcp0, out->tip_dir0, NULL);
-        extend_to_tip(r, out, frames - 1, out->mrcp, out->tip_dir, &out->tip_region_px);
+        extend_to_tip(r, out, 0, out->mrcp0, out->tip_dir0);
+        extend_to_tip(r, out, frames - 1, out->mrcp, out->tip_dir);
     }
 
     return recog_control_points(r, r->coarse, n_coarse, out);

@@ -146,7 +146,6 @@ typedef struct {
     double tip_dir0[2], tip_dir[2]; /* frame 0 and the last frame: unit direction from the mean
                                       towards the MRCP (the servo carries it on); zero when the MRCP
                                       is the mean (no tip_extend, or no surface found) */
-    int tip_region_px;             /* last frame: pixels of the surface walked (0 without it) */
     int n_control;                 /* control points: coarse particles with cluster >= 0 */
     int n_clusters;                /* links found */
     int outliers;                  /* above the threshold but discarded by the variance test */

@@ -151,18 +151,13 @@ static mv_status walk(tip_finder *tf, const mv_image_u16 *depth, const float *u,
     return *count > 0 ? MV_OK : MV_ERR_STATE;
 }
 
-static int check_call(const tip_finder *tf, const mv_image_u16 *depth, const float *u, const float *v)
-{
-    return tf && tf->seen && depth && depth->data && u && v && depth->width <= tf->max_width &&
-           depth->height <= tf->max_height;
-}
-
 mv_status tip_find(tip_finder *tf, const mv_image_u16 *depth, const float *u, const float *v, int n,
                    const double dir[2], double radius_px, double tip[3], int *region_px)
 {
     if (region_px)
         *region_px = 0;
-    if (!check_call(tf, depth, u, v) || !dir || !tip)
+    if (!tf || !tf->seen || !depth || !depth->data || !u || !v || !dir || !tip || depth->width > tf->max_width ||
+        depth->height > tf->max_height)
         return MV_FAIL(MV_ERR_ARG, "tip: need a finder, a depth image within its size, particles and outputs");
     const double dn = hypot(dir[0], dir[1]);
     if (n < 1 || !(dn > 0))
@@ -204,35 +199,5 @@ mv_status tip_find(tip_finder *tf, const mv_image_u16 *depth, const float *u, co
     unmark(tf, tail);
     if (region_px)
         *region_px = tail;
-    return s;
-}
-
-mv_status tip_depth_at(tip_finder *tf, const mv_image_u16 *depth, const float *u, const float *v, int n,
-                       const double at[2], double near_px, double radius_px, double *depth_mm)
-{
-    if (!check_call(tf, depth, u, v) || !at || !depth_mm)
-        return MV_FAIL(MV_ERR_ARG, "tip: need a finder, a depth image within its size, particles and outputs");
-    if (n < 1)
-        return MV_ERR_STATE;
-    const int w = depth->width;
-    double cu, cv;
-    int tail = 0;
-    mv_status s = walk(tf, depth, u, v, n, radius_px, &cu, &cv, &tail);
-    if (s == MV_OK) {
-        uint16_t near[TIP_MAX_BAND];
-        int nd = 0;
-        for (int i = 0; i < tail && nd < TIP_MAX_BAND; i++) {
-            const int x = tf->queue[i] % w, y = tf->queue[i] / w;
-            if ((x - at[0]) * (x - at[0]) + (y - at[1]) * (y - at[1]) <= near_px * near_px)
-                near[nd++] = depth->data[(size_t)y * depth->stride + x];
-        }
-        if (nd == 0) {
-            s = MV_ERR_STATE;
-        } else {
-            sort_u16(near, nd);
-            *depth_mm = nd % 2 ? near[nd / 2] : 0.5 * (near[nd / 2 - 1] + near[nd / 2]);
-        }
-    }
-    unmark(tf, tail);
     return s;
 }

@@ -70,10 +70,4 @@ void tip_destroy(tip_finder *tf); /* accepts NULL and a zeroed finder */
 mv_status tip_find(tip_finder *tf, const mv_image_u16 *depth, const float *u, const float *v, int n,
                    const double dir[2], double radius_px, double tip[3], int *region_px);
 
-/* The median depth of the surface's pixels within near_px of `at` (u, v
- * px), the surface walked as tip_find does: the depth of a tip placed by
- * other means. MV_ERR_STATE (not logged) when none is that near. */
-mv_status tip_depth_at(tip_finder *tf, const mv_image_u16 *depth, const float *u, const float *v, int n,
-                       const double at[2], double near_px, double radius_px, double *depth_mm);
-
 #endif
