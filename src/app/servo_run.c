@@ -308,13 +308,10 @@ static void drop_depth_jumps(servo_run *sr)
     }
 }
 
-/* With tip_on, the walk on this frame's depth along the offset in use; its
- * tip - Sm joins the history, and S* = Sm + the history's median. */
-static void place_tip(servo_run *sr, int slot)
+/* The walk on this frame's depth along the offset in use: its tip - Sm
+ * joins the history, and the offset in use becomes the history's median. */
+static void walk_offset(servo_run *sr, int slot)
 {
-    memcpy(sr->S, sr->Sm, sizeof sr->S);
-    if (!sr->tip_on)
-        return;
     const trackset *ts = &sr->ts;
     const int t = ts->frames - 1;
     float u[RECOG_MAX_TOP_K], v[RECOG_MAX_TOP_K];
@@ -327,19 +324,29 @@ static void place_tip(servo_run *sr, int slot)
         }
     mv_image_u16 dv = depth_view(sr, slot);
     double tip[3];
-    if (n > 0 && !sr->tip_held && tip_find(&sr->tip, &dv, u, v, n, sr->tip_off, sr->tip_radius, tip, NULL) == MV_OK) {
-        for (int k = 0; k < 3; k++)
-            sr->off_hist[sr->next_off][k] = tip[k] - sr->Sm[k];
-        sr->next_off = (sr->next_off + 1) % TIP_HISTORY;
-        if (sr->n_off < TIP_HISTORY)
-            sr->n_off++;
-        for (int k = 0; k < 3; k++) {
-            double x[TIP_HISTORY];
-            for (int j = 0; j < sr->n_off; j++)
-                x[j] = sr->off_hist[j][k];
-            sr->tip_off[k] = mv_median_sort(x, sr->n_off);
-        }
+    if (n == 0 || tip_find(&sr->tip, &dv, u, v, n, sr->tip_off, sr->tip_radius, tip, NULL) != MV_OK)
+        return;
+    for (int k = 0; k < 3; k++)
+        sr->off_hist[sr->next_off][k] = tip[k] - sr->Sm[k];
+    sr->next_off = (sr->next_off + 1) % TIP_HISTORY;
+    if (sr->n_off < TIP_HISTORY)
+        sr->n_off++;
+    for (int k = 0; k < 3; k++) {
+        double x[TIP_HISTORY];
+        for (int j = 0; j < sr->n_off; j++)
+            x[j] = sr->off_hist[j][k];
+        sr->tip_off[k] = mv_median_sort(x, sr->n_off);
     }
+}
+
+/* S* = Sm, or with tip_on Sm + the tip's offset, walked again unless held. */
+static void place_tip(servo_run *sr, int slot)
+{
+    memcpy(sr->S, sr->Sm, sizeof sr->S);
+    if (!sr->tip_on)
+        return;
+    if (!sr->tip_held)
+        walk_offset(sr, slot);
     for (int k = 0; k < 3; k++)
         sr->S[k] = sr->Sm[k] + sr->tip_off[k];
 }
