@@ -47,6 +47,19 @@ static int seed_near_ee(servo_run *sr, mv_rig *rig, const double *tip_dir)
     return servo_run_seed(sr, rig, u, v, 15, tip_dir);
 }
 
+/* The default cell, a servo loop with the default parameters, one frame
+ * grabbed and the live set seeded near the end-effector (seed_near_ee). */
+static servo_run *open_seeded(mv_rig *rig, const double *tip_dir)
+{
+    assert_int_equal(open_rig(rig, "scenarios/default.ini"), 0);
+    servo_run_params p = servo_run_params_default();
+    servo_run *sr = NULL;
+    assert_int_equal(servo_run_create(&p, rig, &sr), MV_OK);
+    assert_int_equal(rig_grab(rig), MV_OK);
+    assert_int_equal(seed_near_ee(sr, rig, tip_dir), MV_OK);
+    return sr;
+}
+
 /* Stopped: the last command was zero. The simulator draws its additive
  * actuation noise on every command, a zero one too, so "zero" is within
  * four of its standard deviations, far below any servo action (probes are
@@ -106,12 +119,7 @@ static void test_that_oracle_reaches_within_a_centimetre(void **state)
 static void test_that_a_lost_point_leaves_the_mrcp_on_the_survivors_without_a_jump(void **state)
 {
     mv_rig rig;
-    assert_int_equal(open_rig(&rig, "scenarios/default.ini"), 0);
-    servo_run_params p = servo_run_params_default();
-    servo_run *sr = NULL;
-    assert_int_equal(servo_run_create(&p, &rig, &sr), MV_OK);
-    assert_int_equal(rig_grab(&rig), MV_OK);
-    assert_int_equal(seed_near_ee(sr, &rig, NULL), MV_OK);
+    servo_run *sr = open_seeded(&rig, NULL);
     double S0[3], S1[3];
     int n;
     servo_run_last(sr, S0, &n);
@@ -134,12 +142,7 @@ static void test_that_a_lost_point_leaves_the_mrcp_on_the_survivors_without_a_ju
 static void test_that_a_point_whose_depth_jumps_is_dropped(void **state)
 {
     mv_rig rig;
-    assert_int_equal(open_rig(&rig, "scenarios/default.ini"), 0);
-    servo_run_params p = servo_run_params_default();
-    servo_run *sr = NULL;
-    assert_int_equal(servo_run_create(&p, &rig, &sr), MV_OK);
-    assert_int_equal(rig_grab(&rig), MV_OK);
-    assert_int_equal(seed_near_ee(sr, &rig, NULL), MV_OK);
+    servo_run *sr = open_seeded(&rig, NULL);
     /* The arm holds still; on the next frame five of the points read
      * 100 mm deeper (a 7 x 7 patch around each). */
     assert_int_equal(rig_grab(&rig), MV_OK);
@@ -158,12 +161,7 @@ static void test_that_a_point_whose_depth_jumps_is_dropped(void **state)
 static void test_that_below_the_minimum_the_robot_stops_and_the_goal_reports_it(void **state)
 {
     mv_rig rig;
-    assert_int_equal(open_rig(&rig, "scenarios/default.ini"), 0);
-    servo_run_params p = servo_run_params_default();
-    servo_run *sr = NULL;
-    assert_int_equal(servo_run_create(&p, &rig, &sr), MV_OK);
-    assert_int_equal(rig_grab(&rig), MV_OK);
-    assert_int_equal(seed_near_ee(sr, &rig, NULL), MV_OK);
+    servo_run *sr = open_seeded(&rig, NULL);
     double S[3];
     servo_run_last(sr, S, NULL);
     double G[3] = {S[0] + 60, S[1] - 40, S[2]};
@@ -183,14 +181,9 @@ static void test_that_below_the_minimum_the_robot_stops_and_the_goal_reports_it(
 static void test_that_a_servo_step_allocates_nothing(void **state)
 {
     mv_rig rig;
-    assert_int_equal(open_rig(&rig, "scenarios/default.ini"), 0);
-    servo_run_params p = servo_run_params_default();
-    servo_run *sr = NULL;
-    assert_int_equal(servo_run_create(&p, &rig, &sr), MV_OK);
-    assert_int_equal(rig_grab(&rig), MV_OK);
     /* With a tip direction: S* is the walked tip, every step walks again. */
     const double down[2] = {0.0, 1.0};
-    assert_int_equal(seed_near_ee(sr, &rig, down), MV_OK);
+    servo_run *sr = open_seeded(&rig, down);
     double S[3];
     servo_run_last(sr, S, NULL);
     double G[3] = {S[0] - 50, S[1] - 30, S[2] + 20};
