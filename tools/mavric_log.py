@@ -24,6 +24,13 @@ CHANNEL_TYPES = {
     "MAVRIC_CONTROL_POINTS": "control_points_t",
 }
 
+# Earlier versions of a channel's message, for logs written before a field
+# was added: (type, the new fields' values in such a log). A log in one of
+# them is read as the current type with those values.
+OLD_TYPES = {
+    "MAVRIC_SERVO": [("servo_step_v1_t", {"point_kind": 0, "point_link": -1})],
+}
+
 
 class LogError(Exception):
     pass
@@ -104,14 +111,25 @@ def read(path, decode=True, skip=()):
             tname = CHANNEL_TYPES.get(ev.channel)
             msg = None
             if decode and tname and ev.channel not in skip:
-                cls = getattr(mavric, tname)
+                cls, added = getattr(mavric, tname), None
                 if ev.data[:8] != cls._get_packed_fingerprint():
-                    raise LogError("%s: event %d on %s is not this build's mavric.%s (another version of the "
-                                   "message types)" % (path, len(events), ev.channel, tname))
+                    for old_name, fields in OLD_TYPES.get(ev.channel, []):
+                        old = getattr(mavric, old_name, None)
+                        if old is not None and ev.data[:8] == old._get_packed_fingerprint():
+                            cls, added = old, fields
+                            break
+                    else:
+                        raise LogError("%s: event %d on %s is not this build's mavric.%s (another version of the "
+                                       "message types)" % (path, len(events), ev.channel, tname))
                 try:
                     msg = cls.decode(ev.data)
                 except Exception as e:  # struct.error on short data
                     raise LogError("%s: event %d on %s does not decode: %s" % (path, len(events), ev.channel, e))
+                if added:
+                    new = getattr(mavric, tname)()
+                    for k in new.__slots__:
+                        setattr(new, k, added[k] if k in added else getattr(msg, k))
+                    msg = new
             events.append(Event(ev.channel, t - t0, len(ev.data), msg, tname))
     except LogError:
         raise

@@ -9,8 +9,10 @@
 #include "app/commands.h"
 #include "app/goal_listen.h"
 #include "app/json.h"
+#include "app/recog_pictures.h"
 #include "app/rig.h"
 #include "eval/eval_oracle.h"
+#include "eval/eval_point.h"
 #include "eval/eval_reach.h"
 
 static void print_json(const mv_rig *rig, const char *method, const ctl_task *t, ctl_between between,
@@ -66,6 +68,85 @@ static void print_table(const char *method, const eval_reach_result *r)
                ctl_end_str(r->res[k].end), r->error_cm[k]);
     printf("%s: median error %.2f cm, ETR %.2f (%d goals)\n", method, r->median_error_cm,
            r->etr, r->n);
+}
+
+/* --point link:N or U,V: the goals are poses the point reached in the
+ * simulator (eval/eval_point.h). */
+static void print_point_json(const mv_rig *rig, const char *point, const ctl_task *t, const eval_point_result *r)
+{
+    printf("{\"command\":\"reach\",\"scenario\":");
+    json_string(stdout, rig->sc.path);
+    printf(",\"seed\":%llu,\"method\":\"mavric\",\"point\":", (unsigned long long)rig->sc.sim.seed);
+    json_string(stdout, point);
+    printf(",\"link\":%d,\"links\":%d,\"particles\":%d,\"anchored_on_arm\":%d,\"goals\":%d,\"median_error_cm\":",
+           r->link, r->links, r->particles, r->anchored_on_arm, r->n);
+    json_number(stdout, r->median_error_cm);
+    printf(",\"etr\":");
+    json_number(stdout, r->etr);
+    printf(",\"errors_cm\":[");
+    for (int k = 0; k < r->n; k++) {
+        printf(k ? "," : "");
+        json_number(stdout, r->error_cm[k]);
+    }
+    printf("],\"goal_dist_cm\":[");
+    for (int k = 0; k < r->n; k++) {
+        printf(k ? "," : "");
+        json_number(stdout, r->goal_dist_cm[k]);
+    }
+    printf("],\"steps\":[");
+    for (int k = 0; k < r->n; k++)
+        printf("%s%d", k ? "," : "", r->res[k].steps);
+    printf("],\"ends\":[");
+    for (int k = 0; k < r->n; k++) {
+        printf(k ? "," : "");
+        json_string(stdout, ctl_end_str(r->res[k].end));
+    }
+    printf("],\"final_err_px\":[");
+    for (int k = 0; k < r->n; k++) {
+        printf(k ? "," : "");
+        json_number(stdout, r->res[k].err_px);
+    }
+    printf("],\"recognitions\":%d,\"eta\":%g,\"between\":\"reset\",\"out\":", t->recognitions,
+           t->p.servo.servo.eta);
+    json_string(stdout, rig->run_dir);
+    printf(",\"ms\":%.1f}\n", r->ms);
+}
+
+static void print_point_table(const char *point, const eval_point_result *r)
+{
+    printf("goal  goal_u   goal_v  goal_mm  dist_cm  steps  end            error_cm\n");
+    for (int k = 0; k < r->n; k++)
+        printf("%4d  %7.1f  %7.1f  %7.1f  %7.2f  %5d  %-13s  %8.2f\n", k, r->goal[k].cam[0], r->goal[k].cam[1],
+               r->goal[k].cam[2], r->goal_dist_cm[k], r->res[k].steps, ctl_end_str(r->res[k].end), r->error_cm[k]);
+    printf("point %s (link %d of %d): median error %.2f cm, ETR %.2f (%d goals)\n", point, r->link, r->links,
+           r->median_error_cm, r->etr, r->n);
+}
+
+/* links.png in the run directory, on the first exploration frame (grey),
+ * with the point's particles in red. */
+typedef struct {
+    const mv_rig *rig;
+} links_ctx;
+
+static void draw_links(void *ctx, const ctl_task *t)
+{
+    const mv_rig *rig = ((const links_ctx *)ctx)->rig;
+    const int w = rig->cell.width, h = rig->cell.height;
+    const frame_store *fs = recog_frames(t->rec);
+    if (!fs || frame_store_count(fs) < 1)
+        return;
+    uint8_t *rgb = malloc((size_t)w * h * 3), *scratch = malloc((size_t)w * h * 3);
+    mv_image_u8 g = frame_store_grey(fs, 0);
+    if (rgb && scratch && g.width == w && g.height == h) {
+        for (int y = 0; y < h; y++)
+            for (int x = 0; x < w; x++)
+                memset(rgb + 3 * ((size_t)y * w + x), g.data[(size_t)y * g.stride + x], 3);
+        if (recog_links_picture(rig->run_dir, rgb, scratch, w, h, t->rec, &t->res, t->p.recog.top_k, &t->point0) !=
+            MV_OK)
+            fprintf(stderr, "mavric: reach: could not write links.png in %s\n", rig->run_dir);
+    }
+    free(rgb);
+    free(scratch);
 }
 
 /* U,V (an image-plane goal) or U,V,MM (a 3-D one): the count of numbers, or 0. */
@@ -138,7 +219,7 @@ static int accept_goals(mv_rig *rig, ctl_task *t, goal_listener *gl, double wait
 static int cmd_reach(int argc, char **argv)
 {
     rig_options o = {0};
-    const char *method = "mavric", *goal = NULL, *between = NULL;
+    const char *method = "mavric", *goal = NULL, *between = NULL, *point = "mrcp";
     int goals = 9, max_steps = 150, explore_steps = -1, json = 0, quiet = 0, tip = 1, rerecog = -1;
     int goals_given = 0, radius_given = 0, accept = 0;
     const char *goal_url = NULL;
@@ -154,6 +235,7 @@ static int cmd_reach(int argc, char **argv)
         {"--goal", ARG_STRING, &goal, "U,V[,MM]", "one goal in the camera instead of the set: pixels, and depth in mm for a 3-D goal", 0, 0, 0},
         {"--explore-steps", ARG_INT, &explore_steps, "N", "self-recognition actions (default: the scenario's)", 0, 1000, 0},
         {"--eta", ARG_DOUBLE, &eta, "X", "servo rate eta (default 0.5)", 0.001, 2, 0},
+        {"--point", ARG_STRING, &point, "P", "the point servoed: mrcp (default), link:N (the control point of discovered link N, numbered from the base 0 to the end; negative from the end: link:-1 is the last) or U,V (the particles nearest that pixel of the first frame); see links.png in the run directory", 0, 0, 0},
         {"--tip", ARG_INT, &tip, "0|1", "1: the MRCP is the tip of the top-K particles' surface, found again on every frame (default 1); 0: their mean (the paper's)", 0, 1, 0},
         {"--rerecog", ARG_INT, &rerecog, "N", "self-recognitions per goal after the tracked points are lost (default 2)", 0, 10, 0},
         {"--accept-goals", ARG_FLAG, &accept, 0, "after self-recognition, reach each goal sent on MAVRIC_GOAL (off by default: nothing listens without it)", 0, 0, 0},
@@ -182,6 +264,21 @@ static int cmd_reach(int argc, char **argv)
     const int oracle = !strcmp(method, "oracle");
     if (!oracle && strcmp(method, "mavric")) {
         fprintf(stderr, "mavric: reach: --method must be mavric or oracle, got '%s'\n", method);
+        return 2;
+    }
+    ctl_point_spec pspec;
+    if (ctl_point_parse(point, &pspec) != 0) {
+        fprintf(stderr, "mavric: reach: --point must be mrcp, link:N (an integer) or U,V (pixels), got '%s'\n", point);
+        return 2;
+    }
+    const int any_point = pspec.kind != CTL_POINT_MRCP;
+    if (any_point && oracle) {
+        fprintf(stderr, "mavric: reach: --point %s: Oracle VS servos the true end-effector only\n", point);
+        return 2;
+    }
+    if (any_point && radius_given) {
+        fprintf(stderr, "mavric: reach: --point %s: the goals are poses the point reaches, not a radius: no "
+                        "--radius-cm\n", point);
         return 2;
     }
     eval_reach_options ro = {.goals = goals, .radius_m = radius_cm / 100.0};
@@ -256,6 +353,15 @@ static int cmd_reach(int argc, char **argv)
     }
     if (between_given >= 0)
         ro.between = (ctl_between)between_given;
+    /* The point's goal set is made by driving the simulated arm and
+     * resetting it: the ideal cell only. */
+    const int point_set = any_point && !ro.has_goal && !accept;
+    if (point_set && ro.between != CTL_BETWEEN_RESET) {
+        fprintf(stderr, "mavric: reach: --point %s: its goal set is evaluated with --between reset on the simulated "
+                        "ideal cell (velocity servos); give --goal U,V[,MM] otherwise\n", point);
+        rig_close(&rig);
+        return 2;
+    }
     const double probe[3] = {ro.goal[0], ro.goal[1], ro.goal_2d ? 1.0 : ro.goal[2]};
     if (ro.has_goal && !eval_goal_in_image(rig.cell.width, rig.cell.height, probe, 0.0)) {
         fprintf(stderr, "mavric: reach: --goal %s lies outside the %dx%d image or has no depth (robot not moved)\n",
@@ -285,6 +391,7 @@ static int cmd_reach(int argc, char **argv)
     tp.recog.tip_extend = tip;
     if (rerecog >= 0)
         tp.max_rerecog = rerecog;
+    tp.point = pspec;
     telemetry_run_info(rig.tel, "reach", argc, argv, &rig.sc, rig.cell.width, rig.cell.height, rig.cell.dof,
                        rig.log_frames, oracle ? NULL : &tp.recog);
     if (accept)
@@ -299,6 +406,32 @@ static int cmd_reach(int argc, char **argv)
         goal_listener_close(gl);
         rig_close(&rig);
         return st;
+    }
+    if (point_set) {
+        eval_point_options po;
+        eval_point_options_default(&po);
+        po.goals = goals;
+        po.seed = rig.sc.sim.seed;
+        links_ctx lc = {&rig};
+        po.recognised = draw_links;
+        po.ctx = &lc;
+        eval_point_result pr;
+        if (s == MV_OK)
+            s = eval_point(t, &rig.cell, &rig.world, &po, &pr);
+        int status = 0;
+        if (s != MV_OK) {
+            fprintf(stderr, "mavric: reach: --point %s: stopped: %s (robot stopped)\n", point, mv_status_str(s));
+            status = s == MV_ERR_ARG ? 2 : 1;
+        } else {
+            if (!json || !quiet)
+                print_point_table(point, &pr);
+            if (json)
+                print_point_json(&rig, point, t, &pr);
+        }
+        telemetry_phase(rig.tel, rig_time_s(&rig), "done", status ? "fault" : "ok");
+        ctl_task_destroy(t);
+        rig_close(&rig);
+        return status;
     }
     if (s == MV_OK)
         s = eval_reach(t, &rig.cell, &rig.world, &ro, &res);

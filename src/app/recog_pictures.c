@@ -136,19 +136,54 @@ mv_status recog_pictures(const char *dir, const uint8_t *rgb0, uint8_t *img, int
             first = s;
     }
 
-    /* links: control points and their tracks, a colour per link */
+    if ((s = recog_links_picture(dir, rgb0, img, w, h, rec, res, recog_get_params(rec)->top_k, NULL)) != MV_OK &&
+        first == MV_OK)
+        first = s;
+    return first;
+}
+
+mv_status recog_links_picture(const char *dir, const uint8_t *rgb0, uint8_t *img, int w, int h, const recog *rec,
+                              const recog_result *res, int top_k, const ctl_point_set *chosen)
+{
+    const trackset *ts1 = recog_tracks(rec, 1);
+    ctl_link links[CTL_POINT_MAX_LINKS];
+    const int nl = ctl_point_links(res, top_k, links, CTL_POINT_MAX_LINKS);
+    /* control points and their tracks, a colour per link (by its number;
+     * grey: a cluster too small to be numbered) */
     background(img, rgb0, w, h);
+    static const uint8_t SMALL[3] = {90, 90, 90};
     for (int i = 0; i < res->particles_coarse; i++) {
         const recog_particle *p = &res->coarse[i];
         if (p->cluster < 0)
             continue;
-        const uint8_t *lc = LINK[p->cluster % 10];
-        track_line(img, w, h, ts1, p->track, frames, lc);
+        const uint8_t *lc = SMALL;
+        for (int l = 0; l < nl; l++)
+            if (links[l].cluster == p->cluster)
+                lc = LINK[l % 10];
+        track_line(img, w, h, ts1, p->track, res->frames, lc);
         cvshim_draw_circle(img, w, h, p->u0_px, p->v0_px, 3, lc, 1);
     }
-    snprintf(text, sizeof text, "%d control points in %d links", res->n_control, res->n_clusters);
+    /* each link's control point ringed in white with its number */
+    char text[128];
+    for (int l = 0; l < nl; l++) {
+        cvshim_draw_circle(img, w, h, links[l].u0, links[l].v0, 6, WHITE, 0);
+        snprintf(text, sizeof text, "%d", l);
+        cvshim_draw_text(img, w, h, (int)lround(links[l].u0) + 8, (int)lround(links[l].v0) - 6, text, WHITE, 0.5);
+    }
+    if (chosen && chosen->n > 0) {
+        double u = 0, v = 0;
+        for (int i = 0; i < chosen->n; i++) {
+            cvshim_draw_circle(img, w, h, chosen->u0[i], chosen->v0[i], 2, RED, 1);
+            u += chosen->u0[i] / chosen->n;
+            v += chosen->v0[i] / chosen->n;
+        }
+        cvshim_draw_circle(img, w, h, u, v, 9, RED, 0);
+        snprintf(text, sizeof text, "%d links, numbered from the base (0) to the end (%d); servoed: link %d (red)", nl,
+                 nl - 1, chosen->link);
+    } else {
+        snprintf(text, sizeof text, "%d control points in %d links, numbered from the base (0) to the end (%d)",
+                 res->n_control, nl, nl - 1);
+    }
     cvshim_draw_text(img, w, h, 8, 20, text, WHITE, 0.5);
-    if ((s = save(dir, "links.png", img, w, h)) != MV_OK && first == MV_OK)
-        first = s;
-    return first;
+    return save(dir, "links.png", img, w, h);
 }

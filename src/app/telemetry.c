@@ -202,6 +202,8 @@ void telemetry_servo_step(mv_telemetry *t, double time_s, const telemetry_servo 
         .verdict = (int8_t)s->verdict,
         .reinits = s->reinits,
         .points_tracked = s->points_tracked,
+        .point_kind = (int8_t)s->point_kind,
+        .point_link = s->point_link,
     };
     PUBLISH(t, servo_step_t, "MAVRIC_SERVO", &m);
 }

@@ -15,6 +15,7 @@ struct ctl_servo {
     void *fn_ctx;
     double fn_S[3];       /* its last measurement */
     int fn_points;
+    int point_kind, point_link; /* what S* is, for the reports */
 };
 
 ctl_servo_params ctl_servo_params_default(void)
@@ -83,6 +84,7 @@ mv_status ctl_servo_create(const ctl_servo_params *p, const ctl_cell *cell, ctl_
         return MV_FAIL(MV_ERR_NOMEM, "no memory for the servo loop");
     sr->p = *p;
     sr->dof = cell->dof;
+    sr->point_link = -1;
     /* Read once here, never per step. */
     sr->trace = p->trace || getenv("MV_SERVO_TRACE") != NULL;
     servo_params sp = p->servo;
@@ -169,6 +171,14 @@ void ctl_servo_hold_tip(ctl_servo *sr, int hold)
         ctl_live_hold_tip(sr->live, hold);
 }
 
+void ctl_servo_set_point(ctl_servo *sr, int kind, int link)
+{
+    if (sr) {
+        sr->point_kind = kind;
+        sr->point_link = link;
+    }
+}
+
 void ctl_servo_lose_point(ctl_servo *sr, int i)
 {
     if (sr)
@@ -205,6 +215,8 @@ static void report(const ctl_cell *cell, const ctl_servo *sr, int step, int goal
         .verdict = (int)v,
         .reinits = c->reinits,
         .points_tracked = n_points,
+        .point_kind = sr->point_kind,
+        .point_link = sr->point_link,
     };
     cell->sink.servo_step(cell->sink.ctx, ctl_time_s(cell), &r);
 }

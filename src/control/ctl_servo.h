@@ -97,6 +97,10 @@ mv_status ctl_servo_goal(ctl_servo *sr, ctl_cell *cell, const double *G, int goa
  * hardly turns and a re-measured offset would only add its jitter. */
 void ctl_servo_hold_tip(ctl_servo *sr, int hold);
 
+/* Names the point S* is for the reports (ctl_point_kind, link number or
+ * -1); the MRCP (0, -1) until set. */
+void ctl_servo_set_point(ctl_servo *sr, int kind, int link);
+
 /* Test hook: marks live point i as lost (as an occlusion would). */
 void ctl_servo_lose_point(ctl_servo *sr, int i);
 

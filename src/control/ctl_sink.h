@@ -25,6 +25,8 @@ typedef struct {
     int verdict;             /* servo_verdict (src/servo/servo.h) */
     int reinits;
     int points_tracked;
+    int point_kind;          /* which point S* is: ctl_point_kind (control/ctl_point.h), 0 the MRCP */
+    int point_link;          /* its link's number, -1 for the MRCP */
 } ctl_servo_record;
 
 typedef struct {

@@ -20,6 +20,7 @@ void ctl_task_params_default(ctl_task_params *p)
      * no-tool reaching, 20 seeds x 9 goals, ETR 0.917 with one, 0.978 with
      * two (the bare fingers lose their points on some high goals). */
     p->max_rerecog = 2;
+    p->point_max_px = 8.0;
 }
 
 void ctl_task_destroy(ctl_task *t)
@@ -78,6 +79,25 @@ static mv_status recognise(ctl_task *t, ctl_cell *cell)
         return s;
     if (cell->sink.recog)
         cell->sink.recog(cell->sink.ctx, ctl_time_s(cell), &t->p.recog, &t->res);
+    if (t->p.point.kind != CTL_POINT_MRCP) {
+        /* The first look takes the point asked for; a later one (the points
+         * were lost) the particles nearest where the point was last seen,
+         * which is where the new exploration began: link numbers may come
+         * out differently from another pose. */
+        ctl_point_spec spec = t->p.point;
+        double max_px = t->p.point_max_px * t->res.motion_px;
+        if (t->recognitions > 1) {
+            double S[3];
+            ctl_servo_last(t->sr, S, NULL);
+            spec = (ctl_point_spec){.kind = CTL_POINT_PIXEL, .u_px = S[0], .v_px = S[1]};
+            max_px = 0;
+        }
+        if ((s = ctl_point_select(&spec, &t->res, t->p.recog.top_k, max_px, &t->point)) != MV_OK)
+            return s;
+        ctl_servo_set_point(t->sr, t->p.point.kind, t->point.link);
+        ctl_report_phase(cell, "servo");
+        return ctl_servo_seed(t->sr, cell, t->point.u, t->point.v, t->point.n, NULL);
+    }
     float u[RECOG_MAX_TOP_K], v[RECOG_MAX_TOP_K];
     int n = mrcp_top_k(&t->res, NULL, NULL, u, v, NULL);
     ctl_report_phase(cell, "servo");
@@ -97,6 +117,15 @@ mv_status ctl_task_begin(ctl_task *t, ctl_cell *cell)
     mv_status s = recognise(t, cell);
     if (s != MV_OK)
         return s;
+    if (t->p.point.kind != CTL_POINT_MRCP) {
+        t->point0 = t->point;
+        t->n_top = t->point.n;
+        memcpy(t->u0, t->point.u0, sizeof t->u0);
+        memcpy(t->v0, t->point.v0, sizeof t->v0);
+        memcpy(t->u1, t->point.u, sizeof t->u1);
+        memcpy(t->v1, t->point.v, sizeof t->v1);
+        return MV_OK;
+    }
     t->n_top = t->res.top_n;
     for (int i = 0; i < t->n_top; i++) {
         t->u0[i] = t->res.top[i].u0_px;
@@ -120,7 +149,8 @@ mv_status ctl_task_restart_at_first_frame(ctl_task *t, ctl_cell *cell)
     }
     if (t->n_top < 1)
         return MV_FAIL(MV_ERR_STATE, "no recognition to restart from");
-    return ctl_servo_seed(t->sr, cell, t->u0, t->v0, t->n_top, t->res.tip_dir0);
+    return ctl_servo_seed(t->sr, cell, t->u0, t->v0, t->n_top,
+                          t->p.point.kind == CTL_POINT_MRCP ? t->res.tip_dir0 : NULL);
 }
 
 const char *ctl_between_str(ctl_between b)

@@ -10,6 +10,7 @@
 #define MV_CONTROL_CTL_TASK_H
 
 #include "control/ctl_cell.h"
+#include "control/ctl_point.h"
 #include "control/ctl_servo.h"
 #include "recog/explore.h"
 #include "recog/recog.h"
@@ -22,6 +23,9 @@ typedef struct {
     int progress;          /* progress lines on stderr */
     ctl_measure_fn source; /* NULL: MAVRIC; else S* comes from here (Oracle VS) */
     void *source_ctx;
+    ctl_point_spec point;  /* the point servoed (control/ctl_point.h); zeroed: the MRCP */
+    double point_max_px;   /* a pixel point: a control point within this many motion scales of
+                              the pixel (recog_result.motion_px) (8) */
 } ctl_task_params;
 
 /* The recog and servo defaults, the default plan, two re-recognitions; the
@@ -33,9 +37,12 @@ typedef struct {
     recog *rec;
     recog_result res;
     ctl_servo *sr;
-    /* the first recognition's top-K, at its frame 0 and its last frame */
+    /* the first recognition's particles of the point (the top-K for the
+     * MRCP), at its frame 0 and its last frame */
     float u0[RECOG_MAX_TOP_K], v0[RECOG_MAX_TOP_K], u1[RECOG_MAX_TOP_K], v1[RECOG_MAX_TOP_K];
     int n_top;
+    ctl_point_set point;          /* the last recognition's particles of the point */
+    ctl_point_set point0;         /* the first recognition's */
     int recognitions;             /* self-recognitions run so far */
     double recog_ms;              /* wall time of the first recog_run */
 } ctl_task;
@@ -44,7 +51,10 @@ mv_status ctl_task_create(const ctl_task_params *p, const ctl_cell *cell, ctl_ta
 void ctl_task_destroy(ctl_task *t); /* accepts NULL */
 
 /* MAVRIC: explore from the current pose, recog_run, seed the live MRCP at
- * the top-K's last-frame positions on the current frame. External source:
+ * the top-K's last-frame positions on the current frame (or the particles
+ * of p.point: ctl_point_select; a self-recognition run again later, after
+ * the points were lost, takes the particles nearest where the point was
+ * last seen, on the link nearest it, as the numbering may differ). External source:
  * grabs a frame and measures it. MV_ERR_STATE (reported) when recognition
  * finds nothing. */
 mv_status ctl_task_begin(ctl_task *t, ctl_cell *cell);
