@@ -16,6 +16,7 @@ struct ctl_servo {
     double fn_S[3];       /* its last measurement */
     int fn_points;
     int point_kind, point_link; /* what S* is, for the reports */
+    double offset[3];     /* added to the live S* (ctl_servo_set_offset); zero after a seed */
 };
 
 ctl_servo_params ctl_servo_params_default(void)
@@ -115,6 +116,7 @@ mv_status ctl_servo_seed(ctl_servo *sr, const ctl_cell *cell, const float *u, co
     if (!sr || !cell)
         return MV_FAIL(MV_ERR_ARG, "need a servo loop and a cell");
     sr->fn = NULL;
+    sr->offset[0] = sr->offset[1] = sr->offset[2] = 0.0;
     mv_status s = ctl_live_seed(sr->live, cell->grey, cell->depth_mm, u, v, n, tip_dir);
     if (s != MV_OK)
         return s;
@@ -157,6 +159,9 @@ void ctl_servo_last(const ctl_servo *sr, double S[3], int *n_points)
 {
     if (!sr->fn) {
         ctl_live_get(sr->live, S, n_points);
+        if (S)
+            for (int k = 0; k < 3; k++)
+                S[k] += sr->offset[k];
         return;
     }
     if (S)
@@ -169,6 +174,12 @@ void ctl_servo_hold_tip(ctl_servo *sr, int hold)
 {
     if (sr)
         ctl_live_hold_tip(sr->live, hold);
+}
+
+void ctl_servo_set_offset(ctl_servo *sr, const double offset[3])
+{
+    if (sr && offset)
+        memcpy(sr->offset, offset, sizeof sr->offset);
 }
 
 void ctl_servo_set_point(ctl_servo *sr, int kind, int link)

@@ -97,6 +97,11 @@ mv_status ctl_servo_goal(ctl_servo *sr, ctl_cell *cell, const double *G, int goa
  * hardly turns and a re-measured offset would only add its jitter. */
 void ctl_servo_hold_tip(ctl_servo *sr, int hold);
 
+/* S* is the live points' S* plus `offset` (u px, v px, depth mm) until
+ * the next seed: a point re-found on new particles after its old ones were
+ * lost carries on from where it was last seen, without a jump. */
+void ctl_servo_set_offset(ctl_servo *sr, const double offset[3]);
+
 /* Names the point S* is for the reports (ctl_point_kind, link number or
  * -1); the MRCP (0, -1) until set. */
 void ctl_servo_set_point(ctl_servo *sr, int kind, int link);

@@ -86,17 +86,27 @@ static mv_status recognise(ctl_task *t, ctl_cell *cell)
          * out differently from another pose. */
         ctl_point_spec spec = t->p.point;
         double max_px = t->p.point_max_px * t->res.motion_px;
-        if (t->recognitions > 1) {
-            double S[3];
-            ctl_servo_last(t->sr, S, NULL);
-            spec = (ctl_point_spec){.kind = CTL_POINT_PIXEL, .u_px = S[0], .v_px = S[1]};
+        const int again = t->recognitions > 1;
+        double S_last[3];
+        if (again) {
+            ctl_servo_last(t->sr, S_last, NULL);
+            spec = (ctl_point_spec){.kind = CTL_POINT_PIXEL, .u_px = S_last[0], .v_px = S_last[1]};
             max_px = 0;
         }
         if ((s = ctl_point_select(&spec, &t->res, t->p.recog.top_k, max_px, &t->point)) != MV_OK)
             return s;
         ctl_servo_set_point(t->sr, t->p.point.kind, t->point.link);
         ctl_report_phase(cell, "servo");
-        return ctl_servo_seed(t->sr, cell, t->point.u, t->point.v, t->point.n, NULL);
+        if ((s = ctl_servo_seed(t->sr, cell, t->point.u, t->point.v, t->point.n, NULL)) != MV_OK || !again)
+            return s;
+        /* The new particles' mean is near the point, not on it: S* goes on
+         * from where the point was last seen (ctl_servo_set_offset). */
+        double S_new[3], off[3];
+        ctl_servo_last(t->sr, S_new, NULL);
+        for (int k = 0; k < 3; k++)
+            off[k] = S_last[k] - S_new[k];
+        ctl_servo_set_offset(t->sr, off);
+        return MV_OK;
     }
     float u[RECOG_MAX_TOP_K], v[RECOG_MAX_TOP_K];
     int n = mrcp_top_k(&t->res, NULL, NULL, u, v, NULL);

@@ -7,6 +7,7 @@
 #include "common/mv_clock.h"
 #include "common/mv_rng.h"
 #include "eval/eval_reach.h"
+#include "eval/eval_recog.h"
 
 /* The goal drive: the offset is covered in this long, well inside every
  * joint's velocity bound (0.3 rad / 2 s = 0.15 rad/s). */
@@ -39,6 +40,29 @@ void eval_point_true(const eval_world *w, const sim_anchor *a, int n, double wor
 static double dist_cm(const double *a, const double *b)
 {
     return 100.0 * sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2]));
+}
+
+/* The surface a particle at (u, v) follows: a corner lies on a silhouette,
+ * so when the pixel itself does not show the driven arm, the nearest pixel
+ * within EVAL_BODY_RADIUS_PX that does (as eval_recog counts body points);
+ * else what the pixel shows. */
+static mv_status anchor_particle(const eval_world *w, double u, double v, sim_anchor *out)
+{
+    if (sim_label_arm(sim_gt_label_at(w->sim, u, v)) != 0) {
+        double best = INFINITY, bu = u, bv = v;
+        for (int dy = -EVAL_BODY_RADIUS_PX; dy <= EVAL_BODY_RADIUS_PX; dy++)
+            for (int dx = -EVAL_BODY_RADIUS_PX; dx <= EVAL_BODY_RADIUS_PX; dx++) {
+                const double d = hypot(dx, dy);
+                if (d <= EVAL_BODY_RADIUS_PX && d < best && sim_label_arm(sim_gt_label_at(w->sim, u + dx, v + dy)) == 0) {
+                    best = d;
+                    bu = u + dx;
+                    bv = v + dy;
+                }
+            }
+        u = bu;
+        v = bv;
+    }
+    return sim_gt_anchor_at(w->sim, u, v, out);
 }
 
 /* Ground truth's render of the world as it is (no frame goes to the cell). */
@@ -91,7 +115,7 @@ mv_status eval_point(ctl_task *t, ctl_cell *cell, eval_world *w, const eval_poin
     sim_anchor a[RECOG_MAX_TOP_K];
     int na = 0;
     for (int i = 0; i < t->n_top; i++)
-        if (sim_gt_anchor_at(w->sim, t->u0[i], t->v0[i], &a[na]) == MV_OK) {
+        if (anchor_particle(w, t->u0[i], t->v0[i], &a[na]) == MV_OK) {
             r->anchored_on_arm += a[na].arm == 0;
             na++;
         }

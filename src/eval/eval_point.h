@@ -6,8 +6,10 @@
  *
  * The true point: each particle of the point is anchored to the surface it
  * shows on the first frame (sim_gt_anchor_at, where recognition saw it at
- * frame 0); the point is the mean of those anchored surface points, as S*
- * is the mean of the tracked particles.
+ * frame 0; a corner on the arm's silhouette whose pixel shows what lies
+ * behind is anchored on the arm's nearest pixel within EVAL_BODY_RADIUS_PX);
+ * the point is the mean of those anchored surface points, as S* is the mean
+ * of the tracked particles.
  *
  * The goals: from the first frame, the arm is driven in the simulator
  * (ground truth's hands, never the controller's) by a joint offset drawn
