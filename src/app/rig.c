@@ -228,6 +228,10 @@ int rig_open(const char *command, const rig_options *o, mv_rig *rig)
     rig->cell.sink = (ctl_sink){.ctx = rig, .frame = sink_frame, .action = sink_action, .phase = sink_phase,
                                 .fault = sink_fault, .recog = sink_recog, .servo_step = sink_servo_step};
     rig->robot_cfg = (mv_robot_config){.arm = o->arm, .hardware_ini = o->hardware};
+    if (!rig->hardware && o->arm == 0) {
+        rig->robot_cfg.tool_change_at_step = rig->sc.tool_change_at_step;
+        rig->robot_cfg.tool_after = (int)rig->sc.tool_after;
+    }
     int robot_failed;
     s = open_backends(rig, &robot_failed);
     if (s != MV_OK)

@@ -69,6 +69,8 @@ static const key_desc keys[] = {
     {"robot", "joints", K_JOINTS, S(sim.arm.joints), -3.2, 3.2, NULL},
     {"robot", "tool", K_TOOL, S(sim.arm.tool), 0, 0, NULL},
     {"robot", "amputate", K_INT, S(sim.arm.amputate), 0, 2, NULL},
+    {"robot", "tool_change_at_step", K_INT, S(tool_change_at_step), 0, 1000000, NULL},
+    {"robot", "tool_after", K_TOOL, S(tool_after), 0, 0, NULL},
     {"robot", "act_noise", K_DOUBLE, S(sim.arm.act_noise), 0, 1, NULL},
     {"robot", "act_noise_abs", K_DOUBLE, S(sim.arm.act_noise_abs), 0, 1, NULL},
     {"robot", "servo_model", K_NAME, S(sim.arm.servo_model), 0, 0, servo_model_names},
@@ -326,6 +328,10 @@ mv_status scenario_load(const char *path, mv_scenario *sc, char *err, int err_le
     /* Cross-key checks the simulator would also refuse, said here with the file. */
     if (sc->sim.camera.near_m >= sc->sim.camera.far_m) {
         snprintf(err, (size_t)err_len, "%s: [camera] near must be less than far", path);
+        return MV_ERR_ARG;
+    }
+    if (sc->tool_change_at_step > 0 && sc->sim.arm.amputate) {
+        snprintf(err, (size_t)err_len, "%s: [robot] tool_change_at_step: an amputated arm holds no tool", path);
         return MV_ERR_ARG;
     }
     return MV_OK;

@@ -13,6 +13,11 @@ typedef struct {
     char name[128];          /* file name without directory and .ini */
     sim_params sim;
     explore_params explore;  /* its seed follows [scene] seed unless [explore] seed is given */
+    /* [robot] tool_change_at_step, tool_after: the simulated arm's tool is
+     * swapped before that robot action (counted from 1 since the world was
+     * made; 0: never), as a person would (drivers/robot.h). */
+    int tool_change_at_step;
+    sim_tool tool_after;
 } mv_scenario;
 
 void scenario_default(mv_scenario *sc);

@@ -17,6 +17,11 @@ struct sim_world;
 typedef struct {
     struct sim_world *world;   /* sim backend: the world to drive (borrowed) */
     int arm;                   /* sim backend: which arm (0 or 1) */
+    /* sim backend: before action number tool_change_at_step (counted from 1
+     * since open; 0: never) the arm's tool becomes tool_after (a sim_tool):
+     * scenario keys [robot] tool_change_at_step, tool_after. */
+    long tool_change_at_step;
+    int tool_after;
     const char *hardware_ini;  /* dynamixel backend: the [hardware] description */
     double tick_hz;            /* dynamixel backend: goal-position update rate (0: from the INI) */
     /* dynamixel backend: the clock it paces its ticks by; NULL for the

@@ -22,6 +22,9 @@ struct mv_robot {
     long cmd_steps;             /* physics steps between two goals */
     double dt_s;                /* physics step */
     double goal[MV_MAX_DOF];    /* the last goal sent, rad */
+    long acts;                  /* actions since open */
+    long tool_change_at;        /* the tool change before this action (0: none) */
+    int tool_after;
     char fault[160];
 };
 
@@ -40,6 +43,8 @@ mv_status robot_open(const mv_robot_config *cfg, mv_robot **out)
     r->world = cfg->world;
     r->arm = cfg->arm;
     r->dof = dof;
+    r->tool_change_at = cfg->tool_change_at_step;
+    r->tool_after = cfg->tool_after;
     for (int i = 0; i < dof; i++)
         r->limit_rad_s[i] = sim_joint_vel_limit(cfg->world, cfg->arm, i);
     const sim_params *p = sim_get_params(cfg->world);
@@ -82,6 +87,12 @@ mv_status robot_act(mv_robot *r, const double *vel_rad_s, double step_s)
         r->clamped[i] = v > lim ? lim : v < -lim ? -lim : v;
     }
     mv_status s = MV_OK;
+    /* The scenario's tool change, as a person would swap the tool: the
+     * controller is not told. */
+    if (++r->acts == r->tool_change_at && (s = sim_set_tool(r->world, r->arm, (sim_tool)r->tool_after)) != MV_OK) {
+        snprintf(r->fault, sizeof r->fault, "simulator: the tool change failed: %s", mv_status_str(s));
+        return s;
+    }
     if (r->position) {
         long total = lround(step_s / r->dt_s);
         for (long done = 0; done < total && s == MV_OK; done += r->cmd_steps) {

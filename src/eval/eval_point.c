@@ -115,13 +115,13 @@ mv_status eval_point(ctl_task *t, ctl_cell *cell, eval_world *w, const eval_poin
     sim_anchor a[RECOG_MAX_TOP_K];
     int na = 0;
     for (int i = 0; i < t->n_top; i++)
-        if (anchor_particle(w, t->u0[i], t->v0[i], &a[na]) == MV_OK) {
-            r->anchored_on_arm += a[na].arm == 0;
+        if (anchor_particle(w, t->u0[i], t->v0[i], &a[na]) == MV_OK && a[na].arm == 0)
             na++;
-        }
     r->particles = t->n_top;
+    r->anchored_on_arm = na;
     if (na == 0)
-        return MV_FAIL(MV_ERR_STATE, "none of the point's %d particles shows a surface on the first frame", t->n_top);
+        return MV_FAIL(MV_ERR_STATE, "none of the point's %d particles lies on the driven arm on the first frame",
+                       t->n_top);
     double start_world[3], start_cam[3];
     eval_point_true(w, a, na, start_world, start_cam);
 

@@ -8,8 +8,11 @@
  * shows on the first frame (sim_gt_anchor_at, where recognition saw it at
  * frame 0; a corner on the arm's silhouette whose pixel shows what lies
  * behind is anchored on the arm's nearest pixel within EVAL_BODY_RADIUS_PX);
- * the point is the mean of those anchored surface points, as S* is the mean
- * of the tracked particles.
+ * the point is the mean of those anchored surface points on the driven arm,
+ * as S* is the mean of the tracked particles. A particle on no part of the
+ * arm within that radius (a corner of the table the arm's edge dragged
+ * along) is no point of the body and is left out of the truth (counted:
+ * particles - anchored_on_arm).
  *
  * The goals: from the first frame, the arm is driven in the simulator
  * (ground truth's hands, never the controller's) by a joint offset drawn
@@ -46,7 +49,7 @@ typedef struct {
     int n;
     int link;                          /* the point's link (ctl_point_set.link) */
     int links;                         /* links recognition numbered */
-    int particles, anchored_on_arm;    /* the point's particles, and how many are on the driven arm */
+    int particles, anchored_on_arm;    /* the point's particles, and how many are on the driven arm (the truth) */
     eval_goal goal[EVAL_MAX_GOALS];    /* world: the true point's goal; cam: what the controller got */
     double goal_dist_cm[EVAL_MAX_GOALS]; /* the goal's distance from the point's start */
     ctl_goal_result res[EVAL_MAX_GOALS];

@@ -196,6 +196,12 @@ mv_status sim_render(sim_world *w, sim_frame *f);
  * skipped; those show as gaps in seq). */
 uint64_t sim_frames_dropped(const sim_world *w);
 
+/* Swaps the tool held by an arm (a tool change mid-run: scenario key
+ * [robot] tool_change_at_step): its shape and look, the fingers' grip, the
+ * end-effector point (sim_gt_ee) and region follow from the next render.
+ * MV_ERR_ARG for an arm that does not exist or is amputated. */
+mv_status sim_set_tool(sim_world *w, int arm, sim_tool tool);
+
 /* Position servos (servo_model = position): the goal angles, rad, dof
  * values, that the arm's servos follow from command_latency_ms on. */
 mv_status sim_set_goal(sim_world *w, int arm, const double *goal_rad);

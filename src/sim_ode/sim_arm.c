@@ -119,7 +119,14 @@ mv_status sim_arm_build(sim_arm *a, dWorldID world, const sim_arm_params *p, uin
         a->applied[j] = 0.0;
     }
 
+    sim_arm_place_ee(a);
+    return MV_OK;
+}
+
+void sim_arm_place_ee(sim_arm *a)
+{
     /* The end-effector point and the part it is fixed to. */
+    const sim_arm_params *p = &a->p;
     double tip[3] = {0, 0, 0};
     if (p->amputate == 0) {
         sim_tool_tip(p->tool, tip);
@@ -135,7 +142,6 @@ mv_status sim_arm_build(sim_arm *a, dWorldID world, const sim_arm_params *p, uin
     sim_arm_part_com(a, a->ee_part, com);
     for (int i = 0; i < 3; i++)
         a->ee_local[i] = tip[i] - com[i];
-    return MV_OK;
 }
 
 void sim_arm_part_com(const sim_arm *a, int part, double com[3])

@@ -109,6 +109,11 @@ int sim_arm_part_present(const sim_arm *a, int part);
 /* The body index carrying a part (-1: the fixed base). */
 int sim_arm_part_body(int part);
 mv_status sim_arm_build(sim_arm *a, dWorldID world, const sim_arm_params *p, uint64_t act_seed);
+/* The end-effector point (ee_part, ee_local) for the arm's tool and amputation. */
+void sim_arm_place_ee(sim_arm *a);
+/* Compiles the display list of one part of arm a (sim_world.c); nothing for
+ * a part that is absent or has no shapes. The GL context must be current. */
+mv_status sim_world_compile_part(sim_world *w, int a, int part);
 void sim_arm_get_joints(const sim_arm *a, double *q);
 void sim_arm_apply(sim_arm *a);
 /* Body-frame pose of a part (the frame its anchors and geometry live in). */

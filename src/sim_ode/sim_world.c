@@ -20,25 +20,33 @@ static void ode_release(void)
         dCloseODE();
 }
 
-static mv_status compile_arm(sim_world *w, int a)
+mv_status sim_world_compile_part(sim_world *w, int a, int part)
 {
     sim_arm *arm = &w->arm[a];
+    if (!sim_arm_part_present(arm, part))
+        return MV_OK;
+    sim_shape_list l;
+    sim_geom_part(part, arm->p.amputate ? SIM_TOOL_NONE : arm->p.tool, &l);
+    if (l.n == 0)
+        return MV_OK;
+    if (w->p.look == SIM_LOOK_REAL)
+        sim_look_part(part, arm->p.tool, &l);
+    double com[3];
+    sim_arm_part_com(arm, part, com);
+    arm->list[part] = glGenLists(1);
+    if (!arm->list[part])
+        return MV_FAIL(MV_ERR_DEVICE, "glGenLists failed");
+    uint8_t label = (uint8_t)(SIM_LABEL_ARM0 + a * SIM_LABEL_ARM_STRIDE + part);
+    sim_render_compile_shapes(w, &l, com, label, arm->list[part]);
+    return MV_OK;
+}
+
+static mv_status compile_arm(sim_world *w, int a)
+{
     for (int part = 0; part < SIM_PART_COUNT; part++) {
-        if (!sim_arm_part_present(arm, part))
-            continue;
-        sim_shape_list l;
-        sim_geom_part(part, arm->p.amputate ? SIM_TOOL_NONE : arm->p.tool, &l);
-        if (l.n == 0)
-            continue;
-        if (w->p.look == SIM_LOOK_REAL)
-            sim_look_part(part, arm->p.tool, &l);
-        double com[3];
-        sim_arm_part_com(arm, part, com);
-        arm->list[part] = glGenLists(1);
-        if (!arm->list[part])
-            return MV_FAIL(MV_ERR_DEVICE, "glGenLists failed");
-        uint8_t label = (uint8_t)(SIM_LABEL_ARM0 + a * SIM_LABEL_ARM_STRIDE + part);
-        sim_render_compile_shapes(w, &l, com, label, arm->list[part]);
+        mv_status s = sim_world_compile_part(w, a, part);
+        if (s != MV_OK)
+            return s;
     }
     return MV_OK;
 }
