@@ -15,6 +15,17 @@
 #include "eval/eval_point.h"
 #include "eval/eval_reach.h"
 
+/* Why and when each self-recognition after the first began (a tool
+ * change, lost points): "actions" counts the robot actions sent before it. */
+static void print_events(const mv_rig *rig, const ctl_task *t)
+{
+    printf(",\"tool_change_at_step\":%d,\"rerecognitions_at\":[", rig->sc.tool_change_at_step);
+    for (int i = 0; i < t->n_events; i++)
+        printf("%s{\"actions\":%ld,\"why\":\"%s\"}", i ? "," : "", t->events[i].grabs - 1,
+               t->events[i].why < 0 ? "points lost" : ctl_change_str(t->events[i].why));
+    printf("]");
+}
+
 static void print_json(const mv_rig *rig, const char *method, const ctl_task *t, ctl_between between,
                        const eval_reach_result *r)
 {
@@ -56,7 +67,10 @@ static void print_json(const mv_rig *rig, const char *method, const ctl_task *t,
         printf(k ? "," : "");
         json_number(stdout, r->start_error_cm[k]);
     }
-    printf("],\"ms\":%.1f}\n", r->ms);
+    printf("]");
+    if (t->p.servo.detect_change || rig->sc.tool_change_at_step > 0)
+        print_events(rig, t);
+    printf(",\"ms\":%.1f}\n", r->ms);
 }
 
 static void print_table(const char *method, const eval_reach_result *r)
@@ -109,6 +123,8 @@ static void print_point_json(const mv_rig *rig, const char *point, const ctl_tas
     printf("],\"recognitions\":%d,\"eta\":%g,\"between\":\"reset\",\"out\":", t->recognitions,
            t->p.servo.servo.eta);
     json_string(stdout, rig->run_dir);
+    if (t->p.servo.detect_change || rig->sc.tool_change_at_step > 0)
+        print_events(rig, t);
     printf(",\"ms\":%.1f}\n", r->ms);
 }
 
@@ -221,7 +237,7 @@ static int cmd_reach(int argc, char **argv)
     rig_options o = {0};
     const char *method = "mavric", *goal = NULL, *between = NULL, *point = "mrcp";
     int goals = 9, max_steps = 150, explore_steps = -1, json = 0, quiet = 0, tip = 1, rerecog = -1;
-    int goals_given = 0, radius_given = 0, accept = 0;
+    int goals_given = 0, radius_given = 0, accept = 0, detect_change = 0;
     const char *goal_url = NULL;
     double goal_wait_s = 60;
     double radius_cm = 15.0, eta = 0.0;
@@ -236,6 +252,7 @@ static int cmd_reach(int argc, char **argv)
         {"--explore-steps", ARG_INT, &explore_steps, "N", "self-recognition actions (default: the scenario's)", 0, 1000, 0},
         {"--eta", ARG_DOUBLE, &eta, "X", "servo rate eta (default 0.5)", 0.001, 2, 0},
         {"--point", ARG_STRING, &point, "P", "the point servoed: mrcp (default), link:N (the control point of discovered link N, numbered from the base 0 to the end; negative from the end: link:-1 is the last) or U,V (the particles nearest that pixel of the first frame); see links.png in the run directory", 0, 0, 0},
+        {"--detect-tool-change", ARG_FLAG, &detect_change, 0, "stop, recognise again and carry on when the servo sees the end-effector change: the live points stop responding to the actions, or the tip's offset jumps and stays (off by default)", 0, 0, 0},
         {"--tip", ARG_INT, &tip, "0|1", "1: the MRCP is the tip of the top-K particles' surface, found again on every frame (default 1); 0: their mean (the paper's)", 0, 1, 0},
         {"--rerecog", ARG_INT, &rerecog, "N", "self-recognitions per goal after the tracked points are lost (default 2)", 0, 10, 0},
         {"--accept-goals", ARG_FLAG, &accept, 0, "after self-recognition, reach each goal sent on MAVRIC_GOAL (off by default: nothing listens without it)", 0, 0, 0},
@@ -392,6 +409,7 @@ static int cmd_reach(int argc, char **argv)
     if (rerecog >= 0)
         tp.max_rerecog = rerecog;
     tp.point = pspec;
+    tp.servo.detect_change = detect_change;
     telemetry_run_info(rig.tel, "reach", argc, argv, &rig.sc, rig.cell.width, rig.cell.height, rig.cell.dof,
                        rig.log_frames, oracle ? NULL : &tp.recog);
     if (accept)

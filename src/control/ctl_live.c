@@ -326,6 +326,14 @@ void ctl_live_get(const ctl_live *lm, double S[3], int *n_points)
 
 int ctl_live_seeded(const ctl_live *lm) { return lm && lm->seeded; }
 
+int ctl_live_tip_offset(const ctl_live *lm, double off[3])
+{
+    if (!lm || !lm->tip.on)
+        return 0;
+    memcpy(off, lm->tip.offset, sizeof lm->tip.offset);
+    return 1;
+}
+
 void ctl_live_hold_tip(ctl_live *lm, int hold)
 {
     if (lm)

@@ -17,6 +17,7 @@ struct ctl_servo {
     int fn_points;
     int point_kind, point_link; /* what S* is, for the reports */
     double offset[3];     /* added to the live S* (ctl_servo_set_offset); zero after a seed */
+    ctl_change change;    /* detect_change's monitor */
 };
 
 ctl_servo_params ctl_servo_params_default(void)
@@ -49,6 +50,7 @@ ctl_servo_params ctl_servo_params_default(void)
      * no-tool 12.95 -> 3.64 cm (ETR 0.51 -> 0.78), pencil ETR 0.93 -> 0.99,
      * marker 2.68 -> 2.73 cm, pliers 3.85 -> 4.12 cm. */
     p.vel_cap_rad_s = 0.3;
+    p.change = ctl_change_params_default();
     return p;
 }
 
@@ -60,6 +62,7 @@ const char *ctl_end_str(ctl_end e)
     case CTL_END_LOST: return "tracking lost";
     case CTL_END_FAULT: return "fault";
     case CTL_END_ERROR: return "servo error";
+    case CTL_END_CHANGED: return "end-effector changed";
     }
     return "?";
 }
@@ -86,6 +89,7 @@ mv_status ctl_servo_create(const ctl_servo_params *p, const ctl_cell *cell, ctl_
     sr->p = *p;
     sr->dof = cell->dof;
     sr->point_link = -1;
+    ctl_change_init(&sr->change, &p->change);
     /* Read once here, never per step. */
     sr->trace = p->trace || getenv("MV_SERVO_TRACE") != NULL;
     servo_params sp = p->servo;
@@ -117,6 +121,7 @@ mv_status ctl_servo_seed(ctl_servo *sr, const ctl_cell *cell, const float *u, co
         return MV_FAIL(MV_ERR_ARG, "need a servo loop and a cell");
     sr->fn = NULL;
     sr->offset[0] = sr->offset[1] = sr->offset[2] = 0.0;
+    ctl_change_reset(&sr->change);
     mv_status s = ctl_live_seed(sr->live, cell->grey, cell->depth_mm, u, v, n, tip_dir);
     if (s != MV_OK)
         return s;
@@ -232,6 +237,23 @@ static void report(const ctl_cell *cell, const ctl_servo *sr, int step, int goal
     cell->sink.servo_step(cell->sink.ctx, ctl_time_s(cell), &r);
 }
 
+/* detect_change: after a control move, what it should have moved the
+ * image (|J A| in u, v, with the J that chose it) against what it did. */
+static int watch_change(ctl_servo *sr, const double *action, const double *S, const double *S_prev)
+{
+    if (!sr->p.detect_change || sr->fn)
+        return CTL_CHANGE_NONE;
+    const servo *c = &sr->core;
+    double pu = 0, pv = 0;
+    for (int j = 0; j < c->d; j++) {
+        pu += c->jac.J[j] * action[j];
+        pv += c->jac.J[c->d + j] * action[j];
+    }
+    double off[3];
+    const int tip = ctl_live_tip_offset(sr->live, off);
+    return ctl_change_step(&sr->change, hypot(pu, pv), hypot(S[0] - S_prev[0], S[1] - S_prev[1]), tip, off);
+}
+
 static void finish(ctl_cell *cell, ctl_servo *sr, ctl_end end, int steps, ctl_goal_result *out)
 {
     robot_stop(cell->robot);
@@ -277,6 +299,12 @@ mv_status ctl_servo_goal(ctl_servo *sr, ctl_cell *cell, const double *G, int goa
         if (s != MV_OK) {
             /* Never left moving on an unknown S*: stop before anything else. */
             finish(cell, sr, s == MV_ERR_STATE ? CTL_END_LOST : CTL_END_ERROR, steps, out);
+            return MV_OK;
+        }
+        const int why = v == SERVO_MOVE ? watch_change(sr, action, S, S_prev) : CTL_CHANGE_NONE;
+        if (why != CTL_CHANGE_NONE) {
+            finish(cell, sr, CTL_END_CHANGED, steps, out);
+            out->change = why;
             return MV_OK;
         }
     }

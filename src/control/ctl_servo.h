@@ -17,6 +17,7 @@
 #define MV_CONTROL_CTL_SERVO_H
 
 #include "control/ctl_cell.h"
+#include "control/ctl_change.h"
 #include "control/ctl_live.h"
 #include "servo/servo.h"
 
@@ -28,6 +29,9 @@ typedef struct {
     double vel_cap_rad_s;/* extra bound on every joint below robot_vel_limit; <= 0: none (0.3) */
     ctl_live_params live;/* the live MRCP's tracker and tip walk */
     int trace;           /* 1: one line per step on stderr (also when MV_SERVO_TRACE is set at create) */
+    int detect_change;   /* 1: a change of the end-effector (control/ctl_change.h) ends the goal with
+                            CTL_END_CHANGED, robot stopped (0: off, the default) */
+    ctl_change_params change;
 } ctl_servo_params;
 
 /* The tuned values (eta etc.; the comments in ctl_servo.c say why). */
@@ -47,6 +51,7 @@ typedef enum {
     CTL_END_LOST,          /* fewer than min_points tracked: robot stopped */
     CTL_END_FAULT,         /* robot or camera fault: robot stopped */
     CTL_END_ERROR,         /* the servo core failed (numeric): robot stopped */
+    CTL_END_CHANGED,       /* the end-effector changed (detect_change): robot stopped */
 } ctl_end;
 
 const char *ctl_end_str(ctl_end e);
@@ -58,6 +63,7 @@ typedef struct {
     double err_px;       /* |W (G - S*)| at the end */
     double S[3];         /* S* at the end */
     int points;          /* points tracked at the end */
+    int change;          /* CTL_END_CHANGED: what was seen (CTL_CHANGE_*) */
 } ctl_goal_result;
 
 typedef struct ctl_servo ctl_servo;

@@ -284,7 +284,7 @@ mv_status ctl_task_carry_on(ctl_task *t, ctl_cell *cell)
 mv_status ctl_task_goal(ctl_task *t, ctl_cell *cell, const double *G, int goal_index, ctl_step_fn fn, void *ctx,
                         ctl_goal_result *out)
 {
-    int steps = 0, rerecog = 0;
+    int steps = 0, rerecog = 0, changed = 0;
     for (;;) {
         mv_status s = ctl_servo_goal(t->sr, cell, G, goal_index, fn, ctx, out);
         if (s != MV_OK)
@@ -293,12 +293,26 @@ mv_status ctl_task_goal(ctl_task *t, ctl_cell *cell, const double *G, int goal_i
             return MV_ERR_INTERRUPTED; /* the arm was stopped by ctl_act; no more goals */
         steps += out->steps;
         out->steps = steps;
-        if (out->end != CTL_END_LOST || t->p.source || rerecog >= t->p.max_rerecog)
+        if (t->p.source)
             return MV_OK;
-        rerecog++;
-        fprintf(stderr, "mavric: goal %d: only %d of the top-K points still tracked: robot stopped, "
-                        "running self-recognition again\n", goal_index, out->points);
-        ctl_report_fault(cell, "servo", "tracking lost: self-recognition again");
+        if (out->end == CTL_END_CHANGED && !changed) {
+            changed = 1;
+            fprintf(stderr, "mavric: goal %d: the end-effector changed (%s): robot stopped, running "
+                            "self-recognition again\n", goal_index, ctl_change_str(out->change));
+            ctl_report_fault(cell, "servo", "end-effector changed: self-recognition again");
+        } else if (out->end == CTL_END_LOST && rerecog < t->p.max_rerecog) {
+            rerecog++;
+            fprintf(stderr, "mavric: goal %d: only %d of the top-K points still tracked: robot stopped, "
+                            "running self-recognition again\n", goal_index, out->points);
+            ctl_report_fault(cell, "servo", "tracking lost: self-recognition again");
+        } else {
+            return MV_OK;
+        }
+        if (t->n_events < CTL_TASK_MAX_EVENTS) {
+            t->events[t->n_events].grabs = cell->grabs;
+            t->events[t->n_events].why = out->end == CTL_END_CHANGED ? out->change : -1;
+            t->n_events++;
+        }
         if ((s = recognise(t, cell)) != MV_OK) {
             robot_stop(cell->robot);
             return MV_OK; /* out still says LOST */

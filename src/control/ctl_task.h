@@ -15,6 +15,8 @@
 #include "recog/explore.h"
 #include "recog/recog.h"
 
+#define CTL_TASK_MAX_EVENTS 32
+
 typedef struct {
     ctl_servo_params servo;
     recog_params recog;    /* its sizes are set from the cell and the plan by ctl_task_create */
@@ -44,6 +46,14 @@ typedef struct {
     ctl_point_set point;          /* the last recognition's particles of the point */
     ctl_point_set point0;         /* the first recognition's */
     int recognitions;             /* self-recognitions run so far */
+    /* Why each self-recognition after the first began, and when (frames
+     * grabbed through the cell until then, cell->grabs): CTL_CHANGE_* of a
+     * change the servo saw (control/ctl_change.h), or -1 for lost points. */
+    int n_events;
+    struct {
+        long grabs;
+        int why;
+    } events[CTL_TASK_MAX_EVENTS];
     double recog_ms;              /* wall time of the first recog_run */
 } ctl_task;
 
@@ -100,7 +110,9 @@ mv_status ctl_task_carry_on(ctl_task *t, ctl_cell *cell);
 
 /* Servo to G; on CTL_END_LOST (the robot is stopped) re-runs
  * self-recognition where the arm is (at most max_rerecog times) and carries
- * on toward G. out->steps counts every servo action sent. */
+ * on toward G; on CTL_END_CHANGED (servo.detect_change: the end-effector
+ * changed) the same, once per goal. out->steps counts every servo action
+ * sent. */
 mv_status ctl_task_goal(ctl_task *t, ctl_cell *cell, const double *G, int goal_index, ctl_step_fn fn, void *ctx,
                         ctl_goal_result *out);
 

@@ -1,0 +1,88 @@
+#include "control/ctl_change.h"
+
+#include <math.h>
+#include <string.h>
+
+ctl_change_params ctl_change_params_default(void)
+{
+    /* First guesses, not tuned: four 0.2 s moves at the 0.3 rad/s cap move
+     * a tool 40-60 px; a live set on the table moves under 1 px. */
+    return (ctl_change_params){
+        .window = 4, .collapse = 0.25, .min_pred_px = 8.0, .jump_px = 8.0, .jump_rel = 0.25, .stay = 3};
+}
+
+void ctl_change_init(ctl_change *c, const ctl_change_params *p)
+{
+    memset(c, 0, sizeof *c);
+    c->p = *p;
+    if (c->p.window < 1)
+        c->p.window = 1;
+    if (c->p.window > CTL_CHANGE_MAX_WINDOW)
+        c->p.window = CTL_CHANGE_MAX_WINDOW;
+    if (c->p.stay < 1)
+        c->p.stay = 1;
+    if (c->p.stay + 2 > CTL_CHANGE_MAX_WINDOW)
+        c->p.stay = CTL_CHANGE_MAX_WINDOW - 2;
+}
+
+void ctl_change_reset(ctl_change *c)
+{
+    c->n = c->next = c->n_off = c->next_off = 0;
+}
+
+const char *ctl_change_str(int why)
+{
+    switch (why) {
+    case CTL_CHANGE_COLLAPSE: return "responsiveness collapsed";
+    case CTL_CHANGE_TIP_JUMP: return "tip offset jumped";
+    default: return "none";
+    }
+}
+
+/* The offset k steps back (0: the newest). */
+static const double *off_back(const ctl_change *c, int k)
+{
+    return c->off[(c->next_off - 1 - k + 2 * CTL_CHANGE_MAX_WINDOW) % CTL_CHANGE_MAX_WINDOW];
+}
+
+int ctl_change_step(ctl_change *c, double pred_px, double obs_px, int tip_on, const double off[2])
+{
+    const int W = c->p.window;
+    c->pred[c->next] = isfinite(pred_px) ? pred_px : 0.0;
+    c->obs[c->next] = isfinite(obs_px) ? obs_px : 0.0;
+    c->next = (c->next + 1) % W;
+    if (c->n < W)
+        c->n++;
+    if (c->n == W) {
+        double sp = 0, so = 0;
+        for (int i = 0; i < W; i++) {
+            sp += c->pred[i];
+            so += c->obs[i];
+        }
+        if (sp >= c->p.min_pred_px && so < c->p.collapse * sp)
+            return CTL_CHANGE_COLLAPSE;
+    }
+    if (!tip_on || !off) {
+        c->n_off = c->next_off = 0;
+        return CTL_CHANGE_NONE;
+    }
+    c->off[c->next_off][0] = off[0];
+    c->off[c->next_off][1] = off[1];
+    c->next_off = (c->next_off + 1) % CTL_CHANGE_MAX_WINDOW;
+    if (c->n_off < CTL_CHANGE_MAX_WINDOW)
+        c->n_off++;
+    const int S = c->p.stay;
+    if (c->n_off < S + 1)
+        return CTL_CHANGE_NONE;
+    /* before: the offset S steps back, before the S newest; the jump must be
+     * away from it on all S newest, which agree with each other */
+    const double *before = off_back(c, S), *now = off_back(c, 0);
+    const double len = hypot(before[0], before[1]);
+    const double bound = fmax(c->p.jump_px, c->p.jump_rel * len);
+    for (int k = 0; k < S; k++) {
+        const double *o = off_back(c, k);
+        if (hypot(o[0] - before[0], o[1] - before[1]) <= bound || hypot(o[0] - now[0], o[1] - now[1]) > bound)
+            return CTL_CHANGE_NONE;
+    }
+    return CTL_CHANGE_TIP_JUMP;
+}

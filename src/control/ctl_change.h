@@ -1,0 +1,52 @@
+/* Noticing that the end-effector changed under the servo (README "Control
+ * of any point", a tool change): a person swaps the tool, and the controller
+ * is not told. Two signs, checked on every servo step of a control move:
+ *
+ *  - the live points' responsiveness collapses: over the last `window`
+ *    moves the image motion the Jacobian predicted for the actions sent
+ *    (|J A| in u, v) adds up to at least min_pred_px, and the points moved
+ *    less than `collapse` times that (they sit on what was behind the old
+ *    tool, or on a surface that no longer follows the arm);
+ *  - the tip's offset from the live points jumps and stays: it moves from
+ *    its value `stay` + 1 steps before by more than jump_px and jump_rel
+ *    times its length, and stays there (within that bound of its new value)
+ *    for `stay` steps.
+ *
+ * Losing the live points (ctl_servo's CTL_END_LOST) is the third sign and
+ * is handled where it always was. Nothing here allocates. */
+#ifndef MV_CONTROL_CTL_CHANGE_H
+#define MV_CONTROL_CTL_CHANGE_H
+
+#define CTL_CHANGE_MAX_WINDOW 16
+
+typedef struct {
+    int window;         /* moves the responsiveness is summed over (4) */
+    double collapse;    /* observed / predicted motion below this: collapsed (0.25) */
+    double min_pred_px; /* over at least this much predicted motion (8) */
+    double jump_px;     /* a tip offset jump: at least this far (8) */
+    double jump_rel;    /* and at least this fraction of the offset's length (0.25) */
+    int stay;           /* steps the jumped offset must stay (3) */
+} ctl_change_params;
+
+ctl_change_params ctl_change_params_default(void);
+
+enum { CTL_CHANGE_NONE = 0, CTL_CHANGE_COLLAPSE = 1, CTL_CHANGE_TIP_JUMP = 2 };
+
+typedef struct {
+    ctl_change_params p;
+    double pred[CTL_CHANGE_MAX_WINDOW], obs[CTL_CHANGE_MAX_WINDOW];
+    int n, next;
+    double off[CTL_CHANGE_MAX_WINDOW][2]; /* the tip offsets of the last steps (u, v) */
+    int n_off, next_off;
+} ctl_change;
+
+void ctl_change_init(ctl_change *c, const ctl_change_params *p);
+/* Forget the history (a new seed). */
+void ctl_change_reset(ctl_change *c);
+/* One control move: pred_px = |J A| (u, v) predicted for the action sent,
+ * obs_px = |dS| (u, v) seen; tip_on: off (u, v px) is the tip's offset in
+ * use. Returns CTL_CHANGE_* (NONE while nothing is seen). */
+int ctl_change_step(ctl_change *c, double pred_px, double obs_px, int tip_on, const double off[2]);
+const char *ctl_change_str(int why);
+
+#endif
