@@ -21,8 +21,8 @@ void ctl_change_init(ctl_change *c, const ctl_change_params *p)
         c->p.window = CTL_CHANGE_MAX_WINDOW;
     if (c->p.stay < 1)
         c->p.stay = 1;
-    if (c->p.stay + 2 > CTL_CHANGE_MAX_WINDOW)
-        c->p.stay = CTL_CHANGE_MAX_WINDOW - 2;
+    if (c->p.stay + 3 > CTL_CHANGE_MAX_WINDOW)
+        c->p.stay = CTL_CHANGE_MAX_WINDOW - 3;
 }
 
 void ctl_change_reset(ctl_change *c)
@@ -72,13 +72,16 @@ int ctl_change_step(ctl_change *c, double pred_px, double obs_px, int tip_on, co
     if (c->n_off < CTL_CHANGE_MAX_WINDOW)
         c->n_off++;
     const int S = c->p.stay;
-    if (c->n_off < S + 1)
+    if (c->n_off < S + 2)
         return CTL_CHANGE_NONE;
-    /* before: the offset S steps back, before the S newest; the jump must be
-     * away from it on all S newest, which agree with each other */
-    const double *before = off_back(c, S), *now = off_back(c, 0);
+    /* before: the offset S steps back, before the S newest, agreeing with
+     * the one before it (not a glitch); the jump must be away from it on all
+     * S newest, which agree with each other */
+    const double *before = off_back(c, S), *now = off_back(c, 0), *earlier = off_back(c, S + 1);
     const double len = hypot(before[0], before[1]);
     const double bound = fmax(c->p.jump_px, c->p.jump_rel * len);
+    if (hypot(earlier[0] - before[0], earlier[1] - before[1]) > bound)
+        return CTL_CHANGE_NONE;
     for (int k = 0; k < S; k++) {
         const double *o = off_back(c, k);
         if (hypot(o[0] - before[0], o[1] - before[1]) <= bound || hypot(o[0] - now[0], o[1] - now[1]) > bound)

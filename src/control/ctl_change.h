@@ -7,10 +7,10 @@
  *    (|J A| in u, v) adds up to at least min_pred_px, and the points moved
  *    less than `collapse` times that (they sit on what was behind the old
  *    tool, or on a surface that no longer follows the arm);
- *  - the tip's offset from the live points jumps and stays: it moves from
- *    its value `stay` + 1 steps before by more than jump_px and jump_rel
- *    times its length, and stays there (within that bound of its new value)
- *    for `stay` steps.
+ *  - the tip's offset from the live points jumps and stays: on each of the
+ *    last `stay` steps it is farther than jump_px and jump_rel times its
+ *    length from its value before them (which agreed with the step before
+ *    it: no glitch), and within that bound of its newest value.
  *
  * Losing the live points (ctl_servo's CTL_END_LOST) is the third sign and
  * is handled where it always was. Nothing here allocates. */

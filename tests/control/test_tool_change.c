@@ -1,0 +1,129 @@
+/* Noticing a tool change (control/ctl_change.h, scenario [robot]
+ * tool_change_at_step): the monitor's two signs on made-up steps, and on
+ * the simulated cell a marker swapped for a pencil mid-goal is noticed
+ * within ten steps, self-recognition runs again once, and the goal is
+ * reached with the new tool. */
+#include "mv_test.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "control/ctl_task.h"
+#include "rig_fixture.h"
+
+static void test_that_a_collapse_of_responsiveness_is_seen_and_normal_moves_are_not(void **state)
+{
+    ctl_change_params p = ctl_change_params_default();
+    ctl_change c;
+    ctl_change_init(&c, &p);
+    const double off[2] = {40, 30};
+    /* the points follow the predictions within 30% for 50 moves: nothing */
+    for (int i = 0; i < 50; i++)
+        assert_int_equal(ctl_change_step(&c, 10.0, 10.0 * (0.7 + 0.6 * (i % 2)), 1, off), CTL_CHANGE_NONE);
+    /* converging: tiny predictions, tiny motions, any ratio: nothing */
+    for (int i = 0; i < 10; i++)
+        assert_int_equal(ctl_change_step(&c, 0.5, 0.0, 1, off), CTL_CHANGE_NONE);
+    /* the points stop responding: seen once the window holds enough */
+    int seen = 0, steps = 0;
+    while (!seen && steps < 10) {
+        seen = ctl_change_step(&c, 10.0, 0.3, 1, off) == CTL_CHANGE_COLLAPSE;
+        steps++;
+    }
+    assert_true(seen);
+    assert_true(steps <= p.window);
+}
+
+static void test_that_a_tip_offset_that_jumps_and_stays_is_seen_and_a_turning_one_is_not(void **state)
+{
+    ctl_change_params p = ctl_change_params_default();
+    ctl_change c;
+    ctl_change_init(&c, &p);
+    /* a part turning 2 degrees a step: the offset swings, no jump */
+    for (int i = 0; i < 60; i++) {
+        const double a = 0.035 * i, off[2] = {60 * cos(a), 60 * sin(a)};
+        assert_int_equal(ctl_change_step(&c, 10, 10, 1, off), CTL_CHANGE_NONE);
+    }
+    /* a one-frame glitch that does not stay: nothing */
+    ctl_change_reset(&c);
+    const double base[2] = {60, 0}, glitch[2] = {100, 0}, longer[2] = {90, 10};
+    for (int i = 0; i < 6; i++)
+        assert_int_equal(ctl_change_step(&c, 10, 10, 1, base), CTL_CHANGE_NONE);
+    assert_int_equal(ctl_change_step(&c, 10, 10, 1, glitch), CTL_CHANGE_NONE);
+    for (int i = 0; i < 6; i++)
+        assert_int_equal(ctl_change_step(&c, 10, 10, 1, base), CTL_CHANGE_NONE);
+    /* a longer tool: seen after `stay` steps */
+    int k = 0, why = CTL_CHANGE_NONE;
+    while (why == CTL_CHANGE_NONE && k < 10) {
+        why = ctl_change_step(&c, 10, 10, 1, longer);
+        k++;
+    }
+    assert_int_equal(why, CTL_CHANGE_TIP_JUMP);
+    assert_int_equal(k, p.stay);
+}
+
+/* The marker scene with its tool swapped for a pencil at robot action
+ * `at`, written next to the run's files. */
+static const char *scenario_with_change(char *path, size_t n, int at)
+{
+    snprintf(path, n, "/tmp/mavric-test-toolchange-XXXXXX");
+    int fd = mkstemp(path);
+    assert_true(fd >= 0);
+    FILE *f = fdopen(fd, "w");
+    assert_non_null(f);
+    fprintf(f, "[scene]\nseed = 1\n\n[robot]\ntool = marker\ntool_change_at_step = %d\ntool_after = pencil\n", at);
+    fclose(f);
+    return path;
+}
+
+static void test_that_a_tool_change_mid_goal_is_noticed_and_the_goal_reached_with_the_new_tool(void **state)
+{
+    enum { EXPLORE = 40, AFTER = 8 }; /* the change: the 8th servo action of the goal */
+    char path[64];
+    mv_rig rig;
+    assert_int_equal(fixture_open_rig(&rig, scenario_with_change(path, sizeof path, EXPLORE + AFTER)), 0);
+    unlink(path);
+    ctl_task_params tp;
+    rig_task_params(&rig, &tp);
+    tp.explore.steps = EXPLORE;
+    tp.servo.detect_change = 1;
+    ctl_task *t = NULL;
+    assert_int_equal(ctl_task_create(&tp, &rig.cell, &t), MV_OK);
+    assert_int_equal(ctl_task_begin(t, &rig.cell), MV_OK);
+    assert_int_equal(sim_get_params(rig.world.sim)->arm.tool, SIM_TOOL_MARKER);
+    /* a goal 8 cm toward the base and up, in the camera */
+    sim_point ee, g;
+    assert_int_equal(sim_gt_ee(rig.world.sim, 0, &ee), MV_OK);
+    const double gw[3] = {ee.world[0] - 0.05, ee.world[1], ee.world[2] + 0.06};
+    sim_gt_project(rig.world.sim, gw, &g);
+    const double G[3] = {g.u, g.v, 1e3 * g.depth_m};
+    ctl_goal_result r;
+    assert_int_equal(ctl_task_goal(t, &rig.cell, G, 0, NULL, NULL, &r), MV_OK);
+    assert_int_equal(sim_get_params(rig.world.sim)->arm.tool, SIM_TOOL_PENCIL);
+    /* noticed (points lost or a change seen) within 10 actions of it */
+    assert_int_equal(t->recognitions, 2);
+    assert_int_equal(t->n_events, 1);
+    const long after = t->events[0].grabs - 1 - (EXPLORE + AFTER); /* actions with the new tool before it */
+    print_message("tool change noticed after %ld actions (%s); goal %s, %.1f px\n", after + 1,
+                  t->events[0].why < 0 ? "points lost" : ctl_change_str(t->events[0].why), ctl_end_str(r.end),
+                  r.err_px);
+    assert_true(after >= 0 && after < 10);
+    assert_int_equal(r.end, CTL_END_CONVERGED);
+    /* the new tool's tip near the goal */
+    assert_int_equal(sim_gt_ee(rig.world.sim, 0, &ee), MV_OK);
+    assert_true(hypot(ee.u - G[0], ee.v - G[1]) < 40);
+    ctl_task_destroy(t);
+    rig_close(&rig);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_that_a_collapse_of_responsiveness_is_seen_and_normal_moves_are_not),
+        cmocka_unit_test(test_that_a_tip_offset_that_jumps_and_stays_is_seen_and_a_turning_one_is_not),
+        cmocka_unit_test(test_that_a_tool_change_mid_goal_is_noticed_and_the_goal_reached_with_the_new_tool),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
