@@ -7,7 +7,10 @@
 #include <signal.h>
 #include <time.h>
 
+#include <lcm/lcm.h>
+
 #include "app/telemetry.h"
+#include "mavric/mavric_servo_step_v1_t.h"
 #include "test_telemetry_util.h"
 
 static char dir[128];
@@ -211,6 +214,28 @@ static void test_that_the_java_classes_load_and_decode_a_log(void **state)
     expect_out("decoded 90 skipped ");
 }
 
+/* A log written before MAVRIC_SERVO carried the servoed point
+ * (servo_step_v1_t, no point_kind / point_link) still reads: as the MRCP. */
+static void test_that_a_servo_log_from_before_the_point_fields_still_reads(void **state)
+{
+    char path[300], url[400];
+    snprintf(path, sizeof path, "%s/servo-v1.lcm", dir);
+    snprintf(url, sizeof url, "file://%s?mode=w", path);
+    lcm_t *l = lcm_create(url);
+    assert_non_null(l);
+    double G[2] = {300, 200}, S[2] = {290, 200}, r0[2] = {1, 0}, r1[2] = {0, 1}, *J[2] = {r0, r1}, vel[2] = {0.1, 0};
+    for (int k = 0; k < 5; k++) {
+        mavric_servo_step_v1_t m = {.utime = 200000 * k, .step = k, .m = 2, .dof = 2, .goal = G, .mrcp = S,
+                                    .err_px = 10, .jacobian = J, .vel_rad_s = vel, .step_s = 0.2, .verdict = 2,
+                                    .points_tracked = 15};
+        assert_int_equal(mavric_servo_step_v1_t_publish(l, "MAVRIC_SERVO", &m), 0);
+    }
+    lcm_destroy(l);
+    assert_int_equal(run("tools/log-summary %s%s", path, ""), 0);
+    expect_out("MAVRIC_SERVO             servo_step_t");
+    expect_out("5 events");
+}
+
 static int count_lcmtypes(void)
 {
     DIR *d = opendir("lcmtypes");
@@ -255,6 +280,7 @@ int main(void)
         cmocka_unit_test(test_that_plot_run_draws_a_recognize_run_and_says_what_it_skipped),
         cmocka_unit_test(test_that_plot_run_draws_servo_error_and_step_per_goal),
         cmocka_unit_test(test_that_the_tools_refuse_a_truncated_or_foreign_log),
+        cmocka_unit_test(test_that_a_servo_log_from_before_the_point_fields_still_reads),
         cmocka_unit_test(test_that_the_java_classes_load_and_decode_a_log),
         cmocka_unit_test(test_that_lcm_spy_starts_headless_and_finds_every_mavric_type),
     };
