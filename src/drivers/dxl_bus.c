@@ -26,6 +26,7 @@ struct dxl_bus {
     uint8_t tx[DXL_MAX_PACKET];
     size_t tx_n;                /* bytes of the packet last sent */
     int echo_seen;              /* its echo has been skipped */
+    int rx_cut;                 /* the last receive timed out part-way into a packet */
     uint8_t rx[2 * DXL_MAX_PACKET];
     dxl_packet reply;
 };
@@ -160,11 +161,13 @@ static rx_result receive(dxl_bus *b, int id)
 {
     size_t have = 0, need = b->p.protocol == 1 ? 6 : 11;
     double deadline = mv_clock_now_s() + b->p.reply_timeout_s;
+    b->rx_cut = 0;
     for (;;) {
         if (need > sizeof b->rx)
             need = sizeof b->rx;
         if (have < need) {
             double left = deadline - mv_clock_now_s();
+            b->rx_cut = have > 0;
             if (left <= 0)
                 return RX_TIMEOUT;
             int r = sp_blocking_read(b->port, b->rx + have, need - have, ms_of(left));
@@ -228,7 +231,8 @@ static mv_status transact(dxl_bus *b, size_t n, int id, const char *what)
         return MV_ERR_DEVICE;
     if (n == 0)
         return MV_FAIL(MV_ERR_ARG, "%s: the packet does not fit", what);
-    int timeouts = 0, corrupt = 0;
+    int timeouts = 0, corrupt = 0, cut = 0;
+    const unsigned long wrong_before = b->stats.wrong_id;
     for (int attempt = 0; attempt <= b->p.retries; attempt++) {
         if (attempt)
             b->stats.retries++;
@@ -247,6 +251,7 @@ static mv_status transact(dxl_bus *b, size_t n, int id, const char *what)
             return port_failed(b, "reading");
         if (r == RX_TIMEOUT) {
             timeouts++;
+            cut += b->rx_cut;
             b->stats.timeouts++;
         } else {
             corrupt++;
@@ -257,8 +262,18 @@ static mv_status transact(dxl_bus *b, size_t n, int id, const char *what)
                  id, corrupt, timeouts, b->p.retries + 1);
         return MV_ERR_DEVICE;
     }
-    snprintf(b->fault, sizeof b->fault, "%s of ID %d: no reply in %d attempts of %.0f ms", what, id,
-             b->p.retries + 1, b->p.reply_timeout_s * 1000);
+    /* What came instead tells a wiring or ID conflict (answers from another
+     * ID) and a baud or latency problem (packets cut short) from silence. */
+    const unsigned long wrong = b->stats.wrong_id - wrong_before;
+    char why[80] = "";
+    if (wrong && cut)
+        snprintf(why, sizeof why, " (%lu packets from other IDs, %d cut short)", wrong, cut);
+    else if (wrong)
+        snprintf(why, sizeof why, " (%lu packets from other IDs instead)", wrong);
+    else if (cut)
+        snprintf(why, sizeof why, " (%d cut short)", cut);
+    snprintf(b->fault, sizeof b->fault, "%s of ID %d: no reply in %d attempts of %.0f ms%s", what, id,
+             b->p.retries + 1, b->p.reply_timeout_s * 1000, why);
     return MV_ERR_TIMEOUT;
 }
 

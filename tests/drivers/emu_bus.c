@@ -18,7 +18,7 @@ static struct {
     emu_bridge bridge;
     emu_servo servos[EMU_MAX_SERVOS];
     int n;
-    int drop, corrupt, wrong_id;
+    int drop, corrupt, wrong_id, truncate;
     int short_reads;
     int vanish_after;            /* < 0: never */
     int vanished;
@@ -80,6 +80,7 @@ emu_servo *emu_bus_servo(int id)
 void emu_bus_drop_replies(int count) { E.drop = count; }
 void emu_bus_corrupt_replies(int count) { E.corrupt = count; }
 void emu_bus_wrong_id_replies(int count) { E.wrong_id = count; }
+void emu_bus_truncate_replies(int count) { E.truncate = count; }
 void emu_bus_short_reads(int n) { E.short_reads = n; }
 void emu_bus_vanish_after(int writes) { E.vanish_after = writes; }
 void emu_bus_echo(int on) { E.echo = on; }
@@ -151,6 +152,8 @@ static void reply(int id, uint8_t error, const uint8_t *params, size_t n)
         return;
     if (take(&E.corrupt))
         pkt[k - 1] ^= 0x5A;
+    if (take(&E.truncate))
+        k /= 2; /* the line went quiet mid-packet: the rest never comes */
     queue(pkt, k);
     E.st.replies++;
 }

@@ -38,6 +38,7 @@ emu_servo *emu_bus_servo(int id);
 void emu_bus_drop_replies(int count);        /* no reply */
 void emu_bus_corrupt_replies(int count);     /* checksum / CRC byte flipped */
 void emu_bus_wrong_id_replies(int count);    /* a valid packet from ID + 1 */
+void emu_bus_truncate_replies(int count);    /* only the first half of the packet arrives */
 /* Hands out at most n bytes per sp_blocking_read (0: no limit). */
 void emu_bus_short_reads(int n);
 /* After `writes` more successful sp_blocking_write calls the port fails. */
