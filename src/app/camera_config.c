@@ -8,6 +8,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "common/mv_textline.h"
+
 typedef enum { K_INT, K_DOUBLE, K_STRING, K_BACKEND, K_DEPTH } key_kind;
 
 typedef struct {
@@ -137,6 +139,9 @@ static int on_key(void *user, const char *section, const char *name, const char 
     return 0;
 }
 
+/* inih's reader, refusing a NUL or control byte (common/mv_textline.h). */
+static char *read_text_line(char *str, int num, void *stream) { return mv_textline_read(str, num, stream); }
+
 /* libinih calls this for every section header when INI_CALL_HANDLER_ON_NEW_SECTION
  * is set, which Debian's build does not: the section's line is found by
  * reading the file once more, for messages only. */
@@ -178,8 +183,18 @@ mv_status camera_config_load(const char *path, int allow_other_sections, mv_came
         return MV_ERR_IO;
     }
     load_ctx ctx = {.cf = cf, .allow_other = allow_other_sections};
-    int line = ini_parse_file(f, on_key, &ctx);
+    mv_textline in = {.f = f};
+    int line = ini_parse_stream(read_text_line, &in, on_key, &ctx);
     fclose(f);
+    if (line == 0 && in.binary_line) {
+        snprintf(err, (size_t)err_len, "%s:%d: not a text file (a NUL or control byte): a camera description is "
+                 "an INI text", path, in.binary_line);
+        return MV_ERR_ARG;
+    }
+    if (line == 0 && in.read_errno) {
+        snprintf(err, (size_t)err_len, "%s: cannot read: %s", path, strerror(in.read_errno));
+        return MV_ERR_IO;
+    }
     if (line != 0) {
         if (ctx.why[0])
             snprintf(err, (size_t)err_len, "%s:%d: %s", path, line, ctx.why);

@@ -15,6 +15,7 @@
 #include <ini.h>
 
 #include "common/mv_limits.h"
+#include "common/mv_textline.h"
 
 /* Protocol 1.0 servos share one control-table layout for what we use:
  * Torque Enable 24, Goal Position 30 (2), Moving Speed 32 (2), Present
@@ -76,8 +77,7 @@ typedef struct {
 
 typedef struct {
     dxl_hw_config *cfg;
-    FILE *f;
-    int line;                 /* counted by our reader: inih does not report lines to handlers */
+    mv_textline in;           /* counts lines (inih does not report them to handlers), refuses binary */
     int section_line;         /* the line of the latest [section] header */
     int error_line;
     char why[200];
@@ -89,12 +89,11 @@ typedef struct {
 static char *read_line(char *str, int num, void *stream)
 {
     load_ctx *c = stream;
-    char *s = fgets(str, num, c->f);
+    char *s = mv_textline_read(str, num, &c->in);
     if (s) {
-        c->line++;
         const char *p = s + strspn(s, " \t");
         if (*p == '[')
-            c->section_line = c->line; /* inih reports keys, not section headers */
+            c->section_line = c->in.line; /* inih reports keys, not section headers */
     }
     return s;
 }
@@ -141,12 +140,12 @@ static int on_hardware_key(load_ctx *c, const char *name, const char *value)
     int i;
     if (!strcmp(name, "port")) {
         if (!*value || strlen(value) >= sizeof h->port)
-            return fail_at(c, c->line, "[hardware] port: expected a device path, got '%s'", value);
+            return fail_at(c, c->in.line, "[hardware] port: expected a device path, got '%s'", value);
         snprintf(h->port, sizeof h->port, "%s", value);
-        c->port_line = c->line;
+        c->port_line = c->in.line;
     } else if (!strcmp(name, "baud")) {
         if (!parse_int(value, &i) || i < 9600 || i > 4500000)
-            return fail_at(c, c->line, "[hardware] baud: expected 9600..4500000, got '%s'", value);
+            return fail_at(c, c->in.line, "[hardware] baud: expected 9600..4500000, got '%s'", value);
         h->baud = i;
     } else if (!strcmp(name, "protocol")) {
         if (!strcmp(value, "1") || !strcmp(value, "1.0"))
@@ -154,55 +153,55 @@ static int on_hardware_key(load_ctx *c, const char *name, const char *value)
         else if (!strcmp(value, "2") || !strcmp(value, "2.0"))
             h->protocol = 2;
         else
-            return fail_at(c, c->line, "[hardware] protocol: expected 1 or 2, got '%s'", value);
-        c->protocol_line = c->line;
+            return fail_at(c, c->in.line, "[hardware] protocol: expected 1 or 2, got '%s'", value);
+        c->protocol_line = c->in.line;
     } else if (!strcmp(name, "bridge")) {
         if (!strcmp(value, "arbotix"))
             h->bridge = DXL_BRIDGE_ARBOTIX;
         else if (!strcmp(value, "direct"))
             h->bridge = DXL_BRIDGE_DIRECT;
         else
-            return fail_at(c, c->line, "[hardware] bridge: expected arbotix or direct, got '%s'", value);
-        c->bridge_line = c->line;
+            return fail_at(c, c->in.line, "[hardware] bridge: expected arbotix or direct, got '%s'", value);
+        c->bridge_line = c->in.line;
     } else if (!strcmp(name, "tick_hz")) {
         if (!parse_double(value, &d) || d < 1 || d > 500)
-            return fail_at(c, c->line, "[hardware] tick_hz: expected 1..500, got '%s'", value);
+            return fail_at(c, c->in.line, "[hardware] tick_hz: expected 1..500, got '%s'", value);
         h->tick_hz = d;
     } else if (!strcmp(name, "reply_timeout_ms")) {
         if (!parse_double(value, &d) || d < 1 || d > 1000)
-            return fail_at(c, c->line, "[hardware] reply_timeout_ms: expected 1..1000, got '%s'", value);
+            return fail_at(c, c->in.line, "[hardware] reply_timeout_ms: expected 1..1000, got '%s'", value);
         h->reply_timeout_s = d / 1000.0;
     } else if (!strcmp(name, "retries")) {
         if (!parse_int(value, &i) || i < 0 || i > 10)
-            return fail_at(c, c->line, "[hardware] retries: expected 0..10, got '%s'", value);
+            return fail_at(c, c->in.line, "[hardware] retries: expected 0..10, got '%s'", value);
         h->retries = i;
     } else if (!strcmp(name, "watchdog_s")) {
         if (!parse_double(value, &d) || d <= 0 || d > 60)
-            return fail_at(c, c->line, "[hardware] watchdog_s: expected (0, 60], got '%s'", value);
+            return fail_at(c, c->in.line, "[hardware] watchdog_s: expected (0, 60], got '%s'", value);
         h->watchdog_s = d;
     } else if (!strcmp(name, "max_step_deg")) {
         if (!parse_double(value, &d) || d <= 0 || d > 45)
-            return fail_at(c, c->line, "[hardware] max_step_deg: expected (0, 45], got '%s'", value);
+            return fail_at(c, c->in.line, "[hardware] max_step_deg: expected (0, 45], got '%s'", value);
         h->max_step_deg = d;
     } else if (!strcmp(name, "max_lag_deg")) {
         if (!parse_double(value, &d) || d < 0 || d > 360)
-            return fail_at(c, c->line, "[hardware] max_lag_deg: expected 0..360, got '%s'", value);
+            return fail_at(c, c->in.line, "[hardware] max_lag_deg: expected 0..360, got '%s'", value);
         h->max_lag_deg = d;
     } else if (!strcmp(name, "torque_off_at_close")) {
         if (!parse_int(value, &i) || (i != 0 && i != 1))
-            return fail_at(c, c->line, "[hardware] torque_off_at_close: expected 0 or 1, got '%s'", value);
+            return fail_at(c, c->in.line, "[hardware] torque_off_at_close: expected 0 or 1, got '%s'", value);
         h->torque_off_at_close = i;
     } else if (!strcmp(name, "bus_watchdog_ms")) {
         /* XM430 Bus Watchdog(98): 1..127 units of 20 ms, 0 off (e-Manual). */
         if (!parse_double(value, &d) || d < 0 || d > 2540)
-            return fail_at(c, c->line, "[hardware] bus_watchdog_ms: expected 0 (off) or 20..2540, got '%s'", value);
+            return fail_at(c, c->in.line, "[hardware] bus_watchdog_ms: expected 0 (off) or 20..2540, got '%s'", value);
         if (d > 0 && d < 20)
-            return fail_at(c, c->line, "[hardware] bus_watchdog_ms: the servos count it in 20 ms steps, got '%s'",
+            return fail_at(c, c->in.line, "[hardware] bus_watchdog_ms: the servos count it in 20 ms steps, got '%s'",
                            value);
         h->bus_watchdog_s = d / 1000.0;
-        c->watchdog_line = c->line;
+        c->watchdog_line = c->in.line;
     } else {
-        return fail_at(c, c->line, "[hardware] %s: unknown key", name);
+        return fail_at(c, c->in.line, "[hardware] %s: unknown key", name);
     }
     return 1;
 }
@@ -215,58 +214,58 @@ static int on_joint_key(load_ctx *c, const char *name, const char *value)
     int i;
     if (!strcmp(name, "id")) {
         if (!parse_int(value, &i) || i < 0 || i > 252)
-            return fail_at(c, c->line, "[joint.%s] id: expected 0..252, got '%s'", j->name, value);
+            return fail_at(c, c->in.line, "[joint.%s] id: expected 0..252, got '%s'", j->name, value);
         j->id = i;
-        l->id = c->line;
+        l->id = c->in.line;
         l->has_id = 1;
     } else if (!strcmp(name, "model")) {
         j->model = dxl_model_find(value);
         if (!j->model)
-            return fail_at(c, c->line,
+            return fail_at(c, c->in.line,
                            "[joint.%s] model: unknown servo model '%s' (known: AX-12A, AX-18A, MX-28, MX-64, "
                            "MX-106, XM430-W350, XM430-W210)", j->name, value);
-        l->model = c->line;
+        l->model = c->in.line;
         l->has_model = 1;
     } else if (!strcmp(name, "ticks_per_turn")) {
         if (!parse_double(value, &d) || d < 256 || d > 1048576)
-            return fail_at(c, c->line, "[joint.%s] ticks_per_turn: expected 256..1048576, got '%s'", j->name, value);
+            return fail_at(c, c->in.line, "[joint.%s] ticks_per_turn: expected 256..1048576, got '%s'", j->name, value);
         j->ticks_per_turn = d;
-        l->ticks = c->line;
+        l->ticks = c->in.line;
     } else if (!strcmp(name, "zero_tick")) {
         if (!parse_double(value, &d))
-            return fail_at(c, c->line, "[joint.%s] zero_tick: expected a number, got '%s'", j->name, value);
+            return fail_at(c, c->in.line, "[joint.%s] zero_tick: expected a number, got '%s'", j->name, value);
         j->zero_tick = d;
-        l->zero = c->line;
+        l->zero = c->in.line;
         l->has_zero = 1;
     } else if (!strcmp(name, "sign")) {
         if (!parse_int(value, &i) || (i != 1 && i != -1))
-            return fail_at(c, c->line, "[joint.%s] sign: expected 1 or -1, got '%s'", j->name, value);
+            return fail_at(c, c->in.line, "[joint.%s] sign: expected 1 or -1, got '%s'", j->name, value);
         j->sign = i;
     } else if (!strcmp(name, "min_deg") || !strcmp(name, "max_deg")) {
         if (!parse_double(value, &d))
-            return fail_at(c, c->line, "[joint.%s] %s: expected degrees", j->name, name);
+            return fail_at(c, c->in.line, "[joint.%s] %s: expected degrees", j->name, name);
         if (name[1] == 'i') {
             j->min_deg = d;
-            l->min = c->line;
+            l->min = c->in.line;
             l->has_min = 1;
         } else {
             j->max_deg = d;
-            l->max = c->line;
+            l->max = c->in.line;
             l->has_max = 1;
         }
     } else if (!strcmp(name, "max_speed_deg_s")) {
         if (!parse_double(value, &d) || d <= 0)
-            return fail_at(c, c->line, "[joint.%s] max_speed_deg_s: expected a positive number, got '%s'", j->name,
+            return fail_at(c, c->in.line, "[joint.%s] max_speed_deg_s: expected a positive number, got '%s'", j->name,
                            value);
         j->max_speed_deg_s = d;
-        l->speed = c->line;
+        l->speed = c->in.line;
         l->has_speed = 1;
     } else if (!strcmp(name, "control")) {
         if (!parse_int(value, &i) || (i != 0 && i != 1))
-            return fail_at(c, c->line, "[joint.%s] control: expected 0 or 1, got '%s'", j->name, value);
+            return fail_at(c, c->in.line, "[joint.%s] control: expected 0 or 1, got '%s'", j->name, value);
         j->control = i;
     } else {
-        return fail_at(c, c->line, "[joint.%s] %s: unknown key", j->name, name);
+        return fail_at(c, c->in.line, "[joint.%s] %s: unknown key", j->name, name);
     }
     return 1;
 }
@@ -296,9 +295,9 @@ static int on_key(void *user, const char *section, const char *name, const char 
                 k = i;
         if (k < 0) {
             if (h->n_joints == DXL_MAX_JOINTS)
-                return fail_at(c, c->line, "[%s]: more than 8 joints", section);
+                return fail_at(c, c->in.line, "[%s]: more than 8 joints", section);
             if (strlen(jn) >= sizeof h->joints[0].name)
-                return fail_at(c, c->line, "[%s]: joint name too long", section);
+                return fail_at(c, c->in.line, "[%s]: joint name too long", section);
             k = h->n_joints++;
             dxl_joint_cfg *j = &h->joints[k];
             snprintf(j->name, sizeof j->name, "%s", jn);
@@ -307,7 +306,7 @@ static int on_key(void *user, const char *section, const char *name, const char 
             j->line = c->section_line;
             c->jl[k].section = c->section_line;
         } else if (c->in_joint != k) {
-            return fail_at(c, c->line, "[%s]: section given twice", section);
+            return fail_at(c, c->in.line, "[%s]: section given twice", section);
         }
         c->in_joint = k;
         return name ? on_joint_key(c, name, value) : 1;
@@ -426,14 +425,23 @@ mv_status dxl_config_load(const char *path, dxl_hw_config *cfg, char *err, size_
     set_defaults(cfg);
     snprintf(cfg->path, sizeof cfg->path, "%s", path);
     load_ctx c = {.cfg = cfg, .in_joint = -1};
-    c.f = fopen(path, "r");
-    if (!c.f) {
+    c.in.f = fopen(path, "r");
+    if (!c.in.f) {
         if (err)
             snprintf(err, err_len, "%s: cannot read: %s", path, strerror(errno));
         return MV_FAIL(MV_ERR_IO, "%s: cannot read: %s", path, strerror(errno));
     }
     int bad = ini_parse_stream(read_line, &c, on_key, &c);
-    fclose(c.f);
+    fclose(c.in.f);
+    if (!bad && !c.error_line && c.in.binary_line) {
+        c.error_line = c.in.binary_line;
+        snprintf(c.why, sizeof c.why, "not a text file (a NUL or control byte): a hardware description is an INI text");
+    }
+    if (!bad && !c.error_line && c.in.read_errno) {
+        if (err)
+            snprintf(err, err_len, "%s: cannot read: %s", path, strerror(c.in.read_errno));
+        return MV_FAIL(MV_ERR_IO, "%s: cannot read: %s", path, strerror(c.in.read_errno));
+    }
     if (bad && !c.error_line) {
         c.error_line = bad;
         snprintf(c.why, sizeof c.why, "malformed line (expected [section] or key = value)");

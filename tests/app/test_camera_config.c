@@ -123,6 +123,27 @@ static void test_that_the_shipped_examples_parse_in_their_builds(void **state)
     }
 }
 
+/* A NUL byte (a binary file, or a stray one) is refused at its line, not read
+ * as the end of that line (fgets) and the rest ignored. */
+static void test_that_a_nul_byte_names_its_line(void **state)
+{
+    static const char text[] = "[camera]\nwidth = 640\0junk\nheight = 480\n";
+    const char *path = write_ini("");
+    FILE *f = fopen(path, "wb");
+    assert_non_null(f);
+    assert_int_equal(fwrite(text, 1, sizeof text - 1, f), sizeof text - 1);
+    fclose(f);
+    mv_camera_file cf;
+    char err[400], want[120];
+    assert_int_equal(camera_config_load(path, 0, &cf, err, sizeof err), MV_ERR_ARG);
+    snprintf(want, sizeof want, "%s:2: not a text file", path);
+    if (strncmp(err, want, strlen(want)) != 0)
+        fail_msg("got '%s', wanted '%s...'", err, want);
+    assert_int_equal(camera_config_load("/tmp", 0, &cf, err, sizeof err), MV_ERR_IO);
+    assert_non_null(strstr(err, "/tmp: cannot read"));
+    unlink(path);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -131,6 +152,7 @@ int main(void)
         cmocka_unit_test(test_that_mistakes_name_the_file_and_line),
         cmocka_unit_test(test_that_the_section_can_sit_in_the_arms_file),
         cmocka_unit_test(test_that_the_shipped_examples_parse_in_their_builds),
+        cmocka_unit_test(test_that_a_nul_byte_names_its_line),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -137,6 +137,29 @@ static void test_that_an_unreadable_file_is_an_io_error(void **state)
     char err[300];
     assert_int_equal(dxl_config_load("/nonexistent/hw.ini", &cfg, err, sizeof err), MV_ERR_IO);
     assert_non_null(strstr(err, "/nonexistent/hw.ini"));
+    /* A directory opens, then fails to read: said, not taken as an empty file. */
+    assert_int_equal(dxl_config_load("/tmp", &cfg, err, sizeof err), MV_ERR_IO);
+    assert_non_null(strstr(err, "/tmp: cannot read"));
+}
+
+/* fgets stops at a NUL without a word: "port = /dev/x", NUL, garbage used to
+ * load as port /dev/x, and a file that is all binary after its first line as
+ * that line alone. */
+static void test_that_a_nul_byte_names_its_line(void **state)
+{
+    static const char text[] = HW "baud = 1000000\0garbage\n" J1;
+    snprintf(g_path, sizeof g_path, "/tmp/mv_test_cfg_%d.ini", (int)getpid());
+    FILE *f = fopen(g_path, "wb");
+    assert_non_null(f);
+    assert_int_equal(fwrite(text, 1, sizeof text - 1, f), sizeof text - 1);
+    fclose(f);
+    dxl_hw_config cfg;
+    char err[300], want[100];
+    assert_int_equal(dxl_config_load(g_path, &cfg, err, sizeof err), MV_ERR_ARG);
+    snprintf(want, sizeof want, "%s:3: not a text file", g_path);
+    if (strncmp(err, want, strlen(want)) != 0)
+        fail_msg("got '%s', wanted '%s...'", err, want);
+    expect_error(HW "\x01\x02\n" J1, 3, "NUL or control byte");
 }
 
 int main(void)
@@ -151,6 +174,7 @@ int main(void)
         cmocka_unit_test(test_that_unknown_keys_and_sections_are_errors),
         cmocka_unit_test(test_that_bad_values_name_their_line),
         cmocka_unit_test(test_that_an_unreadable_file_is_an_io_error),
+        cmocka_unit_test(test_that_a_nul_byte_names_its_line),
     };
     mv_log_set_level(MV_LOG_ERROR);
     return cmocka_run_group_tests(tests, NULL, NULL);
