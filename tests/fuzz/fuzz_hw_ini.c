@@ -1,9 +1,33 @@
-/* Fuzz target: the hardware INI reader (src/drivers/dxl_config.c). Any bytes
- * give either a checked arm description or one "FILE:LINE: why" line. */
+/* Fuzz target: the hardware INI readers, the arm's (src/drivers/dxl_config.c)
+ * and the camera's (src/app/camera_config.c, which may sit in the same file).
+ * Any bytes give either a checked description or one "FILE[:LINE]: why" line. */
 #include <math.h>
 
+#include "app/camera_config.h"
 #include "drivers/dxl_config.h"
 #include "fuzz_util.h"
+
+static void check_camera(const char *path)
+{
+    mv_camera_file cf;
+    char err[600];
+    fuzz_msgs m;
+    fuzz_msgs_begin(&m);
+    mv_status s = camera_config_load(path, 1, &cf, err, sizeof err);
+    fuzz_msgs_end(&m);
+    fuzz_msgs_free(&m);
+    if (s == MV_OK) {
+        FUZZ_CHECK(cf.line >= 1, "no [camera] line");
+        FUZZ_CHECK((cf.width == 0) == (cf.height == 0), "%dx%d", cf.width, cf.height);
+        FUZZ_CHECK(isfinite(cf.fps) && isfinite(cf.exposure) && isfinite(cf.latency_ms) && isfinite(cf.timeout_s),
+                   "a number that is not finite");
+        return;
+    }
+    FUZZ_CHECK(s == MV_ERR_ARG, "camera status %d", (int)s);
+    FUZZ_CHECK(!strncmp(err, path, strlen(path)) && err[strlen(path)] == ':', "message does not name the file: %s",
+               err);
+    FUZZ_CHECK(!strchr(err, '\n'), "message of more than one line: %s", err);
+}
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
@@ -35,5 +59,6 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
                    err);
         FUZZ_CHECK(!strchr(err, '\n'), "message of more than one line: %s", err);
     }
+    check_camera(path);
     return 0;
 }
