@@ -47,9 +47,12 @@ static int depth_seen(const ctl_cell *cell)
     return 0;
 }
 
+static double cell_now_s(const ctl_cell *cell) { return cell->now_s ? cell->now_s(cell->clock_ctx) : mv_clock_now_s(); }
+
 mv_status ctl_grab(ctl_cell *cell)
 {
     uint64_t prev_seq = cell->frame.seq;
+    const double t0 = cell_now_s(cell);
     mv_status s = camera_grab_after(cell->camera, &cell->frame, cell->act_end_s);
     cell->stale += cell->frame.stale;
     cell->dropped += cell->frame.dropped;
@@ -86,6 +89,21 @@ mv_status ctl_grab(ctl_cell *cell)
         ctl_report_fault(cell, "camera", mv_status_str(s));
         fprintf(stderr, "mavric: camera fault: %s (robot stopped)\n", mv_status_str(s));
         return s;
+    }
+    /* A burst of frames lost makes the grab wait (a live grab blocks until
+     * the next delivered frame, the simulator runs the world on until one),
+     * the arm going on blind under its last command meanwhile. A short burst
+     * is only counted (dropped); one that kept the grab waiting longer than
+     * CTL_MAX_FRAME_WAIT_S is a fault, as a live camera's timeout is. */
+    const double waited = cell_now_s(cell) - t0;
+    if (cell->grabs > 0 && waited > CTL_MAX_FRAME_WAIT_S) {
+        robot_stop(cell->robot);
+        char what[120];
+        snprintf(what, sizeof what, "frames dropped: none delivered for %.2f s (%u lost)", waited,
+                 (unsigned)cell->frame.dropped);
+        ctl_report_fault(cell, "camera", what);
+        fprintf(stderr, "mavric: camera fault: %s (robot stopped)\n", what);
+        return MV_ERR_TIMEOUT;
     }
     if (camera_info(cell->camera)->has_depth && !depth_seen(cell)) {
         robot_stop(cell->robot);

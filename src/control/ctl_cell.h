@@ -47,12 +47,20 @@ typedef struct {
 /* The arm's pose now is the start pose: zeroes sent_rad. */
 void ctl_cell_mark_start(ctl_cell *cell);
 
+/* The longest a grab may wait for a frame before a burst of dropped frames
+ * is a fault: the live backends' default camera_grab timeout (camera.h,
+ * mv_camera_config.timeout_s 0: 1 s), so that a camera that loses frames is
+ * judged the same on every backend. */
+#define CTL_MAX_FRAME_WAIT_S 1.0
+
 /* Grabs the next frame captured after the last action ended into
  * cell->frame and reports it. On a camera fault the robot is stopped and the
  * fault reported; a camera that hands out the frame it gave last time again
  * (the same frame number: frozen), and a depth camera whose frame has no
  * depth reading at all, are such faults (MV_ERR_DEVICE): servoing on an old
- * or flat picture would move the arm blind. */
+ * or flat picture would move the arm blind. So is a burst of dropped frames
+ * that kept the grab waiting longer than CTL_MAX_FRAME_WAIT_S on the cell's
+ * clock (MV_ERR_TIMEOUT); a shorter one is counted in dropped. */
 mv_status ctl_grab(ctl_cell *cell);
 /* Reports, then sends one action; on a robot fault stops the robot and
  * reports the fault (and says so on stderr). After a stop signal

@@ -1,7 +1,8 @@
 /* Faults injected under the real control paths (issue 16): the backend calls
  * the controller makes, camera_grab and robot_act, are wrapped at link time
  * (src/control/module.mk) so that from a chosen call on the camera vanishes,
- * freezes (hands out the same frame again) or loses its depth, or the robot
+ * freezes (hands out the same frame again), loses its depth or drops a burst
+ * of frames (the world runs on meanwhile, as a blocking grab waits), or the robot
  * reports a fault (as a servo's error bit or a bus timeout makes robot_act
  * fail). Mid-goal, each must end the goal as a fault with the robot stopped,
  * the fault reported to the sink (MAVRIC_FAULT in the program), and no action
@@ -15,10 +16,16 @@
 #include "eval/eval_world.h"
 #include "rig_fixture.h"
 
-enum { F_NONE, F_VANISH, F_FREEZE, F_NO_DEPTH, F_ROBOT };
+enum { F_NONE, F_VANISH, F_FREEZE, F_NO_DEPTH, F_ROBOT, F_DROP };
 static int fault_kind;
 static long calls, fault_at, acts_after_fault, faults_reported;
 static char fault_text[128];
+/* F_DROP: the burst, frames lost at the simulated SR300's 30 fps (Intel
+ * RealSense SR300 datasheet: 640x480 colour and depth at 30 fps). */
+static const double burst_fps = 30;
+static int burst_frames;
+static uint64_t seq_offset;     /* the device's frame counter jumped over the burst */
+static sim_world *fault_world;
 
 mv_status __real_camera_grab(mv_camera *c, mv_frame *f);
 mv_status __real_robot_act(mv_robot *r, const double *vel_rad_s, double step_s);
@@ -30,7 +37,18 @@ mv_status __wrap_camera_grab(mv_camera *c, mv_frame *f)
         return MV_ERR_DEVICE; /* unplugged */
     if (on && fault_kind == F_FREEZE)
         return MV_OK;         /* the last frame, its number and stamp, again */
+    if (fault_kind == F_DROP && calls == fault_at) {
+        /* No frame delivered for the burst: simulated time runs on, the arm
+         * under its last command, as while a live grab blocks. */
+        assert_int_equal(sim_step(fault_world, burst_frames / burst_fps), MV_OK);
+        seq_offset += (uint64_t)burst_frames;
+    }
     mv_status s = __real_camera_grab(c, f);
+    if (s == MV_OK && fault_kind == F_DROP) {
+        f->seq += seq_offset;
+        if (calls == fault_at)
+            f->dropped += (uint32_t)burst_frames;
+    }
     if (s == MV_OK && on && fault_kind == F_NO_DEPTH && f->depth_mm)
         memset(f->depth_mm, 0, (size_t)camera_info(c)->width * (size_t)camera_info(c)->height * sizeof *f->depth_mm);
     return s;
@@ -68,14 +86,17 @@ static void seed_near_ee(ctl_servo *sr, mv_rig *rig)
     assert_int_equal(ctl_servo_seed(sr, &rig->cell, u, v, 15, NULL), MV_OK);
 }
 
-/* A goal 60 px away (many steps); the fault begins at the kind's 4th call. */
+/* A goal 60 px away (many steps); the fault begins at the kind's 4th call.
+ * want NULL: the fault is to be ridden out (the goal converges, no report). */
 static void expect_fault(int kind, const char *want)
 {
     fault_kind = F_NONE;
     calls = acts_after_fault = faults_reported = 0;
+    seq_offset = 0;
     fault_text[0] = '\0';
     mv_rig rig;
     assert_int_equal(fixture_open_rig(&rig, "scenarios/default.ini"), 0);
+    fault_world = rig.world.sim;
     rig.cell.sink.fault = count_fault;
     ctl_servo_params p = ctl_servo_params_default();
     ctl_servo *sr = NULL;
@@ -89,6 +110,17 @@ static void expect_fault(int kind, const char *want)
     fault_at = 4;
     ctl_goal_result r;
     assert_int_equal(ctl_servo_goal(sr, &rig.cell, G, 0, NULL, NULL, &r), MV_OK);
+    if (!want) {
+        if (r.end != CTL_END_CONVERGED || faults_reported)
+            fail_msg("fault %d: the goal ended '%s' after %d steps (%ld faults: %s), not converged", kind,
+                     ctl_end_str(r.end), r.steps, faults_reported, fault_text);
+        assert_true(calls >= fault_at); /* the burst came, mid-goal */
+        assert_true(rig.cell.dropped >= (unsigned long)burst_frames); /* counted, not hidden */
+        fault_kind = F_NONE;
+        ctl_servo_destroy(sr);
+        rig_close(&rig);
+        return;
+    }
     if (r.end != CTL_END_FAULT)
         fail_msg("fault %d: the goal ended '%s' after %d steps, not as a fault", kind, ctl_end_str(r.end), r.steps);
     assert_true(fixture_robot_stopped(&rig));
@@ -105,6 +137,18 @@ static void test_that_a_camera_that_vanishes_stops_the_arm(void **state) { expec
 static void test_that_a_frozen_camera_stops_the_arm(void **state) { expect_fault(F_FREEZE, "camera: frozen"); }
 static void test_that_lost_depth_stops_the_arm(void **state) { expect_fault(F_NO_DEPTH, "camera: depth lost"); }
 static void test_that_a_robot_fault_stops_the_arm(void **state) { expect_fault(F_ROBOT, "robot"); }
+/* 6 frames (0.2 s, one action's length) lost: the next frame serves. */
+static void test_that_a_short_burst_of_dropped_frames_is_ridden_out(void **state)
+{
+    burst_frames = 6;
+    expect_fault(F_DROP, NULL);
+}
+/* 45 frames (1.5 s): longer than CTL_MAX_FRAME_WAIT_S, the arm was blind. */
+static void test_that_a_long_burst_of_dropped_frames_stops_the_arm(void **state)
+{
+    burst_frames = 45;
+    expect_fault(F_DROP, "camera: frames dropped: none delivered for 1.50 s");
+}
 
 int main(void)
 {
@@ -113,6 +157,8 @@ int main(void)
         cmocka_unit_test(test_that_a_frozen_camera_stops_the_arm),
         cmocka_unit_test(test_that_lost_depth_stops_the_arm),
         cmocka_unit_test(test_that_a_robot_fault_stops_the_arm),
+        cmocka_unit_test(test_that_a_short_burst_of_dropped_frames_is_ridden_out),
+        cmocka_unit_test(test_that_a_long_burst_of_dropped_frames_stops_the_arm),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
