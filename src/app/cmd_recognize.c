@@ -325,8 +325,10 @@ static int cmd_recognize(int argc, char **argv)
             if (rig.world.sim)
                 have_eval = eval_recog(&rig.cell, &rig.world, rig.cell.arm, &res, &ev) == MV_OK;
             if (!f.no_pictures &&
-                recog_pictures(rig.run_dir, rgb0, scratch, rig.cell.width, rig.cell.height, rec, &res) != MV_OK)
+                recog_pictures(rig.run_dir, rgb0, scratch, rig.cell.width, rig.cell.height, rec, &res) != MV_OK) {
                 fprintf(stderr, "mavric: recognize: could not write the pictures in %s\n", rig.run_dir);
+                status = 1; /* a result lost: not a success */
+            }
         }
     }
     telemetry_phase(rig.tel, rig_time_s(&rig), "done", status ? "fault" : "ok");

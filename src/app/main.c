@@ -4,6 +4,7 @@
 #include <string.h>
 
 #include "app/commands.h"
+#include "app/telemetry.h"
 #include "common/mv_stop.h"
 
 static void usage(FILE *out)
@@ -43,7 +44,8 @@ int main(int argc, char **argv)
                         strerror(errno ? errno : EIO));
                 return status ? status : 1;
             }
-            return status;
+            /* Telemetry that lost messages said so at close: not a success. */
+            return status == 0 && telemetry_lost_any() ? 1 : status;
         }
     fprintf(stderr, "mavric: unknown command '%s' (mavric --help lists them)\n", argv[1]);
     return 2;

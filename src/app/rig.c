@@ -105,6 +105,8 @@ static void sink_servo_step(void *ctx, double time_s, const ctl_servo_record *s)
     telemetry_servo_step(((const mv_rig *)ctx)->tel, time_s, s);
 }
 
+static const char *sink_failing(void *ctx) { return telemetry_failing(((const mv_rig *)ctx)->tel); }
+
 static mv_status reset_world(void *ctx) { return rig_reset_world(ctx); }
 
 static int fail_open(mv_rig *rig, int code)
@@ -226,7 +228,8 @@ int rig_open(const char *command, const rig_options *o, mv_rig *rig)
     rig->cell.arm = o->arm;
     rig->cell.label = rig->sc.name;
     rig->cell.sink = (ctl_sink){.ctx = rig, .frame = sink_frame, .action = sink_action, .phase = sink_phase,
-                                .fault = sink_fault, .recog = sink_recog, .servo_step = sink_servo_step};
+                                .fault = sink_fault, .recog = sink_recog, .servo_step = sink_servo_step,
+                                .failing = sink_failing};
     rig->robot_cfg = (mv_robot_config){.arm = o->arm, .hardware_ini = o->hardware};
     int robot_failed;
     s = open_backends(rig, &robot_failed);

@@ -1,10 +1,13 @@
 #include "app/telemetry.h"
 
+#include <errno.h>
+#include <lcm/eventlog.h>
 #include <lcm/lcm.h>
 #include <stdio.h>
-#include <sys/stat.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
+#include <unistd.h>
 
 #include "mavric/mavric_action_t.h"
 #include "mavric/mavric_fault_t.h"
@@ -25,12 +28,21 @@ enum { TEL_MAX_FEATURES = 3 }; /* u, v, depth: servo_step_t.m */
 #define TELEMETRY_RING_BYTES ((size_t)32 << 20)
 
 struct mv_telemetry {
-    lcm_t *lcm;            /* NULL: publish nothing */
-    tq *q;                 /* everything is published through it */
-    /* A file:// log: where it is. LCM's file provider reports no write
-     * errors, so telemetry_close compares its size with what LCM accepted. */
+    lcm_t *lcm;            /* any URL but a file:// log written */
+    /* A file:// log written: LCM's own log writer (lcm/eventlog.h), not its
+     * file provider, which buffers and drops write errors (a full disk went
+     * unseen until the end). Unbuffered, every event is written whole or the
+     * file is cut back to the last whole one, and the error is kept. */
+    lcm_eventlog_t *log;
+    long log_good;         /* bytes of whole events written */
+    int log_dead;          /* a write failed (errno value): nothing more is written */
+    tq *q;                 /* everything is published through it; NULL: publish nothing */
     char log_path[512];
+    char why[700];         /* telemetry_failing's answer */
 };
+
+/* Whether any telemetry closed with messages lost (telemetry_lost_any). */
+static int g_lost_any;
 
 /* The path of a file:// URL opened for writing, or "" for anything else. */
 static void file_log_path(const char *url, char *path, size_t len)
@@ -46,10 +58,63 @@ static void file_log_path(const char *url, char *path, size_t len)
 
 static mv_telemetry null_telemetry;
 
+/* The file log's sink (publisher thread): one event, as LCM's file provider
+ * would write it (the wall-clock receive time, us), then flushed. */
+static int log_publish(void *ctx, const char *channel, const void *data, unsigned len)
+{
+    mv_telemetry *t = ctx;
+    if (t->log_dead)
+        return t->log_dead;
+    struct timespec ts;
+    clock_gettime(CLOCK_REALTIME, &ts);
+    lcm_eventlog_event_t ev = {
+        .timestamp = (int64_t)ts.tv_sec * 1000000 + ts.tv_nsec / 1000,
+        .channellen = (int32_t)strlen(channel),
+        .datalen = (int32_t)len,
+        .channel = (char *)channel,
+        .data = (void *)data,
+    };
+    errno = 0;
+    if (lcm_eventlog_write_event(t->log, &ev) == 0 && fflush(t->log->f) == 0) {
+        t->log_good = ftell(t->log->f);
+        return 0;
+    }
+    int e = errno ? errno : EIO;
+    /* A part of an event is no event: the log ends with the last whole one. */
+    clearerr(t->log->f);
+    if (ftruncate(fileno(t->log->f), t->log_good) == 0)
+        fseek(t->log->f, t->log_good, SEEK_SET);
+    t->log_dead = e;
+    return e;
+}
+
 mv_status telemetry_open(const char *url, mv_telemetry **out)
 {
     if (!out)
         return MV_FAIL(MV_ERR_ARG, "no output pointer");
+    char path[512];
+    file_log_path(url, path, sizeof path);
+    if (path[0]) {
+        mv_telemetry *t = calloc(1, sizeof *t);
+        if (!t)
+            return MV_FAIL(MV_ERR_NOMEM, "no memory for telemetry");
+        snprintf(t->log_path, sizeof t->log_path, "%s", path);
+        errno = 0;
+        t->log = lcm_eventlog_create(path, "w");
+        if (!t->log) {
+            int e = errno ? errno : EIO;
+            free(t);
+            return MV_FAIL(MV_ERR_IO, "the log %s cannot be created: %s", path, strerror(e));
+        }
+        setvbuf(t->log->f, NULL, _IONBF, 0); /* before any write: each event goes out whole, now */
+        if (tq_open_sink(log_publish, t, TELEMETRY_RING_BYTES, &t->q) != MV_OK) {
+            lcm_eventlog_destroy(t->log);
+            free(t);
+            return MV_FAIL(MV_ERR_NOMEM, "cannot start the telemetry publisher");
+        }
+        *out = t;
+        return MV_OK;
+    }
     lcm_t *lcm = lcm_create(url);
     if (!lcm)
         return MV_FAIL(MV_ERR_IO, "LCM could not start with URL '%s'", url ? url : "(default)");
@@ -64,7 +129,6 @@ mv_status telemetry_open(const char *url, mv_telemetry **out)
         free(t);
         return MV_FAIL(MV_ERR_NOMEM, "cannot start the telemetry publisher");
     }
-    file_log_path(url, t->log_path, sizeof t->log_path);
     *out = t;
     return MV_OK;
 }
@@ -77,18 +141,28 @@ void telemetry_close(mv_telemetry *t)
         return;
     unsigned long lost = 0;
     unsigned long long expected = 0;
+    int e = tq_sink_error(t->q);
     tq_close(t->q, &lost, &expected); /* publishes what is queued */
-    lcm_destroy(t->lcm);              /* flushes and closes a file log */
-    if (lost)
-        fprintf(stderr, "mavric: telemetry: %lu messages could not be published\n", lost);
-    if (t->log_path[0]) {
-        struct stat st;
-        unsigned long long have = stat(t->log_path, &st) == 0 && S_ISREG(st.st_mode) ? (unsigned long long)st.st_size : 0;
-        if (have < expected)
-            fprintf(stderr, "mavric: telemetry: the log %s holds %llu of the %llu bytes published: "
-                            "the rest could not be written (disk full?)\n",
-                    t->log_path, have, expected);
+    if (t->lcm)
+        lcm_destroy(t->lcm);
+    int closed_ok = 1;
+    if (t->log) {
+        errno = 0;
+        closed_ok = fflush(t->log->f) == 0;
+        if (!closed_ok && !e)
+            e = errno ? errno : EIO;
+        lcm_eventlog_destroy(t->log);
     }
+    if (lost && t->log)
+        fprintf(stderr, "mavric: telemetry: the log %s lacks %lu messages: %s; it ends with a whole one\n",
+                t->log_path, lost, e ? strerror(e) : "the queue was full");
+    else if (lost)
+        fprintf(stderr, "mavric: telemetry: %lu messages could not be published%s%s\n", lost, e ? ": " : "",
+                e ? "the sink refused them" : " (the queue was full)");
+    else if (!closed_ok)
+        fprintf(stderr, "mavric: telemetry: the log %s could not be closed: %s\n", t->log_path, strerror(e));
+    if (lost || !closed_ok)
+        g_lost_any = 1;
     free(t);
 }
 
@@ -96,6 +170,23 @@ unsigned long telemetry_failures(const mv_telemetry *t)
 {
     return t && t->q ? tq_lost(t->q) : 0;
 }
+
+const char *telemetry_failing(mv_telemetry *t)
+{
+    unsigned long lost = telemetry_failures(t);
+    if (!lost)
+        return NULL;
+    int e = tq_sink_error(t->q);
+    if (t->log)
+        snprintf(t->why, sizeof t->why, "the log %s cannot be written: %s (%lu messages lost)", t->log_path,
+                 e ? strerror(e) : "the queue is full", lost);
+    else
+        snprintf(t->why, sizeof t->why, "%lu messages could not be published (%s)", lost,
+                 e ? "the LCM sink refused them" : "the queue is full");
+    return t->why;
+}
+
+int telemetry_lost_any(void) { return g_lost_any; }
 
 void telemetry_put(mv_telemetry *t, const char *channel, int encoded_size,
                    int (*encode)(void *buf, int offset, int maxlen, const void *msg), const void *msg)
@@ -109,7 +200,7 @@ void telemetry_put(mv_telemetry *t, const char *channel, int encoded_size,
 void telemetry_action(mv_telemetry *t, double time_s, int step, int robot, int dof,
                       const double *vel_rad_s, double step_s)
 {
-    if (!t || !t->lcm)
+    if (!t || !t->q)
         return;
     mavric_action_t m = {
         .utime = telemetry_utime(time_s),
@@ -143,7 +234,7 @@ static void publish_image(mv_telemetry *t, double time_s, int64_t seq, int8_t fo
 void telemetry_frame(mv_telemetry *t, double time_s, const mv_frame *f, int width, int height,
                      int has_depth, int with_images)
 {
-    if (!t || !t->lcm)
+    if (!t || !t->q)
         return;
     mavric_frame_header_t h = {
         .utime = telemetry_utime(time_s),
@@ -163,7 +254,7 @@ void telemetry_frame(mv_telemetry *t, double time_s, const mv_frame *f, int widt
 
 void telemetry_phase(mv_telemetry *t, double time_s, const char *phase, const char *detail)
 {
-    if (!t || !t->lcm)
+    if (!t || !t->q)
         return;
     mavric_phase_t m = {.utime = telemetry_utime(time_s), .phase = (char *)phase, .detail = (char *)(detail ? detail : "")};
     PUBLISH(t, phase_t, "MAVRIC_PHASE", &m);
@@ -171,7 +262,7 @@ void telemetry_phase(mv_telemetry *t, double time_s, const char *phase, const ch
 
 void telemetry_fault(mv_telemetry *t, double time_s, const char *source, const char *what)
 {
-    if (!t || !t->lcm)
+    if (!t || !t->q)
         return;
     mavric_fault_t m = {.utime = telemetry_utime(time_s), .source = (char *)source, .what = (char *)what};
     PUBLISH(t, fault_t, "MAVRIC_FAULT", &m);
@@ -179,7 +270,7 @@ void telemetry_fault(mv_telemetry *t, double time_s, const char *source, const c
 
 void telemetry_servo_step(mv_telemetry *t, double time_s, const telemetry_servo *s)
 {
-    if (!t || !t->lcm || !s || s->m < 1 || s->m > TEL_MAX_FEATURES || s->dof < 1 || s->dof > MV_MAX_DOF)
+    if (!t || !t->q || !s || s->m < 1 || s->m > TEL_MAX_FEATURES || s->dof < 1 || s->dof > MV_MAX_DOF)
         return;
     /* LCM wants J as row pointers; m <= 3 rows live on the stack. */
     double zeros[MV_MAX_DOF] = {0};
@@ -226,7 +317,7 @@ void telemetry_run_info(mv_telemetry *t, const char *command, int argc, char *co
                         const mv_scenario *sc, int width, int height, int dof, int log_frames,
                         const recog_params *rp)
 {
-    if (!t || !t->lcm || !command || !sc)
+    if (!t || !t->q || !command || !sc)
         return;
     if (argc > 0 && argv && argv[0] && strcmp(argv[0], command) == 0) {
         argc--;

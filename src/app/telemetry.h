@@ -1,6 +1,12 @@
 /* Telemetry: everything the run does, published over LCM (lcmtypes/ is the
- * schema, channels MAVRIC_<WHAT>). Best-effort by design: a failed publish is
- * counted, never returned, so telemetry cannot stop or fail control.
+ * schema, channels MAVRIC_<WHAT>). Publishing never waits on the sink: a
+ * message is queued, and one the sink refuses (or the full queue drops) is
+ * counted, never returned. The run's record must not be lost silently: the
+ * controller asks telemetry_failing once per action (ctl_sink.failing) and
+ * stops the arm with a fault when it is; telemetry_close says what was lost.
+ * A file:// log (mode=w) is written with LCM's log writer, event by event,
+ * so a full disk or a file-size limit is seen at the event it hits, and the
+ * log is left ending with a whole event.
  *
  * Timestamps are given by the caller (the frame's or the step's time), not
  * read from the wall clock, so the same seed gives the same log bytes. */
@@ -36,6 +42,12 @@ void telemetry_put(mv_telemetry *t, const char *channel, int encoded_size,
 /* Messages lost since open: dropped with the queue full, refused by LCM,
  * or skipped while backing off from a failing sink. */
 unsigned long telemetry_failures(const mv_telemetry *t);
+/* NULL while nothing was lost; else one line saying what fails (the log
+ * and why, or the sink), valid until the next call. */
+const char *telemetry_failing(mv_telemetry *t);
+/* 1 if any telemetry closed since the program started had lost messages
+ * (main makes such a run's exit status 1). */
+int telemetry_lost_any(void);
 
 void telemetry_action(mv_telemetry *t, double time_s, int step, int robot, int dof,
                       const double *vel_rad_s, double step_s);

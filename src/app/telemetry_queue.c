@@ -1,5 +1,6 @@
 #include "app/telemetry_queue.h"
 
+#include <errno.h>
 #include <lcm/lcm.h>
 #include <pthread.h>
 #include <stdint.h>
@@ -24,7 +25,9 @@ typedef struct {
 #define TQ_BACKOFF_MAX_S 5.0
 
 struct tq {
-    lcm_t *lcm;
+    tq_publish_fn publish;
+    void *ctx;
+    int sink_error;             /* errno of the last refusal, 0 none */
     unsigned char *ring;
     size_t cap;
     size_t head, tail, used;    /* used: live records and the waste before a wrap */
@@ -117,7 +120,13 @@ static void *publisher(void *arg)
         const char *chan = (const char *)(r + 1);
         int ok = 0;
         if (now_s() >= retry_at) {
-            ok = lcm_publish(q->lcm, chan, chan + r->chan_len, (unsigned int)r->data_len) == 0;
+            int e = q->publish(q->ctx, chan, chan + r->chan_len, (unsigned int)r->data_len);
+            ok = e == 0;
+            if (!ok) {
+                pthread_mutex_lock(&q->mu);
+                q->sink_error = e;
+                pthread_mutex_unlock(&q->mu);
+            }
             if (ok) {
                 backoff = 0;
             } else {
@@ -139,16 +148,29 @@ static void *publisher(void *arg)
     return NULL;
 }
 
+static int lcm_sink(void *ctx, const char *channel, const void *data, unsigned len)
+{
+    return lcm_publish(ctx, channel, data, len) == 0 ? 0 : EIO; /* LCM does not say why */
+}
+
 mv_status tq_open(void *lcm, size_t capacity_bytes, tq **out)
 {
-    if (!lcm || !out || capacity_bytes < 4096)
-        return MV_FAIL(MV_ERR_ARG, "need an LCM instance and a ring of at least 4 KiB");
+    if (!lcm)
+        return MV_FAIL(MV_ERR_ARG, "need an LCM instance");
+    return tq_open_sink(lcm_sink, lcm, capacity_bytes, out);
+}
+
+mv_status tq_open_sink(tq_publish_fn publish, void *ctx, size_t capacity_bytes, tq **out)
+{
+    if (!publish || !out || capacity_bytes < 4096)
+        return MV_FAIL(MV_ERR_ARG, "need a sink and a ring of at least 4 KiB");
     tq *q = calloc(1, sizeof *q);
     if (!q)
         return MV_FAIL(MV_ERR_NOMEM, "no memory for the telemetry queue");
     q->cap = capacity_bytes & ~(size_t)7;
     q->ring = malloc(q->cap);
-    q->lcm = lcm;
+    q->publish = publish;
+    q->ctx = ctx;
     if (!q->ring) {
         free(q);
         return MV_FAIL(MV_ERR_NOMEM, "no memory for a %zu-byte telemetry ring", capacity_bytes);
@@ -191,6 +213,14 @@ unsigned long tq_lost(tq *q)
     unsigned long n = q->lost;
     pthread_mutex_unlock(&q->mu);
     return n;
+}
+
+int tq_sink_error(tq *q)
+{
+    pthread_mutex_lock(&q->mu);
+    int e = q->sink_error;
+    pthread_mutex_unlock(&q->mu);
+    return e;
 }
 
 size_t tq_pending_bytes(tq *q)

@@ -52,7 +52,14 @@ mv_status mv_outfile_commit(mv_outfile *o, char *err, int err_len)
     /* ferror is sticky: one failed fprintf anywhere is seen here. */
     errno = 0;
     int bad = fflush(o->f) != 0 || ferror(o->f);
-    int e = errno ? errno : EIO;
+    int e = errno;
+    if (bad && !e) {
+        /* The write that failed set errno long ago: one byte more at the end
+         * of the doomed file says why again (a full disk, a size limit). */
+        int fd = fileno(o->f);
+        off_t end = lseek(fd, 0, SEEK_END);
+        e = end >= 0 && pwrite(fd, "", 1, end) < 0 ? errno : EIO;
+    }
     if (fclose(o->f) != 0 && !bad) {
         bad = 1;
         e = errno;

@@ -128,6 +128,14 @@ mv_status ctl_act(ctl_cell *cell, int step, const double *vel_rad_s, double step
         ctl_report_fault(cell, "signal", mv_stop_name(sig));
         return MV_ERR_INTERRUPTED;
     }
+    /* Nor after the run's record began to be lost (a full disk, a dead sink). */
+    const char *lost = cell->sink.failing ? cell->sink.failing(cell->sink.ctx) : NULL;
+    if (lost) {
+        robot_stop(cell->robot);
+        ctl_report_fault(cell, "telemetry", lost);
+        fprintf(stderr, "mavric: telemetry fault: %s (robot stopped)\n", lost);
+        return MV_ERR_IO;
+    }
     if (cell->sink.action)
         cell->sink.action(cell->sink.ctx, ctl_time_s(cell), step, cell->arm, cell->dof, vel_rad_s, step_s);
     mv_status s = robot_act(cell->robot, vel_rad_s, step_s);

@@ -65,7 +65,9 @@ mv_status ctl_grab(ctl_cell *cell);
 /* Reports, then sends one action; on a robot fault stops the robot and
  * reports the fault (and says so on stderr). After a stop signal
  * (common/mv_stop.h) it sends nothing: it stops the robot, reports the
- * signal as a fault and returns MV_ERR_INTERRUPTED. */
+ * signal as a fault and returns MV_ERR_INTERRUPTED; nor when the sink says
+ * it is failing (ctl_sink.failing): the robot stopped, the fault reported
+ * from "telemetry", MV_ERR_IO. */
 mv_status ctl_act(ctl_cell *cell, int step, const double *vel_rad_s, double step_s);
 /* Time of the current frame, s. */
 double ctl_time_s(const ctl_cell *cell);

@@ -2,7 +2,9 @@
  * the program fills in (src/app encodes them as LCM telemetry). The
  * controller knows nothing of the encoding; a NULL member, or the whole
  * sink zeroed, drops that report. Every call is best-effort: a sink may
- * lose a report, never block or fail control. Times are the frame's or the
+ * lose a report, never block. But the reports are the run's record: a sink
+ * that has lost some says so through `failing`, and the controller stops the
+ * arm with a fault before the next action. Times are the frame's or the
  * step's (s), never the wall clock, so a seed gives the same reports. */
 #ifndef MV_CONTROL_CTL_SINK_H
 #define MV_CONTROL_CTL_SINK_H
@@ -40,6 +42,9 @@ typedef struct {
     /* Self-recognition finished with `res` under parameters `p`. */
     void (*recog)(void *ctx, double time_s, const recog_params *p, const recog_result *res);
     void (*servo_step)(void *ctx, double time_s, const ctl_servo_record *s);
+    /* NULL while every report so far was taken; else why not (one line).
+     * Asked before every action; must not block. */
+    const char *(*failing)(void *ctx);
 } ctl_sink;
 
 #endif

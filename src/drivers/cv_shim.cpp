@@ -11,7 +11,37 @@
 
 #include <sys/stat.h>
 
+#include <vector>
+
+extern "C" {
+#include "common/mv_outfile.h"
+}
+
 namespace {
+
+// A PNG whole or absent: encoded in memory, then written to a temporary file
+// renamed over `path` (common/mv_outfile.h), so that a full disk or a
+// file-size limit leaves no half-written picture.
+mv_status write_png(const char *path, const cv::Mat &m, const char *func)
+{
+    std::vector<uchar> png;
+    if (!cv::imencode(".png", m, png)) {
+        mv_log(MV_LOG_ERROR, func, "%s: cannot encode PNG", path);
+        return MV_ERR_IO;
+    }
+    mv_outfile of;
+    char err[700];
+    if (mv_outfile_open(&of, path, err, sizeof err) != MV_OK) {
+        mv_log(MV_LOG_ERROR, func, "%s", err);
+        return MV_ERR_IO;
+    }
+    fwrite(png.data(), 1, png.size(), of.f);
+    if (mv_outfile_commit(&of, err, sizeof err) != MV_OK) {
+        mv_log(MV_LOG_ERROR, func, "%s", err);
+        return MV_ERR_IO;
+    }
+    return MV_OK;
+}
 
 bool file_exists(const char *path)
 {
@@ -74,9 +104,7 @@ mv_status cvshim_write_png8(const char *path, const uint8_t *pix, int width, int
     cv::Mat out = m;
     if (channels == 3)
         cv::cvtColor(m, out, cv::COLOR_RGB2BGR);
-    if (!cv::imwrite(path, out))
-        return MV_FAIL(MV_ERR_IO, "%s: cannot write PNG", path);
-    return MV_OK;
+    return write_png(path, out, __func__);
 }
 
 mv_status cvshim_write_png16(const char *path, const uint16_t *pix, int width, int height)
@@ -84,9 +112,7 @@ mv_status cvshim_write_png16(const char *path, const uint16_t *pix, int width, i
     if (!path || !pix || width <= 0 || height <= 0)
         return MV_FAIL(MV_ERR_ARG, "need a path, pixels and a positive size");
     cv::Mat m(height, width, CV_16UC1, const_cast<uint16_t *>(pix));
-    if (!cv::imwrite(path, m))
-        return MV_FAIL(MV_ERR_IO, "%s: cannot write PNG", path);
-    return MV_OK;
+    return write_png(path, m, __func__);
 }
 
 mv_status cvshim_png_size(const char *path, int *width, int *height, int *channels, int *bits)

@@ -1,7 +1,8 @@
 /* Telemetry: every message type goes through a file:// log and decodes with
  * the generated C types; lcm-logplayer replays a log into a file:// consumer
- * unchanged; a sink that fails every write (a full disk) neither stops nor
- * slows a control loop. */
+ * unchanged; a sink that fails every write (a full disk) does not slow a
+ * control loop, and says that it fails (telemetry_failing: the controller
+ * then stops the arm, tests/control/test_faults.c). */
 #include "mv_test.h"
 
 #include <lcm/lcm.h>
@@ -261,11 +262,10 @@ static void control_loop(mv_telemetry *t, int ticks, double *p90_s, double *tota
     *p90_s = spent_s[(ticks * 9) / 10];
 }
 
-/* A failing sink must cost nothing: /dev/full accepts the open and refuses
+/* A failing sink must cost the loop nothing: /dev/full accepts the open and refuses
  * every write with ENOSPC, a full disk on any Linux, with no network and
- * nothing outside the machine involved (no multicast, not even ttl=0). LCM's
- * file provider writes from the publishing thread, so a slow or failing
- * write would show here at once. */
+ * nothing outside the machine involved (no multicast, not even ttl=0). A
+ * slow or failing write on the publishing thread would show here at once. */
 static void test_that_a_full_disk_neither_stops_nor_slows_a_control_loop(void **state)
 {
     /* The same loop into a working file log, for comparison. */
@@ -279,13 +279,16 @@ static void test_that_a_full_disk_neither_stops_nor_slows_a_control_loop(void **
     assert_int_equal(telemetry_open("file:///dev/full?mode=w", &t), MV_OK);
     double p90, total;
     control_loop(t, 100, &p90, &total);
+    const char *why = telemetry_failing(t);
+    if (!why || !strstr(why, "/dev/full cannot be written: No space left on device"))
+        fail_msg("a log on a full disk is not said to fail: %s", why ? why : "(NULL)");
     telemetry_close(t); /* reports the lost log on stderr */
     print_message("full disk: 90%% of ticks published in %.2f ms (working log: %.2f ms), 100 ticks in %.3f s\n",
                   1e3 * p90, 1e3 * p90_ok, total);
-    /* LCM's file provider drops write errors (every write(2) here fails with
-     * ENOSPC, yet publish returns 0): telemetry_close reports the shortfall.
-     * What matters here is that the failing sink costs no more than a
-     * working one and that the loop kept its 100 Hz. */
+    /* Every write(2) fails with ENOSPC and is seen at once (the log is
+     * written event by event, not through LCM's file provider, which drops
+     * write errors). The failing sink costs no more than a working one and
+     * the loop kept its 100 Hz. */
     assert_true(p90 <= 1.5 * p90_ok + 0.001);
     assert_true(p90 < 0.010);
     assert_true(total < 1.0 * 1.1);
@@ -315,6 +318,7 @@ static void test_that_an_unreachable_lcm_url_neither_stops_nor_slows_a_control_l
     double p90, total;
     control_loop(t, 100, &p90, &total);
     unsigned long lost = telemetry_failures(t);
+    assert_non_null(telemetry_failing(t));
     telemetry_close(t);
     print_message("unreachable %s: 90%% of ticks published in %.2f ms, 100 ticks in %.3f s, %lu lost\n", url,
                   1e3 * p90, total, lost);

@@ -4,7 +4,8 @@
  * freezes (hands out the same frame again), loses its depth or drops a burst
  * of frames (the world runs on meanwhile, as a blocking grab waits), or the robot
  * reports a fault (as a servo's error bit or a bus timeout makes robot_act
- * fail). Mid-goal, each must end the goal as a fault with the robot stopped,
+ * fail), or the telemetry sink says it is losing the run's record. Mid-goal,
+ * each must end the goal as a fault with the robot stopped,
  * the fault reported to the sink (MAVRIC_FAULT in the program), and no action
  * sent after it. */
 #include "mv_test.h"
@@ -16,7 +17,7 @@
 #include "eval/eval_world.h"
 #include "rig_fixture.h"
 
-enum { F_NONE, F_VANISH, F_FREEZE, F_NO_DEPTH, F_ROBOT, F_DROP };
+enum { F_NONE, F_VANISH, F_FREEZE, F_NO_DEPTH, F_ROBOT, F_DROP, F_SINK };
 static int fault_kind;
 static long calls, fault_at, acts_after_fault, faults_reported;
 static char fault_text[128];
@@ -52,6 +53,14 @@ mv_status __wrap_camera_grab(mv_camera *c, mv_frame *f)
     if (s == MV_OK && on && fault_kind == F_NO_DEPTH && f->depth_mm)
         memset(f->depth_mm, 0, (size_t)camera_info(c)->width * (size_t)camera_info(c)->height * sizeof *f->depth_mm);
     return s;
+}
+
+/* F_SINK: the telemetry sink says it lost reports (a full disk under the log)
+ * from its 4th question on. */
+static const char *sink_failing(void *ctx)
+{
+    return fault_kind == F_SINK && ++calls >= fault_at ? "the log /x/log.lcm cannot be written: No space left"
+                                                      : NULL;
 }
 
 mv_status __wrap_robot_act(mv_robot *r, const double *vel_rad_s, double step_s)
@@ -98,6 +107,7 @@ static void expect_fault(int kind, const char *want)
     assert_int_equal(fixture_open_rig(&rig, "scenarios/default.ini"), 0);
     fault_world = rig.world.sim;
     rig.cell.sink.fault = count_fault;
+    rig.cell.sink.failing = sink_failing;
     ctl_servo_params p = ctl_servo_params_default();
     ctl_servo *sr = NULL;
     assert_int_equal(ctl_servo_create(&p, &rig.cell, &sr), MV_OK);
@@ -137,6 +147,10 @@ static void test_that_a_camera_that_vanishes_stops_the_arm(void **state) { expec
 static void test_that_a_frozen_camera_stops_the_arm(void **state) { expect_fault(F_FREEZE, "camera: frozen"); }
 static void test_that_lost_depth_stops_the_arm(void **state) { expect_fault(F_NO_DEPTH, "camera: depth lost"); }
 static void test_that_a_robot_fault_stops_the_arm(void **state) { expect_fault(F_ROBOT, "robot"); }
+static void test_that_a_failing_telemetry_sink_stops_the_arm(void **state)
+{
+    expect_fault(F_SINK, "telemetry: the log /x/log.lcm cannot be written");
+}
 /* 6 frames (0.2 s, one action's length) lost: the next frame serves. */
 static void test_that_a_short_burst_of_dropped_frames_is_ridden_out(void **state)
 {
@@ -157,6 +171,7 @@ int main(void)
         cmocka_unit_test(test_that_a_frozen_camera_stops_the_arm),
         cmocka_unit_test(test_that_lost_depth_stops_the_arm),
         cmocka_unit_test(test_that_a_robot_fault_stops_the_arm),
+        cmocka_unit_test(test_that_a_failing_telemetry_sink_stops_the_arm),
         cmocka_unit_test(test_that_a_short_burst_of_dropped_frames_is_ridden_out),
         cmocka_unit_test(test_that_a_long_burst_of_dropped_frames_stops_the_arm),
     };
