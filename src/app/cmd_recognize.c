@@ -310,7 +310,9 @@ static int cmd_recognize(int argc, char **argv)
         telemetry_phase(rig.tel, rig_time_s(&rig), "coarse", rp.method == RECOG_MAXMOTION ? "maxmotion" : "mavric");
         s = recog_run(rec, &res);
         compute_ms = 1e3 * (mv_clock_now_s() - t1);
-        if (s != MV_OK) {
+        if (s == MV_ERR_INTERRUPTED) {
+            status = 1; /* main says which signal and exits 128 + it */
+        } else if (s != MV_OK) {
             status = s == MV_ERR_STATE ? 2 : 1;
             fprintf(stderr, "mavric: recognize: no answer from this %d-step exploration of %s\n", ep->steps,
                     rig.sc.path);

@@ -1,10 +1,49 @@
 #include "common/mv_outfile.h"
 
 #include <errno.h>
+#include <signal.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
 #include <unistd.h>
+
+/* The temporaries open now, for mv_outfile_unlink_open_now: a slot's path is
+ * copied before its flag is raised, and the flag lowered before the file is
+ * renamed or removed, so a handler sees only whole paths of live files. */
+enum { LIVE_SLOTS = 16 };
+static char live_path[LIVE_SLOTS][sizeof(((mv_outfile *)0)->tmp)];
+static volatile sig_atomic_t live_on[LIVE_SLOTS];
+static int live_claimed[LIVE_SLOTS];
+
+static void live_add(const char *tmp)
+{
+    for (int i = 0; i < LIVE_SLOTS; i++) {
+        int free_slot = 0;
+        if (__atomic_compare_exchange_n(&live_claimed[i], &free_slot, 1, 0, __ATOMIC_SEQ_CST, __ATOMIC_SEQ_CST)) {
+            snprintf(live_path[i], sizeof live_path[i], "%s", tmp);
+            __atomic_store_n(&live_on[i], 1, __ATOMIC_SEQ_CST);
+            return;
+        }
+    }
+    /* More than LIVE_SLOTS at once: that one is not cleaned up on a second signal. */
+}
+
+static void live_remove(const char *tmp)
+{
+    for (int i = 0; i < LIVE_SLOTS; i++)
+        if (__atomic_load_n(&live_claimed[i], __ATOMIC_SEQ_CST) && live_on[i] && !strcmp(live_path[i], tmp)) {
+            __atomic_store_n(&live_on[i], 0, __ATOMIC_SEQ_CST);
+            __atomic_store_n(&live_claimed[i], 0, __ATOMIC_SEQ_CST);
+            return;
+        }
+}
+
+void mv_outfile_unlink_open_now(void)
+{
+    for (int i = 0; i < LIVE_SLOTS; i++)
+        if (live_on[i])
+            unlink(live_path[i]);
+}
 
 static void say(char *err, int err_len, const char *path, int e)
 {
@@ -40,6 +79,7 @@ mv_status mv_outfile_open(mv_outfile *o, const char *path, char *err, int err_le
         o->tmp[0] = '\0';
         return MV_ERR_IO;
     }
+    live_add(o->tmp);
     return MV_OK;
 }
 
@@ -65,6 +105,7 @@ mv_status mv_outfile_commit(mv_outfile *o, char *err, int err_len)
         e = errno;
     }
     o->f = NULL;
+    live_remove(o->tmp);
     if (!bad && rename(o->tmp, o->path) != 0) {
         bad = 1;
         e = errno;
@@ -83,7 +124,9 @@ void mv_outfile_abort(mv_outfile *o)
     if (o->f)
         fclose(o->f);
     o->f = NULL;
-    if (o->tmp[0])
+    if (o->tmp[0]) {
+        live_remove(o->tmp);
         unlink(o->tmp);
+    }
     o->tmp[0] = '\0';
 }

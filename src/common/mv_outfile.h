@@ -27,5 +27,9 @@ mv_status mv_outfile_open(mv_outfile *o, const char *path, char *err, int err_le
 mv_status mv_outfile_commit(mv_outfile *o, char *err, int err_len);
 /* Closes and removes the temporary file (a run that failed elsewhere). */
 void mv_outfile_abort(mv_outfile *o);
+/* Removes every temporary file still open (not committed nor aborted):
+ * async-signal-safe, for a signal handler about to _exit (a second Ctrl-C,
+ * common/mv_stop.c), so that no temporary is left behind. */
+void mv_outfile_unlink_open_now(void);
 
 #endif

@@ -4,6 +4,8 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "common/mv_outfile.h"
+
 static volatile sig_atomic_t stop_signo;
 
 static void on_stop_signal(int signo)
@@ -14,7 +16,10 @@ static void on_stop_signal(int signo)
     int first = __atomic_exchange_n(&stop_signo, signo, __ATOMIC_SEQ_CST);
     if (first) {
         stop_signo = first;
-        /* Only async-signal-safe calls here: write and _exit. */
+        /* Only async-signal-safe calls here: unlink, write and _exit. A
+         * result file being written is left absent, never half-written: its
+         * temporary goes (stdout's buffer is not flushed either). */
+        mv_outfile_unlink_open_now();
         static const char msg[] = "\nmavric: second signal: exiting at once\n";
         ssize_t w = write(STDERR_FILENO, msg, sizeof msg - 1);
         (void)w;

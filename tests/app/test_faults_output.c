@@ -5,7 +5,8 @@
  * that do not fit. Each is exit status 1 with one message naming what and
  * why, the arm stopped at the next action, no result printed as if the run
  * had succeeded, and no file half-written: a log ends with a whole event, a
- * result file is whole or absent and its temporary file is gone. */
+ * result file is whole or absent and its temporary file is gone. The same
+ * for a run interrupted by SIGINT (exit 130). */
 #include "mv_test.h"
 
 #include <arpa/inet.h>
@@ -220,6 +221,98 @@ static void test_that_results_that_do_not_fit_are_absent_not_half_written(void *
     free(s);
 }
 
+/* ---- interrupted: whole outputs or none ----
+ * SIGINT during recognize's exploration and during its search: exit 130,
+ * stdout holds whole JSON lines only, the run directory no temporary and no
+ * half-written CSV, and the log reads to its end. */
+static void expect_whole_lines(const char *path)
+{
+    long n = 0;
+    char *s = tu_slurp(path, &n);
+    assert_non_null(s);
+    for (char *line = s; *line;) {
+        char *nl = strchr(line, '\n');
+        if (!nl || line[0] != '{' || nl[-1] != '}')
+            fail_msg("%s: a line that is not a whole JSON object: %.80s", path, line);
+        line = nl + 1;
+    }
+    free(s);
+}
+
+static void expect_whole_csvs(const char *run_dir)
+{
+    DIR *d = opendir(run_dir);
+    assert_non_null(d);
+    struct dirent *e;
+    char path[700];
+    while ((e = readdir(d))) {
+        if (!strstr(e->d_name, ".csv"))
+            continue;
+        snprintf(path, sizeof path, "%s/%s", run_dir, e->d_name);
+        long n = 0;
+        char *s = tu_slurp(path, &n);
+        if (!s || n == 0 || s[n - 1] != '\n')
+            fail_msg("%s is not whole (%ld bytes, no final newline)", path, n);
+        free(s);
+    }
+    closedir(d);
+}
+
+static void interrupt_recognize(const char *name, const char *marker)
+{
+    char out[300], err[300], run_dir[300], cmd[1200];
+    snprintf(out, sizeof out, "%s/%s.out", dir, name);
+    snprintf(err, sizeof err, "%s/%s.err", dir, name);
+    snprintf(run_dir, sizeof run_dir, "%s/%s", dir, name);
+    snprintf(cmd, sizeof cmd, "exec %s recognize --scenario scenarios/default.ini --steps 40 --json --out %s "
+                              ">%s 2>%s </dev/null", tu_bin(), run_dir, out, err);
+    pid_t pid = fork();
+    assert_true(pid >= 0);
+    if (pid == 0) {
+        execl("/bin/sh", "sh", "-c", cmd, (char *)NULL);
+        _exit(127);
+    }
+    for (int i = 0;; i++) { /* a bound against a hang, not a timing */
+        char *s = tu_slurp(err, NULL);
+        int hit = s && strstr(s, marker);
+        free(s);
+        if (hit)
+            break;
+        int st;
+        if (waitpid(pid, &st, WNOHANG) == pid)
+            fail_msg("mavric ended before printing '%s'", marker);
+        if (i == 12000) {
+            kill(pid, SIGKILL);
+            fail_msg("no '%s' from mavric in two minutes", marker);
+        }
+        usleep(10000);
+    }
+    kill(pid, SIGINT);
+    int st;
+    assert_int_equal(waitpid(pid, &st, 0), pid);
+    assert_true(WIFEXITED(st));
+    assert_int_equal(WEXITSTATUS(st), 130);
+    expect_whole_lines(out);
+    expect_no_temporaries(run_dir);
+    expect_whole_csvs(run_dir);
+    char log[400];
+    snprintf(log, sizeof log, "%s/log.lcm", run_dir);
+    assert_true(expect_whole_log(log) > 0);
+    char *s = tu_slurp(err, NULL);
+    assert_null(strstr(s, "no answer")); /* an interrupt is not a failed recognition */
+    free(s);
+}
+
+static void test_that_sigint_while_exploring_leaves_whole_outputs(void **state)
+{
+    interrupt_recognize("int-explore", "explore: step 20/");
+}
+
+static void test_that_sigint_while_searching_leaves_whole_outputs(void **state)
+{
+    interrupt_recognize("int-search", "explore: step 40/40");
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -227,6 +320,8 @@ int main(void)
         cmocka_unit_test(test_that_a_log_past_the_file_size_limit_stops_the_arm_and_ends_whole),
         cmocka_unit_test(test_that_an_lcm_sink_that_refuses_every_message_stops_the_arm),
         cmocka_unit_test(test_that_results_that_do_not_fit_are_absent_not_half_written),
+        cmocka_unit_test(test_that_sigint_while_exploring_leaves_whole_outputs),
+        cmocka_unit_test(test_that_sigint_while_searching_leaves_whole_outputs),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }

@@ -17,6 +17,7 @@
 
 #include "cmd_run.h"
 #include "common/mv_outfile.h"
+#include "common/mv_stop.h"
 
 static char dir[64];
 
@@ -131,10 +132,45 @@ static void test_that_mavric_reports_a_stdout_it_cannot_write(void **state)
     unlink(errpath);
 }
 
+/* A second signal exits at once (common/mv_stop.c), in the middle of
+ * whatever was being written: the file being written is left absent, not
+ * as a temporary beside its name; one already committed stays. */
+static void test_that_a_second_signal_leaves_no_temporary(void **state)
+{
+    char done[128], busy[128], err[256];
+    snprintf(done, sizeof done, "%s/done.csv", dir);
+    snprintf(busy, sizeof busy, "%s/busy.csv", dir);
+    pid_t pid = fork();
+    assert_true(pid >= 0);
+    if (pid == 0) {
+        mv_stop_install();
+        mv_outfile a, b;
+        if (mv_outfile_open(&a, done, err, sizeof err) != MV_OK)
+            _exit(3);
+        fprintf(a.f, "x\n1\n");
+        if (mv_outfile_commit(&a, err, sizeof err) != MV_OK || mv_outfile_open(&b, busy, err, sizeof err) != MV_OK)
+            _exit(3);
+        fprintf(b.f, "x\n");
+        fflush(b.f); /* half of it on disk, in the temporary */
+        raise(SIGINT);
+        raise(SIGINT); /* the user insists */
+        _exit(4);
+    }
+    int st;
+    assert_int_equal(waitpid(pid, &st, 0), pid);
+    assert_true(WIFEXITED(st));
+    assert_int_equal(WEXITSTATUS(st), 130);
+    assert_string_equal(slurp(done), "x\n1\n");
+    assert_null(slurp(busy));
+    assert_int_equal(entries(), 1); /* done.csv, and no .busy.csv.tmp-* */
+    unlink(done);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_that_a_committed_file_has_every_line_and_no_temporary_remains),
+        cmocka_unit_test(test_that_a_second_signal_leaves_no_temporary),
         cmocka_unit_test(test_that_a_failed_write_keeps_the_old_file_and_says_which),
         cmocka_unit_test(test_that_an_unwritable_place_is_refused_naming_it),
         cmocka_unit_test(test_that_mavric_reports_a_stdout_it_cannot_write),
