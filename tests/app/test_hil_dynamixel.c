@@ -310,6 +310,8 @@ static void expect_bus_fault(void (*inject)(void), const char *what, const char 
     /* The arm was held: the ticks of one action (step 0.2 s at tick_hz) at most
      * after the fault, then every goal write repeats the last goal. */
     unsigned long period_ticks = (unsigned long)lround(0.2 * hil.hw.tick_hz);
+    print_message("%s: fault from goal write %d; the last goal that moved was write %lu; %lu writes in all\n", what,
+                  INJECT_AT, last_move_at, sync_seen);
     if (last_move_at > INJECT_AT + period_ticks)
         fail_msg("%s: a goal moved at write %lu, %lu after the fault began", what, last_move_at,
                  last_move_at - INJECT_AT);
