@@ -310,7 +310,9 @@ static int cmd_recognize(int argc, char **argv)
         telemetry_phase(rig.tel, rig_time_s(&rig), "coarse", rp.method == RECOG_MAXMOTION ? "maxmotion" : "mavric");
         s = recog_run(rec, &res);
         compute_ms = 1e3 * (mv_clock_now_s() - t1);
-        if (s != MV_OK) {
+        if (s == MV_ERR_INTERRUPTED) {
+            status = 1; /* main says which signal and exits 128 + it */
+        } else if (s != MV_OK) {
             status = s == MV_ERR_STATE ? 2 : 1;
             fprintf(stderr, "mavric: recognize: no answer from this %d-step exploration of %s\n", ep->steps,
                     rig.sc.path);
@@ -325,8 +327,10 @@ static int cmd_recognize(int argc, char **argv)
             if (rig.world.sim)
                 have_eval = eval_recog(&rig.cell, &rig.world, rig.cell.arm, &res, &ev) == MV_OK;
             if (!f.no_pictures &&
-                recog_pictures(rig.run_dir, rgb0, scratch, rig.cell.width, rig.cell.height, rec, &res) != MV_OK)
+                recog_pictures(rig.run_dir, rgb0, scratch, rig.cell.width, rig.cell.height, rec, &res) != MV_OK) {
                 fprintf(stderr, "mavric: recognize: could not write the pictures in %s\n", rig.run_dir);
+                status = 1; /* a result lost: not a success */
+            }
         }
     }
     telemetry_phase(rig.tel, rig_time_s(&rig), "done", status ? "fault" : "ok");
