@@ -81,15 +81,19 @@ test-arm64 test-arm64-quick: deps
 	@QEMU_LD_PREFIX=$(SYSROOT) MV_TEST_RUNNER=qemu-aarch64-static tools/run-tests.sh build-arm64 \
 	  $(if $(filter test-arm64-quick,$@),$(filter-out build-arm64/tests/app/%,$(ARM64_TESTS)),$(ARM64_TESTS))
 
-PKGS      := lcm ode osmesa opencv4 eigen3 libserialport cmocka inih glib-2.0
+PKGS      := lcm ode osmesa opencv4 eigen3 libserialport cmocka inih glib-2.0 libpng libjpeg
 # Library headers are system headers: their warnings are not ours to fix.
 # OpenNI2's are asked for on their own, so that a machine without them still
 # builds everything but the openni2 backend and its tests.
 PKG_CFLAGS = $(patsubst -I%,-isystem %,$(shell $(PKG_CONFIG) --cflags $(PKGS) 2>/dev/null) \
                $(shell $(PKG_CONFIG) --cflags libopenni2 2>/dev/null))
-# OpenCV: only the modules the shim and the benchmarks use.
+# OpenCV: only the modules the shim, the OpenCV camera and the benchmarks use.
+# --as-needed: a binary depends on a library only if it uses it, so that the
+# program without CAMERA=opencv loads no videoio/imgcodecs (see "Memory" in
+# README.md: they took ~60 MB resident at start-up).
 OPENCV_LIBS := -lopencv_videoio -lopencv_imgcodecs -lopencv_video -lopencv_imgproc -lopencv_core
-PKG_LIBS   = $(shell $(PKG_CONFIG) --libs lcm ode osmesa libserialport inih 2>/dev/null) $(OPENCV_LIBS)
+PKG_LIBS   = $(shell $(PKG_CONFIG) --libs lcm ode osmesa libserialport inih libpng libjpeg 2>/dev/null) $(OPENCV_LIBS)
+LDFLAGS   += -Wl,--as-needed
 TEST_LIBS_SYS = $(shell $(PKG_CONFIG) --libs cmocka 2>/dev/null)
 # OpenNI2's library only where its backend is the camera; its headers are
 # always on the path, since the backend's tests build it in every build.

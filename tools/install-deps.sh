@@ -6,7 +6,7 @@ set -euo pipefail
 packages=(
     build-essential pkg-config make gcc g++ python3
     liblcm-dev liblcm-bin liblcm-java libglib2.0-dev default-jdk-headless
-    libode-dev libosmesa6-dev libopencv-dev libeigen3-dev
+    libode-dev libosmesa6-dev libopencv-dev libeigen3-dev libpng-dev libjpeg-dev
     libserialport-dev libcmocka-dev libinih-dev libopenni2-dev
     python3-numpy python3-scipy python3-matplotlib
     python3-venv xvfb xauth libjchart2d-java

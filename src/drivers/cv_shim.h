@@ -1,5 +1,7 @@
-/* The OpenCV shim: the only C++ that touches OpenCV outside the benchmarks.
- * Plain C in and out; images are row-major, tightly packed unless a stride
+/* The OpenCV shim: the only C++ that touches OpenCV outside the benchmarks
+ * and the OpenCV camera. PNG files go through libpng (cv_shim_png.c) and the
+ * video writer through libjpeg (cv_shim_video.c): the program links OpenCV's
+ * core and imgproc only, unless CAMERA=opencv. Plain C in and out; images are row-major, tightly packed unless a stride
  * (in bytes) is given. Every call returns MV_OK or an error it has logged. */
 #ifndef MV_CV_SHIM_H
 #define MV_CV_SHIM_H
@@ -32,8 +34,9 @@ void cvshim_draw_line(uint8_t *rgb, int width, int height, double u0, double v0,
 void cvshim_draw_text(uint8_t *rgb, int width, int height, int u, int v, const char *text,
                       const uint8_t color[3], double scale);
 
-/* Video: a writer for recorded simulator runs and a reader for the camera
- * backend. Opaque handles; close accepts NULL. */
+/* Video: a writer for recorded simulator runs (Motion-JPEG in AVI, which the
+ * OpenCV camera backend reads back). An opaque handle; close accepts NULL
+ * and reports a failed finish (the file is then incomplete). */
 typedef struct cvshim_video_writer cvshim_video_writer;
 mv_status cvshim_video_writer_open(const char *path, int width, int height, double fps,
                                    cvshim_video_writer **out);

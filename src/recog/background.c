@@ -59,10 +59,11 @@ double bg_on_fraction(const recog_background *b, const frame_store *fs, const fl
                       int frames, double tol_mm, int *counted)
 {
     int n = 0, on = 0;
+    /* Pixel by pixel (frame_store_depth_at): a view per frame would decode
+     * every frame for every particle. */
     for (int t = 0; b->frames > 0 && t < frames && t < frame_store_count(fs); t++) {
-        mv_image_u16 d = frame_store_depth(fs, t);
         const int x0 = (int)lroundf(u[t]), y0 = (int)lroundf(v[t]);
-        if (!d.data || x0 < 0 || y0 < 0 || x0 >= b->width || y0 >= b->height)
+        if (x0 < 0 || y0 < 0 || x0 >= b->width || y0 >= b->height)
             continue;
         const int far = b->far_mm[(size_t)y0 * b->width + x0];
         int near = 0;
@@ -70,7 +71,7 @@ double bg_on_fraction(const recog_background *b, const frame_store *fs, const fl
             for (int x = x0 - 1; x <= x0 + 1; x++) {
                 if (x < 0 || y < 0 || x >= b->width || y >= b->height)
                     continue;
-                const int z = d.data[(size_t)y * d.stride + x];
+                const int z = frame_store_depth_at(fs, t, x, y);
                 if (z > 0 && (near == 0 || z < near))
                     near = z;
             }

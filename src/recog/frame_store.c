@@ -1,12 +1,93 @@
+/* The frame store (recog/frame_store.h): a ring of frames coded against the
+ * reference frame, and caches of decoded views and pyramids. */
 #include "recog/frame_store.h"
 
 #include <stdlib.h>
 #include <string.h>
+#include <sys/mman.h>
+
+/* How a slot keeps its frame, per kind (grey, depth). */
+enum { SLOT_EMPTY = 0, SLOT_REF, SLOT_CODED, SLOT_RAW };
+enum { GREY = 0, DEPTH = 1 };
+/* A difference from the reference in -NIB_MAX..NIB_MAX is coded as
+ * difference + NIB_ZERO in 4 bits; code 0 marks an exception. */
+enum { NIB_MAX = 7, NIB_ZERO = 8 };
+
+static const int sample_bytes[2] = {1, 2};
 
 frame_store_params frame_store_params_default(void)
 {
     frame_store_params p = {.capacity = 101, .max_width = 640, .max_height = 480, .pyr_levels = 4, .pyr_cache = 2};
     return p;
+}
+
+static size_t max_px(const frame_store *fs) { return (size_t)fs->p.max_width * (size_t)fs->p.max_height; }
+static size_t frame_px(const frame_store *fs) { return (size_t)fs->width * (size_t)fs->height; }
+/* Bytes of a frame's 4-bit codes, rounded up so the exception indices after them are aligned. */
+static size_t nib_bytes(size_t px) { return ((px + 1) / 2 + 3) & ~(size_t)3; }
+
+static uint8_t *slot_mem(const frame_store *fs, int kind, int slot)
+{
+    const size_t per = fs->slot_bytes[0] + fs->slot_bytes[1];
+    return fs->coded + (size_t)slot * per + (kind == DEPTH ? fs->slot_bytes[0] : 0);
+}
+
+static mv_status cache_init(frame_store_cache *c, int n, size_t bytes)
+{
+    memset(c, 0, sizeof *c);
+    c->buf = calloc((size_t)n, sizeof *c->buf);
+    c->slot = malloc((size_t)n * sizeof *c->slot);
+    c->used = calloc((size_t)n, sizeof *c->used);
+    if (!c->buf || !c->slot || !c->used)
+        return MV_ERR_NOMEM;
+    c->n = n;
+    for (int i = 0; i < n; i++) {
+        c->slot[i] = -1;
+        if (!(c->buf[i] = malloc(bytes)))
+            return MV_ERR_NOMEM;
+    }
+    return MV_OK;
+}
+
+static void cache_destroy(frame_store_cache *c)
+{
+    if (c->buf)
+        for (int i = 0; i < c->n; i++)
+            free(c->buf[i]);
+    free(c->buf);
+    free(c->slot);
+    free(c->used);
+    memset(c, 0, sizeof *c);
+}
+
+/* Drops what the cache holds of ring slot `slot` (every slot: -1). */
+static void cache_forget(frame_store_cache *c, int slot)
+{
+    for (int i = 0; c->slot && i < c->n; i++)
+        if (slot < 0 || c->slot[i] == slot) {
+            c->slot[i] = -1;
+            c->used[i] = 0; /* free: taken before any filled one */
+        }
+}
+
+/* The entry holding `slot`, *hit = 1; or the least recently used one, now
+ * tagged empty, *hit = 0. Marks it used. */
+static int cache_take(frame_store_cache *c, int slot, int *hit)
+{
+    int k = -1, lru = 0;
+    for (int i = 0; i < c->n && k < 0; i++) {
+        if (c->slot[i] == slot)
+            k = i;
+        else if (c->used[i] < c->used[lru])
+            lru = i;
+    }
+    *hit = k >= 0;
+    if (k < 0) {
+        k = lru; /* an empty entry has used 0, the least of all */
+        c->slot[k] = -1;
+    }
+    c->used[k] = ++c->uses;
+    return k;
 }
 
 mv_status frame_store_init(frame_store *fs, const frame_store_params *p)
@@ -15,19 +96,33 @@ mv_status frame_store_init(frame_store *fs, const frame_store_params *p)
         return MV_FAIL(MV_ERR_ARG, "need a store and parameters");
     memset(fs, 0, sizeof *fs);
     if (p->capacity < 2 || p->max_width < 1 || p->max_height < 1 || p->pyr_levels < 1 ||
-        p->pyr_levels > PYR_MAX_LEVELS || p->pyr_cache < 1)
+        p->pyr_levels > PYR_MAX_LEVELS || p->pyr_cache < 1 || (double)p->max_width * p->max_height > 1e8)
         return MV_FAIL(MV_ERR_ARG, "need capacity >= 2, a positive size, 1..%d pyramid levels and a pyramid cache "
                        "(%d, %dx%d, %d, %d)", PYR_MAX_LEVELS, p->capacity, p->max_width, p->max_height,
                        p->pyr_levels, p->pyr_cache);
     fs->p = *p;
-    size_t px = (size_t)p->max_width * (size_t)p->max_height, n = (size_t)p->capacity;
-    fs->grey = malloc(n * px);
-    fs->depth_mm = malloc(n * px * sizeof *fs->depth_mm);
+    fs->ref_slot = -1;
+    const size_t px = max_px(fs), n = (size_t)p->capacity;
+    /* A slot's room is its frame as it is: a frame is coded only when the
+     * code is smaller. Rounded to keep every slot's start aligned. */
+    for (int k = 0; k < 2; k++)
+        fs->slot_bytes[k] = (px * (size_t)sample_bytes[k] + 63) & ~(size_t)63;
+    fs->coded_len = n * (fs->slot_bytes[0] + fs->slot_bytes[1]);
+    void *m = mmap(NULL, fs->coded_len, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS | MAP_NORESERVE, -1, 0);
+    fs->coded = m == MAP_FAILED ? NULL : m;
+    fs->ref_grey = malloc(px);
+    fs->ref_depth = malloc(px * sizeof *fs->ref_depth);
     fs->stamp_s = calloc(n, sizeof *fs->stamp_s);
     fs->pyrs = calloc((size_t)p->pyr_cache, sizeof *fs->pyrs);
-    fs->pyr_slot = malloc((size_t)p->pyr_cache * sizeof *fs->pyr_slot);
-    fs->pyr_used = calloc((size_t)p->pyr_cache, sizeof *fs->pyr_used);
-    if (!fs->grey || !fs->depth_mm || !fs->stamp_s || !fs->pyrs || !fs->pyr_slot || !fs->pyr_used) {
+    int ok = fs->coded && fs->ref_grey && fs->ref_depth && fs->stamp_s && fs->pyrs;
+    for (int k = 0; k < 2; k++) {
+        fs->mode[k] = calloc(n, 1);
+        fs->n_exc[k] = calloc(n, sizeof *fs->n_exc[k]);
+        ok = ok && fs->mode[k] && fs->n_exc[k];
+    }
+    ok = ok && cache_init(&fs->views[GREY], 2, px) == MV_OK && cache_init(&fs->views[DEPTH], 2, px * 2) == MV_OK &&
+         cache_init(&fs->pyr_grey, p->pyr_cache, px) == MV_OK;
+    if (!ok) {
         frame_store_destroy(fs);
         return MV_FAIL(MV_ERR_NOMEM, "no memory for %d frames of %dx%d", p->capacity, p->max_width, p->max_height);
     }
@@ -36,7 +131,6 @@ mv_status frame_store_init(frame_store *fs, const frame_store_params *p)
     pp.max_height = p->max_height;
     pp.max_levels = p->pyr_levels;
     for (int i = 0; i < p->pyr_cache; i++) {
-        fs->pyr_slot[i] = -1;
         mv_status s = pyr_init(&fs->pyrs[i], &pp);
         if (s != MV_OK) {
             frame_store_destroy(fs);
@@ -54,23 +148,25 @@ void frame_store_destroy(frame_store *fs)
         for (int i = 0; i < fs->p.pyr_cache; i++)
             pyr_destroy(&fs->pyrs[i]);
     free(fs->pyrs);
-    free(fs->grey);
-    free(fs->depth_mm);
+    if (fs->coded)
+        munmap(fs->coded, fs->coded_len);
+    free(fs->ref_grey);
+    free(fs->ref_depth);
     free(fs->stamp_s);
-    free(fs->pyr_slot);
-    free(fs->pyr_used);
+    for (int k = 0; k < 2; k++) {
+        free(fs->mode[k]);
+        free(fs->n_exc[k]);
+        cache_destroy(&fs->views[k]);
+    }
+    cache_destroy(&fs->pyr_grey);
     memset(fs, 0, sizeof *fs);
 }
 
-/* Drops the cached pyramids of ring slot `slot` (every slot: -1). */
-static void forget_pyrs(frame_store *fs, int slot)
+static void forget_slot(frame_store *fs, int slot)
 {
-    if (fs->pyr_slot)
-        for (int i = 0; i < fs->p.pyr_cache; i++)
-            if (slot < 0 || fs->pyr_slot[i] == slot) {
-                fs->pyr_slot[i] = -1;
-                fs->pyr_used[i] = 0; /* free: taken before any built one */
-            }
+    cache_forget(&fs->views[GREY], slot);
+    cache_forget(&fs->views[DEPTH], slot);
+    cache_forget(&fs->pyr_grey, slot);
 }
 
 void frame_store_clear(frame_store *fs)
@@ -78,25 +174,114 @@ void frame_store_clear(frame_store *fs)
     if (!fs)
         return;
     fs->count = fs->head = fs->width = fs->height = 0;
-    forget_pyrs(fs, -1);
+    fs->ref_slot = -1;
+    if (fs->mode[0])
+        for (int k = 0; k < 2; k++)
+            memset(fs->mode[k], SLOT_EMPTY, (size_t)fs->p.capacity);
+    forget_slot(fs, -1);
 }
 
 static int slot_of(const frame_store *fs, int t) { return (fs->head + t) % fs->p.capacity; }
 
-static size_t slot_px(const frame_store *fs) { return (size_t)fs->p.max_width * (size_t)fs->p.max_height; }
+/* Sample i of a frame of `kind` (a uint8_t or uint16_t array; NULL: no
+ * reading, 0 everywhere). */
+static inline int sample(const void *a, int kind, size_t i)
+{
+    return !a ? 0 : kind == GREY ? ((const uint8_t *)a)[i] : ((const uint16_t *)a)[i];
+}
+
+static inline int fits(int v, int r) { return v - r >= -NIB_MAX && v - r <= NIB_MAX; }
+
+/* Keeps `pix` (px samples of `kind`, NULL: zeros) in `slot`: coded against the
+ * reference, or as it is when that is smaller. */
+static void put_frame(frame_store *fs, int kind, int slot, const void *pix)
+{
+    const size_t px = frame_px(fs), b = (size_t)sample_bytes[kind];
+    const void *ref = kind == GREY ? (const void *)fs->ref_grey : (const void *)fs->ref_depth;
+    size_t n = 0;
+    for (size_t i = 0; i < px; i++)
+        n += !fits(sample(pix, kind, i), sample(ref, kind, i));
+    uint8_t *m = slot_mem(fs, kind, slot);
+    const size_t nb = nib_bytes(px);
+    if (nb + n * (4 + b) >= px * b) {
+        if (pix)
+            memcpy(m, pix, px * b);
+        else
+            memset(m, 0, px * b);
+        fs->mode[kind][slot] = SLOT_RAW;
+        fs->n_exc[kind][slot] = 0;
+        return;
+    }
+    uint32_t *idx = (uint32_t *)(void *)(m + nb);
+    uint8_t *val = m + nb + n * 4;
+    size_t e = 0;
+    for (size_t i = 0; i < px; i += 2) {
+        unsigned byte = 0;
+        for (size_t j = i; j < i + 2 && j < px; j++) {
+            const int v = sample(pix, kind, j), r = sample(ref, kind, j);
+            unsigned code = 0;
+            if (fits(v, r))
+                code = (unsigned)(v - r + NIB_ZERO);
+            else {
+                idx[e] = (uint32_t)j;
+                if (kind == GREY)
+                    val[e] = (uint8_t)v;
+                else
+                    memcpy(val + 2 * e, &(uint16_t){(uint16_t)v}, 2);
+                e++;
+            }
+            byte |= code << (4 * (j - i));
+        }
+        m[i / 2] = (uint8_t)byte;
+    }
+    fs->mode[kind][slot] = SLOT_CODED;
+    fs->n_exc[kind][slot] = (int)n;
+}
+
+/* Decodes slot's frame of `kind` into out (frame_px samples). */
+static void get_frame(const frame_store *fs, int kind, int slot, void *out)
+{
+    const size_t px = frame_px(fs), b = (size_t)sample_bytes[kind];
+    const uint8_t *m = slot_mem(fs, kind, slot);
+    if (fs->mode[kind][slot] == SLOT_RAW) {
+        memcpy(out, m, px * b);
+        return;
+    }
+    const size_t nb = nib_bytes(px), n = (size_t)fs->n_exc[kind][slot];
+    const uint8_t *val = m + nb + n * 4;
+    size_t e = 0;
+    if (kind == GREY) {
+        uint8_t *o = out;
+        const uint8_t *ref = fs->ref_grey;
+        for (size_t i = 0; i < px; i++) {
+            const unsigned code = (m[i / 2] >> (4 * (i & 1))) & 15;
+            o[i] = code ? (uint8_t)(ref[i] + (int)code - NIB_ZERO) : val[e++];
+        }
+    } else {
+        uint16_t *o = out;
+        const uint16_t *ref = fs->ref_depth;
+        for (size_t i = 0; i < px; i++) {
+            const unsigned code = (m[i / 2] >> (4 * (i & 1))) & 15;
+            if (code)
+                o[i] = (uint16_t)(ref[i] + (int)code - NIB_ZERO);
+            else {
+                memcpy(&o[i], val + 2 * e, 2);
+                e++;
+            }
+        }
+    }
+}
 
 mv_status frame_store_push(frame_store *fs, const uint8_t *grey, const uint16_t *depth_mm, int width,
                            int height, double stamp_s)
 {
-    if (!fs || !fs->grey || !grey)
+    if (!fs || !fs->coded || !grey)
         return MV_FAIL(MV_ERR_ARG, "need an initialised store and a grey frame");
     if (width < 1 || height < 1 || width > fs->p.max_width || height > fs->p.max_height)
         return MV_FAIL(MV_ERR_ARG, "frame %dx%d does not fit the store's %dx%d", width, height, fs->p.max_width,
                        fs->p.max_height);
     if (fs->count > 0 && (width != fs->width || height != fs->height))
         return MV_FAIL(MV_ERR_ARG, "frame %dx%d differs from the stored %dx%d", width, height, fs->width, fs->height);
-    fs->width = width;
-    fs->height = height;
     int slot;
     if (fs->count < fs->p.capacity) {
         slot = slot_of(fs, fs->count);
@@ -105,30 +290,88 @@ mv_status frame_store_push(frame_store *fs, const uint8_t *grey, const uint16_t 
         slot = fs->head;
         fs->head = (fs->head + 1) % fs->p.capacity;
     }
-    size_t n = (size_t)width * (size_t)height;
-    memcpy(fs->grey + (size_t)slot * slot_px(fs), grey, n);
-    uint16_t *d = fs->depth_mm + (size_t)slot * slot_px(fs);
-    if (depth_mm)
-        memcpy(d, depth_mm, n * sizeof *d);
-    else
-        memset(d, 0, n * sizeof *d);
+    forget_slot(fs, slot); /* the slot holds another frame now */
+    if (slot == fs->ref_slot)
+        fs->ref_slot = -1; /* the reference stays, for coding, but is no frame of the ring now */
+    const size_t n = (size_t)width * (size_t)height;
+    if (fs->count == 1 && fs->head == 0) {
+        /* The first frame after a clear: the reference. */
+        fs->width = width;
+        fs->height = height;
+        memcpy(fs->ref_grey, grey, n);
+        if (depth_mm)
+            memcpy(fs->ref_depth, depth_mm, n * sizeof *fs->ref_depth);
+        else
+            memset(fs->ref_depth, 0, n * sizeof *fs->ref_depth);
+        fs->ref_slot = slot;
+        fs->mode[GREY][slot] = fs->mode[DEPTH][slot] = SLOT_REF;
+    } else {
+        put_frame(fs, GREY, slot, grey);
+        put_frame(fs, DEPTH, slot, depth_mm);
+    }
     fs->stamp_s[slot] = stamp_s;
-    forget_pyrs(fs, slot); /* the slot holds another frame now */
     return MV_OK;
+}
+
+/* The decoded frame t of `kind`: the reference itself, or a view cache entry. */
+static const void *view_of(const frame_store *fs, int kind, int t)
+{
+    assert(t >= 0 && t < fs->count);
+    const int s = slot_of(fs, t);
+    if (s == fs->ref_slot)
+        return kind == GREY ? (const void *)fs->ref_grey : (const void *)fs->ref_depth;
+    /* The caches are the store's scratch, not its contents: a view of a
+     * const store may fill them. */
+    frame_store_cache *c = (frame_store_cache *)&fs->views[kind];
+    int hit;
+    const int k = cache_take(c, s, &hit);
+    if (!hit) {
+        get_frame(fs, kind, s, c->buf[k]);
+        c->slot[k] = s;
+    }
+    return c->buf[k];
 }
 
 mv_image_u8 frame_store_grey(const frame_store *fs, int t)
 {
-    assert(t >= 0 && t < fs->count);
-    int s = slot_of(fs, t);
-    return mv_image_u8_view(fs->grey + (size_t)s * slot_px(fs), fs->width, fs->height, fs->width);
+    return mv_image_u8_view((uint8_t *)view_of(fs, GREY, t), fs->width, fs->height, fs->width);
 }
 
 mv_image_u16 frame_store_depth(const frame_store *fs, int t)
 {
-    assert(t >= 0 && t < fs->count);
-    int s = slot_of(fs, t);
-    return mv_image_u16_view(fs->depth_mm + (size_t)s * slot_px(fs), fs->width, fs->height, fs->width);
+    return mv_image_u16_view((uint16_t *)view_of(fs, DEPTH, t), fs->width, fs->height, fs->width);
+}
+
+uint16_t frame_store_depth_at(const frame_store *fs, int t, int x, int y)
+{
+    assert(t >= 0 && t < fs->count && x >= 0 && y >= 0 && x < fs->width && y < fs->height);
+    const int s = slot_of(fs, t);
+    const size_t i = (size_t)y * (size_t)fs->width + (size_t)x;
+    if (s == fs->ref_slot)
+        return fs->ref_depth[i];
+    const uint8_t *m = slot_mem(fs, DEPTH, s);
+    uint16_t v;
+    if (fs->mode[DEPTH][s] == SLOT_RAW) {
+        memcpy(&v, m + 2 * i, 2);
+        return v;
+    }
+    const unsigned code = (m[i / 2] >> (4 * (i & 1))) & 15;
+    if (code)
+        return (uint16_t)(fs->ref_depth[i] + (int)code - NIB_ZERO);
+    /* An exception: its index is in the sorted list. */
+    const size_t nb = nib_bytes(frame_px(fs)), n = (size_t)fs->n_exc[DEPTH][s];
+    const uint32_t *idx = (const uint32_t *)(const void *)(m + nb);
+    size_t lo = 0, hi = n;
+    while (lo < hi) {
+        const size_t mid = lo + (hi - lo) / 2;
+        if (idx[mid] < i)
+            lo = mid + 1;
+        else
+            hi = mid;
+    }
+    assert(lo < n && idx[lo] == i);
+    memcpy(&v, m + nb + n * 4 + 2 * lo, 2);
+    return v;
 }
 
 double frame_store_stamp_s(const frame_store *fs, int t)
@@ -141,24 +384,49 @@ mv_status frame_store_pyr(frame_store *fs, int t, const pyr **out)
 {
     if (!fs || !out || t < 0 || t >= fs->count)
         return MV_FAIL(MV_ERR_ARG, "frame %d of %d", t, fs ? fs->count : 0);
-    int s = slot_of(fs, t), k = -1, lru = 0;
-    for (int i = 0; i < fs->p.pyr_cache && k < 0; i++) {
-        if (fs->pyr_slot[i] == s)
-            k = i;
-        else if (fs->pyr_used[i] < fs->pyr_used[lru])
-            lru = i;
-    }
-    if (k < 0) {
-        /* An empty entry has pyr_used 0, the least of all. */
-        k = lru;
-        fs->pyr_slot[k] = -1;
-        mv_image_u8 g = frame_store_grey(fs, t);
-        mv_status st = pyr_build(&fs->pyrs[k], &g);
+    const int s = slot_of(fs, t);
+    int hit;
+    const int k = cache_take(&fs->pyr_grey, s, &hit);
+    if (!hit) {
+        uint8_t *g = fs->ref_grey;
+        if (s != fs->ref_slot)
+            get_frame(fs, GREY, s, g = fs->pyr_grey.buf[k]);
+        mv_image_u8 img = mv_image_u8_view(g, fs->width, fs->height, fs->width);
+        mv_status st = pyr_build(&fs->pyrs[k], &img);
         if (st != MV_OK)
             return st;
-        fs->pyr_slot[k] = s;
+        fs->pyr_grey.slot[k] = s;
     }
-    fs->pyr_used[k] = ++fs->uses;
     *out = &fs->pyrs[k];
     return MV_OK;
+}
+
+static size_t slot_frame_bytes(const frame_store *fs, int kind, int slot)
+{
+    const size_t px = frame_px(fs), b = (size_t)sample_bytes[kind];
+    switch (fs->mode[kind][slot]) {
+    case SLOT_RAW: return px * b;
+    case SLOT_CODED: return nib_bytes(px) + (size_t)fs->n_exc[kind][slot] * (4 + b);
+    default: return 0;
+    }
+}
+
+size_t frame_store_frame_bytes(const frame_store *fs)
+{
+    if (!fs || !fs->coded)
+        return 0;
+    size_t sum = (size_t)fs->p.capacity * sizeof *fs->stamp_s;
+    if (fs->count > 0)
+        sum += frame_px(fs) * 3; /* the reference, kept while frames are */
+    for (int s = 0; s < fs->p.capacity; s++)
+        sum += slot_frame_bytes(fs, GREY, s) + slot_frame_bytes(fs, DEPTH, s);
+    return sum;
+}
+
+size_t frame_store_fixed_bytes(const frame_store *fs)
+{
+    if (!fs || !fs->coded)
+        return 0;
+    const size_t px = max_px(fs);
+    return (size_t)(fs->views[GREY].n + fs->pyr_grey.n) * px + (size_t)fs->views[DEPTH].n * px * 2;
 }

@@ -473,12 +473,12 @@ static double moving_frac(const recog *r, int t, double u, double v, double chan
     for (int k = 0; k < frames; k++) {
         if (k == t)
             continue;
-        mv_image_u16 dk = frame_store_depth(&r->frames, k);
+        /* Frame k pixel by pixel: a view would decode it for every point. */
         for (int y = y0 - 1; y <= y0 + 1; y++)
             for (int x = x0 - 1; x <= x0 + 1; x++) {
                 if (x < 0 || y < 0 || x >= dt.width || y >= dt.height)
                     continue;
-                const int a = dt.data[(size_t)y * dt.stride + x], b = dk.data[(size_t)y * dk.stride + x];
+                const int a = dt.data[(size_t)y * dt.stride + x], b = frame_store_depth_at(&r->frames, k, x, y);
                 if (a == 0)
                     continue;
                 n++;

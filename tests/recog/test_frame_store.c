@@ -120,7 +120,10 @@ static void test_cached_pyramids_equal_fresh_ones_along_a_walk(void **state)
                     mv_image_u8 src = frame_store_grey(&fs, t - 1 + j);
                     assert_int_equal(pyr_build(&fresh, &src), MV_OK);
                     assert_int_equal(pair[j]->levels, fresh.levels);
-                    assert_ptr_equal(pair[j]->level[0].data, src.data);
+                    /* Level 0 is the frame, decoded for the pyramid. */
+                    for (int y = 0; y < src.height; y++)
+                        assert_memory_equal(pair[j]->level[0].data + (size_t)y * pair[j]->level[0].stride,
+                                            src.data + (size_t)y * src.stride, (size_t)src.width);
                     for (int l = 1; l < fresh.levels; l++)
                         for (int y = 0; y < fresh.level[l].height; y++)
                             assert_memory_equal(pair[j]->level[l].data + (size_t)y * pair[j]->level[l].stride,
