@@ -5,8 +5,11 @@
 #                  loaded (OpenCV, OSMesa with LLVM, LCM, ODE), nothing run
 #   sim_render_mb  `mavric render --steps 0` minus that: the simulated world
 #                  and the OSMesa renderer, opened and one frame rendered
+#                  (at the line's camera size)
 #   method_mb      the command's peak minus render's: the method's share
 #                  (frame store, tracks, estimator) and the run around it
+# Lines: recognize and reach at 640x480 (scenarios/default.ini), recognize at
+# 1280x720 (the same scenario with a larger camera, a temporary file).
 # usage: tools/bench-rss.sh MAVRIC_BIN
 set -euo pipefail
 bin=$1
@@ -21,16 +24,23 @@ peak_kb() { # peak RSS in kB of "$@"; its stdout and stderr are discarded
 mb() { awk -v k="$1" 'BEGIN { printf "%.1f", k / 1024 }'; }
 
 sc=scenarios/default.ini
+# The same cell seen at 1280x720 (the vertical field of view kept: focal
+# length and principal point scaled by 720/480, centred horizontally).
+sc720="$out/default-1280x720.ini"
+{ cat $sc; printf '\n[camera]\nwidth = 1280\nheight = 720\nfx = 932.1\nfy = 932.1\ncx = 614.8\ncy = 357.15\n'; } > "$sc720"
 lib=$(peak_kb "$bin" version)
-sim=$(peak_kb "$bin" render --scenario $sc --steps 0 --no-log --out "$out/render")
-line() { # command width height peak_kb [extra json]
+line() { # command width height peak_kb render_kb [extra json]
     printf '{"bench":"rss","command":"%s","scenario":"%s","width":%d,"height":%d,"rss_mb":%s,"libraries_mb":%s,' \
         "$1" "$sc" "$2" "$3" "$(mb "$4")" "$(mb "$lib")"
-    printf '"sim_render_mb":%s,"method_mb":%s%s}\n' "$(mb $((sim - lib)))" "$(mb $(($4 - sim)))" "${5:-}"
+    printf '"sim_render_mb":%s,"method_mb":%s%s}\n' "$(mb $(($5 - lib)))" "$(mb $(($4 - $5)))" "${6:-}"
 }
+sim=$(peak_kb "$bin" render --scenario $sc --steps 0 --no-log --out "$out/render")
 rec=$(peak_kb "$bin" recognize --scenario $sc --no-log --out "$out/recognize")
-line recognize 640 480 "$rec" ',"steps":100'
+line recognize 640 480 "$rec" "$sim" ',"steps":100'
 # Peak memory does not grow with the goals (every buffer is taken at start-up):
 # two goals keep the benchmark short.
 reach=$(peak_kb "$bin" reach --scenario $sc --no-log --goals 2 --quiet --out "$out/reach")
-line reach 640 480 "$reach" ',"goals":2'
+line reach 640 480 "$reach" "$sim" ',"goals":2'
+sim720=$(peak_kb "$bin" render --scenario "$sc720" --steps 0 --no-log --out "$out/render720")
+rec720=$(peak_kb "$bin" recognize --scenario "$sc720" --no-log --out "$out/recognize720")
+line recognize 1280 720 "$rec720" "$sim720" ',"steps":100'

@@ -191,82 +191,134 @@ static inline int sample(const void *a, int kind, size_t i)
 }
 
 static inline int fits(int v, int r) { return v - r >= -NIB_MAX && v - r <= NIB_MAX; }
+static inline unsigned code_at(const uint8_t *nib, size_t i) { return (nib[i / 2] >> (4 * (i & 1))) & 15; }
 
-/* Keeps `pix` (px samples of `kind`, NULL: zeros) in `slot`: coded against the
- * reference, or as it is when that is smaller. */
+/* A coded slot: the 4-bit codes, one a pixel; per row, how many exceptions
+ * come before it (height + 1 counts); the exceptions in raster order, one
+ * byte each: grey, the value; depth, the difference from the reference if
+ * within +-127, else BIG, and the value is in a list of uint16 after them,
+ * with its own counts per row. No index is stored: an exception's place in
+ * the lists is the count of exceptions before it, found from its row's count
+ * and the codes before it in the row. */
+enum { BIG = -128 };
+
+typedef struct {
+    uint8_t *nib;
+    uint32_t *row_exc, *row_big; /* [height + 1]; row_big: depth only */
+    int8_t *exc;
+    uint16_t *big;
+    size_t bytes;                /* of the whole code */
+} coded_layout;
+
+static coded_layout layout(const frame_store *fs, int kind, uint8_t *m, size_t n_exc, size_t n_big)
+{
+    const size_t px = frame_px(fs), rows = (size_t)fs->height + 1;
+    coded_layout c = {.nib = m};
+    size_t at = nib_bytes(px);
+    c.row_exc = (uint32_t *)(void *)(m + at);
+    at += rows * 4;
+    if (kind == DEPTH) {
+        c.row_big = (uint32_t *)(void *)(m + at);
+        at += rows * 4;
+    }
+    c.exc = (int8_t *)(m + at);
+    at += n_exc;
+    if (kind == DEPTH) {
+        at = (at + 1) & ~(size_t)1;
+        c.big = (uint16_t *)(void *)(m + at);
+        at += n_big * 2;
+    }
+    c.bytes = at;
+    return c;
+}
+
+/* Keeps `pix` (px samples of `kind`, NULL: zeros) in `slot`: coded against
+ * the reference, or as it is when that is not smaller. */
 static void put_frame(frame_store *fs, int kind, int slot, const void *pix)
 {
-    const size_t px = frame_px(fs), b = (size_t)sample_bytes[kind];
+    const size_t px = frame_px(fs), b = (size_t)sample_bytes[kind], w = (size_t)fs->width;
     const void *ref = kind == GREY ? (const void *)fs->ref_grey : (const void *)fs->ref_depth;
-    size_t n = 0;
-    for (size_t i = 0; i < px; i++)
-        n += !fits(sample(pix, kind, i), sample(ref, kind, i));
+    size_t n = 0, nbig = 0;
+    for (size_t i = 0; i < px; i++) {
+        const int d = sample(pix, kind, i) - sample(ref, kind, i);
+        n += d < -NIB_MAX || d > NIB_MAX;
+        nbig += kind == DEPTH && (d < -127 || d > 127);
+    }
     uint8_t *m = slot_mem(fs, kind, slot);
-    const size_t nb = nib_bytes(px);
-    if (nb + n * (4 + b) >= px * b) {
+    coded_layout c = layout(fs, kind, m, n, nbig);
+    fs->n_exc[kind][slot] = (int)n;
+    if (c.bytes >= px * b) {
         if (pix)
             memcpy(m, pix, px * b);
         else
             memset(m, 0, px * b);
         fs->mode[kind][slot] = SLOT_RAW;
-        fs->n_exc[kind][slot] = 0;
         return;
     }
-    uint32_t *idx = (uint32_t *)(void *)(m + nb);
-    uint8_t *val = m + nb + n * 4;
-    size_t e = 0;
-    for (size_t i = 0; i < px; i += 2) {
-        unsigned byte = 0;
-        for (size_t j = i; j < i + 2 && j < px; j++) {
-            const int v = sample(pix, kind, j), r = sample(ref, kind, j);
-            unsigned code = 0;
-            if (fits(v, r))
-                code = (unsigned)(v - r + NIB_ZERO);
-            else {
-                idx[e] = (uint32_t)j;
-                if (kind == GREY)
-                    val[e] = (uint8_t)v;
-                else
-                    memcpy(val + 2 * e, &(uint16_t){(uint16_t)v}, 2);
-                e++;
-            }
-            byte |= code << (4 * (j - i));
+    size_t e = 0, g = 0;
+    for (size_t i = 0; i < px; i++) {
+        if (i % w == 0) {
+            c.row_exc[i / w] = (uint32_t)e;
+            if (kind == DEPTH)
+                c.row_big[i / w] = (uint32_t)g;
         }
-        m[i / 2] = (uint8_t)byte;
+        const int v = sample(pix, kind, i), r = sample(ref, kind, i);
+        unsigned code = 0;
+        if (fits(v, r))
+            code = (unsigned)(v - r + NIB_ZERO);
+        else if (kind == GREY)
+            c.exc[e++] = (int8_t)(uint8_t)v;
+        else if (v - r >= -127 && v - r <= 127)
+            c.exc[e++] = (int8_t)(v - r);
+        else {
+            c.exc[e++] = BIG;
+            c.big[g++] = (uint16_t)v;
+        }
+        if (i & 1)
+            m[i / 2] = (uint8_t)(m[i / 2] | code << 4);
+        else
+            m[i / 2] = (uint8_t)code;
     }
+    c.row_exc[fs->height] = (uint32_t)e;
+    if (kind == DEPTH)
+        c.row_big[fs->height] = (uint32_t)g;
     fs->mode[kind][slot] = SLOT_CODED;
-    fs->n_exc[kind][slot] = (int)n;
+}
+
+static size_t n_big_of(const frame_store *fs, int slot)
+{
+    const coded_layout c = layout(fs, DEPTH, slot_mem(fs, DEPTH, slot), (size_t)fs->n_exc[DEPTH][slot], 0);
+    return c.row_big[fs->height];
 }
 
 /* Decodes slot's frame of `kind` into out (frame_px samples). */
 static void get_frame(const frame_store *fs, int kind, int slot, void *out)
 {
     const size_t px = frame_px(fs), b = (size_t)sample_bytes[kind];
-    const uint8_t *m = slot_mem(fs, kind, slot);
+    uint8_t *m = slot_mem(fs, kind, slot);
     if (fs->mode[kind][slot] == SLOT_RAW) {
         memcpy(out, m, px * b);
         return;
     }
-    const size_t nb = nib_bytes(px), n = (size_t)fs->n_exc[kind][slot];
-    const uint8_t *val = m + nb + n * 4;
-    size_t e = 0;
+    const coded_layout c = layout(fs, kind, m, (size_t)fs->n_exc[kind][slot], 0);
+    size_t e = 0, g = 0;
     if (kind == GREY) {
         uint8_t *o = out;
         const uint8_t *ref = fs->ref_grey;
         for (size_t i = 0; i < px; i++) {
-            const unsigned code = (m[i / 2] >> (4 * (i & 1))) & 15;
-            o[i] = code ? (uint8_t)(ref[i] + (int)code - NIB_ZERO) : val[e++];
+            const unsigned code = code_at(m, i);
+            o[i] = code ? (uint8_t)(ref[i] + (int)code - NIB_ZERO) : (uint8_t)c.exc[e++];
         }
     } else {
         uint16_t *o = out;
         const uint16_t *ref = fs->ref_depth;
         for (size_t i = 0; i < px; i++) {
-            const unsigned code = (m[i / 2] >> (4 * (i & 1))) & 15;
+            const unsigned code = code_at(m, i);
             if (code)
                 o[i] = (uint16_t)(ref[i] + (int)code - NIB_ZERO);
             else {
-                memcpy(&o[i], val + 2 * e, 2);
-                e++;
+                const int d = c.exc[e++];
+                o[i] = d != BIG ? (uint16_t)(ref[i] + d) : c.big[g++];
             }
         }
     }
@@ -346,32 +398,30 @@ uint16_t frame_store_depth_at(const frame_store *fs, int t, int x, int y)
 {
     assert(t >= 0 && t < fs->count && x >= 0 && y >= 0 && x < fs->width && y < fs->height);
     const int s = slot_of(fs, t);
-    const size_t i = (size_t)y * (size_t)fs->width + (size_t)x;
+    const size_t row = (size_t)y * (size_t)fs->width, i = row + (size_t)x;
     if (s == fs->ref_slot)
         return fs->ref_depth[i];
-    const uint8_t *m = slot_mem(fs, DEPTH, s);
+    uint8_t *m = slot_mem(fs, DEPTH, s);
     uint16_t v;
     if (fs->mode[DEPTH][s] == SLOT_RAW) {
         memcpy(&v, m + 2 * i, 2);
         return v;
     }
-    const unsigned code = (m[i / 2] >> (4 * (i & 1))) & 15;
+    const unsigned code = code_at(m, i);
     if (code)
         return (uint16_t)(fs->ref_depth[i] + (int)code - NIB_ZERO);
-    /* An exception: its index is in the sorted list. */
-    const size_t nb = nib_bytes(frame_px(fs)), n = (size_t)fs->n_exc[DEPTH][s];
-    const uint32_t *idx = (const uint32_t *)(const void *)(m + nb);
-    size_t lo = 0, hi = n;
-    while (lo < hi) {
-        const size_t mid = lo + (hi - lo) / 2;
-        if (idx[mid] < i)
-            lo = mid + 1;
-        else
-            hi = mid;
-    }
-    assert(lo < n && idx[lo] == i);
-    memcpy(&v, m + nb + n * 4 + 2 * lo, 2);
-    return v;
+    /* An exception: the row's count plus the exceptions before it in the row. */
+    const coded_layout c = layout(fs, DEPTH, m, (size_t)fs->n_exc[DEPTH][s], n_big_of(fs, s));
+    size_t e = c.row_exc[y];
+    for (size_t j = row; j < i; j++)
+        e += code_at(m, j) == 0;
+    const int d = c.exc[e];
+    if (d != BIG)
+        return (uint16_t)(fs->ref_depth[i] + d);
+    size_t g = c.row_big[y];
+    for (size_t k = c.row_exc[y]; k < e; k++)
+        g += c.exc[k] == BIG;
+    return c.big[g];
 }
 
 double frame_store_stamp_s(const frame_store *fs, int t)
@@ -406,7 +456,9 @@ static size_t slot_frame_bytes(const frame_store *fs, int kind, int slot)
     const size_t px = frame_px(fs), b = (size_t)sample_bytes[kind];
     switch (fs->mode[kind][slot]) {
     case SLOT_RAW: return px * b;
-    case SLOT_CODED: return nib_bytes(px) + (size_t)fs->n_exc[kind][slot] * (4 + b);
+    case SLOT_CODED:
+        return layout(fs, kind, slot_mem(fs, kind, slot), (size_t)fs->n_exc[kind][slot],
+                      kind == DEPTH ? n_big_of(fs, slot) : 0).bytes;
     default: return 0;
     }
 }

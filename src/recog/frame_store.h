@@ -13,13 +13,15 @@
  * clear, the reference: the camera is still and most of the scene is, so
  * most pixels differ from the reference by sensor noise only. A pixel whose
  * difference is within +-7 (grey levels, or mm of depth) takes 4 bits; any
- * other is an exception, its index and value in a list (in raster order).
- * A frame with so many exceptions that the code would be larger than the
- * pixels is kept as it is. At 640x480 on the simulator's default scene
- * (101 frames, 3 bytes a pixel: 93 MB as they are) the frames take 39 MB.
- * Every slot's room is reserved for its worst case at init but taken from
- * the system only as it is written (mmap, MAP_NORESERVE: untouched pages
- * are not resident), so a run holds what its frames need.
+ * other is an exception, one more byte (grey: its value; depth: its
+ * difference within +-127, else 2 bytes more), found by counting (see
+ * frame_store.c). A frame whose code would not be smaller than its pixels
+ * is kept as it is. 101 frames at 640x480 are 93 MB as they are; a still
+ * scene with noise and a moving bar (tests/recog/test_frame_store.c) takes
+ * 37 MB (README.md, "Memory", for whole runs). Every slot's room is
+ * reserved at init but taken from the system only as it is written (mmap,
+ * MAP_NORESERVE: untouched pages are not resident), so a run holds what
+ * its frames need.
  *
  * Views of frames other than the reference are decoded into small caches:
  * a grey or depth view stays valid until two views of other frames of the

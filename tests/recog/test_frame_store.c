@@ -1,7 +1,10 @@
 /* The frame store: order, the ring dropping the oldest, sizes, pyramids. */
 #include "mv_test.h"
 
+#include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "recog/frame_store.h"
 
@@ -138,6 +141,122 @@ static void test_cached_pyramids_equal_fresh_ones_along_a_walk(void **state)
     frame_store_destroy(&fs);
 }
 
+/* A synthetic exploration at 640x480: a textured static scene with sensor
+ * noise (grey +-3 levels, depth +-2 mm, a few holes that come and go) and a
+ * bar that sweeps across it (the arm: grey and depth far from the
+ * reference). Deterministic. */
+enum { SW = 640, SH = 480, SFRAMES = 101 };
+
+static uint32_t rng_next(uint32_t *s)
+{
+    *s ^= *s << 13, *s ^= *s >> 17, *s ^= *s << 5;
+    return *s;
+}
+
+static void synth_frame(int t, uint8_t *g, uint16_t *d, uint32_t *rng)
+{
+    const int bar_x = 100 + 4 * t, bar_y = 150 + (t % 20);
+    for (int y = 0; y < SH; y++)
+        for (int x = 0; x < SW; x++) {
+            const size_t i = (size_t)y * SW + x;
+            const uint32_t r = rng_next(rng);
+            int gv = 60 + ((x / 8 + y / 8) % 2) * 90 + (x * 7 + y * 3) % 40 + (int)(r % 7) - 3;
+            int dv = 700 + y / 2 + (int)((r >> 8) % 5) - 2;
+            if ((r >> 16) % 400 == 0)
+                dv = 0; /* a hole */
+            if (x >= bar_x && x < bar_x + 40 && y >= bar_y && y < bar_y + 150) {
+                gv = 220 - (y - bar_y) / 2;
+                dv = 450 + (x - bar_x);
+            }
+            g[i] = (uint8_t)(gv < 0 ? 0 : gv > 255 ? 255 : gv);
+            d[i] = (uint16_t)dv;
+        }
+}
+
+/* Resident bytes of this process now (/proc/self/statm). */
+static size_t resident_bytes(void)
+{
+    FILE *f = fopen("/proc/self/statm", "r");
+    assert_non_null(f);
+    unsigned long size = 0, rss = 0;
+    assert_int_equal(fscanf(f, "%lu %lu", &size, &rss), 2);
+    fclose(f);
+    return (size_t)rss * (size_t)sysconf(_SC_PAGESIZE);
+}
+
+/* The store holds what its frames need, not their worst case: on a run like
+ * the simulator's (a still camera, most of the scene still), every frame
+ * comes back exactly, the frames take less than half of the 3 bytes a pixel
+ * they would as they are, and the process's resident memory grows by that
+ * and not by the room reserved for every slot. A frame of noise is kept as
+ * it is, and still comes back exactly. */
+static void test_the_store_takes_what_its_frames_need(void **state)
+{
+    frame_store fs;
+    frame_store_params p = frame_store_params_default();
+    assert_int_equal(p.capacity, SFRAMES);
+    assert_int_equal(frame_store_init(&fs, &p), MV_OK);
+    const size_t px = (size_t)SW * SH, raw = (size_t)SFRAMES * px * 3;
+    uint8_t *g = malloc(px);
+    uint16_t *d = malloc(px * sizeof *d);
+    assert_non_null(g);
+    assert_non_null(d);
+    /* Every buffer of the test touched before the count starts. */
+    memset(g, 1, px);
+    memset(d, 1, px * sizeof *d);
+    uint32_t rng = 12345;
+    const size_t rss0 = resident_bytes();
+    unsigned long allocs = alloc_count();
+    for (int t = 0; t < SFRAMES; t++) {
+        synth_frame(t, g, d, &rng);
+        assert_int_equal(frame_store_push(&fs, g, d, SW, SH, t * 0.2), MV_OK);
+    }
+    assert_int_equal(alloc_count(), allocs); /* pushing allocates nothing */
+    const size_t grown = resident_bytes() - (rss0 < resident_bytes() ? rss0 : resident_bytes());
+    const size_t held = frame_store_frame_bytes(&fs);
+    print_message("frames: %.1f MB held (as they are: %.1f MB), resident memory grew %.1f MB\n", held / 1e6,
+                  raw / 1e6, grown / 1e6);
+    assert_true(held < raw / 2);
+    assert_true(grown <= held + (4u << 20));
+    /* The decode caches are a few frames' worth, whatever the capacity. */
+    assert_true(frame_store_fixed_bytes(&fs) <= 8 * px);
+
+    /* Every frame exactly, through views and pixel by pixel. */
+    rng = 12345;
+    uint32_t pick = 777;
+    for (int t = 0; t < SFRAMES; t++) {
+        synth_frame(t, g, d, &rng);
+        mv_image_u8 gv = frame_store_grey(&fs, t);
+        mv_image_u16 dv = frame_store_depth(&fs, t);
+        assert_memory_equal(gv.data, g, px);
+        assert_memory_equal(dv.data, d, px * sizeof *d);
+        for (int k = 0; k < 200; k++) {
+            const int x = (int)(rng_next(&pick) % SW), y = (int)(rng_next(&pick) % SH);
+            assert_int_equal(frame_store_depth_at(&fs, t, x, y), d[(size_t)y * SW + x]);
+        }
+        for (int y = 150; y < 320; y += 13) /* across the bar: the exceptions */
+            for (int x = 0; x < SW; x++)
+                assert_int_equal(frame_store_depth_at(&fs, t, x, y), d[(size_t)y * SW + x]);
+    }
+
+    /* Noise everywhere: kept as it is (the ring drops frame 0, the reference). */
+    for (size_t i = 0; i < px; i++) {
+        g[i] = (uint8_t)rng_next(&rng);
+        d[i] = (uint16_t)rng_next(&rng);
+    }
+    const size_t before = frame_store_frame_bytes(&fs);
+    assert_int_equal(frame_store_push(&fs, g, d, SW, SH, 99.0), MV_OK);
+    mv_image_u8 gv = frame_store_grey(&fs, SFRAMES - 1);
+    mv_image_u16 dv = frame_store_depth(&fs, SFRAMES - 1);
+    assert_memory_equal(gv.data, g, px);
+    assert_memory_equal(dv.data, d, px * sizeof *d);
+    assert_int_equal(frame_store_depth_at(&fs, SFRAMES - 1, 17, 33), d[33 * SW + 17]);
+    assert_true(frame_store_frame_bytes(&fs) <= before + px * 3);
+    free(g);
+    free(d);
+    frame_store_destroy(&fs);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -145,6 +264,7 @@ int main(void)
         cmocka_unit_test(test_a_full_ring_drops_the_oldest),
         cmocka_unit_test(test_sizes_are_checked),
         cmocka_unit_test(test_cached_pyramids_equal_fresh_ones_along_a_walk),
+        cmocka_unit_test(test_the_store_takes_what_its_frames_need),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
