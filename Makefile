@@ -92,7 +92,9 @@ PKG_CFLAGS = $(patsubst -I%,-isystem %,$(shell $(PKG_CONFIG) --cflags $(PKGS) 2>
 # program without CAMERA=opencv loads no videoio/imgcodecs (see "Memory" in
 # README.md: they took ~60 MB resident at start-up).
 OPENCV_LIBS := -lopencv_videoio -lopencv_imgcodecs -lopencv_video -lopencv_imgproc -lopencv_core
-PKG_LIBS   = $(shell $(PKG_CONFIG) --libs lcm ode osmesa libserialport inih libpng libjpeg 2>/dev/null) $(OPENCV_LIBS)
+# OSMesa is not linked: src/sim_ode/sim_gl_load.c loads it (dlopen) when the
+# simulator first renders, so that what never renders does not load LLVM.
+PKG_LIBS   = $(shell $(PKG_CONFIG) --libs lcm ode libserialport inih libpng libjpeg 2>/dev/null) $(OPENCV_LIBS) -ldl
 LDFLAGS   += -Wl,--as-needed
 TEST_LIBS_SYS = $(shell $(PKG_CONFIG) --libs cmocka 2>/dev/null)
 # OpenNI2's library only where its backend is the camera; its headers are

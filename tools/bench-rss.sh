@@ -1,11 +1,15 @@
 #!/usr/bin/env bash
 # Peak resident memory of whole runs (make bench), measured with GNU time
 # (/usr/bin/time -v, "Maximum resident set size"), one JSON line each:
-#   libraries_mb   `mavric version`: the program and its shared libraries
-#                  loaded (OpenCV, OSMesa with LLVM, LCM, ODE), nothing run
+#   libraries_mb   `mavric version`: the program and the shared libraries
+#                  it links (OpenCV core and imgproc, LCM, ODE, libpng,
+#                  libjpeg), nothing run; OSMesa is not among them
+#                  (src/sim_ode/sim_gl_load.c loads it when the simulator
+#                  first renders)
 #   sim_render_mb  `mavric render --steps 0` minus that: the simulated world
-#                  and the OSMesa renderer, opened and one frame rendered
-#                  (at the line's camera size)
+#                  and the OSMesa renderer (with the LLVM of its llvmpipe,
+#                  ~58 MB), opened and one frame rendered (at the line's
+#                  camera size)
 #   method_mb      the command's peak minus render's: the method's share
 #                  (frame store, tracks, estimator) and the run around it
 # Lines: recognize and reach at 640x480 (scenarios/default.ini), recognize at

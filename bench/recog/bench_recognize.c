@@ -59,11 +59,8 @@ int main(void)
     double ms[REPEATS];
     recog_result res;
     for (int k = 0; k < REPEATS; k++) {
-        /* Forget the built pyramids, so each repeat builds them again. */
-        if (k > 0) {
-            const frame_store *fs = recog_frames(r);
-            memset(fs->pyr_built, 0, (size_t)fs->p.capacity);
-        }
+        /* Every repeat builds the pyramids again: the store caches only the
+         * frame pair being tracked (frame_store.h). */
         double t0 = mv_clock_now_s();
         if (recog_run(r, &res) != MV_OK)
             return 1;
