@@ -15,6 +15,7 @@
 #include <GL/osmesa.h>
 
 #include <dlfcn.h>
+#include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 
@@ -97,16 +98,14 @@ static OSMesaContext (*p_OSMesaCreateContextExt)(GLenum, GLint, GLint, GLint, OS
 
 static int loaded; /* 1: every pointer is set; -1: the load failed */
 
-static int load(void)
+static void load_once(void)
 {
-    if (loaded)
-        return loaded > 0;
     void *lib = dlopen(MV_OSMESA_SONAME, RTLD_NOW | RTLD_LOCAL);
     if (!lib) {
         mv_log(MV_LOG_ERROR, "sim_gl_load", "cannot load %s: %s (is libosmesa6 installed?)", MV_OSMESA_SONAME,
                dlerror());
         loaded = -1;
-        return 0;
+        return;
     }
     /* Resolved through a void * (dlsym's type), as POSIX allows. */
 #define RESOLVE(ret, name, params, args)                                                          \
@@ -115,14 +114,21 @@ static int load(void)
         if (!f) {                                                                                 \
             mv_log(MV_LOG_ERROR, "sim_gl_load", "%s has no %s", MV_OSMESA_SONAME, #name);         \
             loaded = -1;                                                                          \
-            return 0;                                                                             \
+            return;                                                                               \
         }                                                                                         \
         *(void **)&p_##name = f;                                                                  \
     }
     SIM_GL_FUNCS(RESOLVE, RESOLVE)
     RESOLVE(, OSMesaCreateContextExt, , )
     loaded = 1; /* kept loaded until the process ends, as a linked library is */
-    return 1;
+}
+
+/* Loads the library once, whichever thread makes the first context. */
+static int load(void)
+{
+    static pthread_once_t once = PTHREAD_ONCE_INIT;
+    pthread_once(&once, load_once);
+    return loaded > 0;
 }
 
 /* An entry point other than context creation reached with no library: a
