@@ -232,18 +232,39 @@ static coded_layout layout(const frame_store *fs, int kind, uint8_t *m, size_t n
     return c;
 }
 
+/* The exceptions of a frame against the reference: how many (n), and how
+ * many of them are BIG (depth). Typed loops: this runs on every pixel of
+ * every frame pushed. */
+static void count_grey(const uint8_t *pix, const uint8_t *ref, size_t px, size_t *n)
+{
+    size_t k = 0;
+    for (size_t i = 0; i < px; i++)
+        k += (unsigned)(pix[i] - ref[i] + NIB_MAX) > 2 * NIB_MAX;
+    *n = k;
+}
+
+static void count_depth(const uint16_t *pix, const uint16_t *ref, size_t px, size_t *n, size_t *nbig)
+{
+    size_t k = 0, g = 0;
+    for (size_t i = 0; i < px; i++) {
+        const int d = (pix ? pix[i] : 0) - ref[i];
+        k += (unsigned)(d + NIB_MAX) > 2 * NIB_MAX;
+        g += (unsigned)(d + 127) > 254;
+    }
+    *n = k;
+    *nbig = g;
+}
+
 /* Keeps `pix` (px samples of `kind`, NULL: zeros) in `slot`: coded against
  * the reference, or as it is when that is not smaller. */
 static void put_frame(frame_store *fs, int kind, int slot, const void *pix)
 {
     const size_t px = frame_px(fs), b = (size_t)sample_bytes[kind], w = (size_t)fs->width;
-    const void *ref = kind == GREY ? (const void *)fs->ref_grey : (const void *)fs->ref_depth;
     size_t n = 0, nbig = 0;
-    for (size_t i = 0; i < px; i++) {
-        const int d = sample(pix, kind, i) - sample(ref, kind, i);
-        n += d < -NIB_MAX || d > NIB_MAX;
-        nbig += kind == DEPTH && (d < -127 || d > 127);
-    }
+    if (kind == GREY)
+        count_grey(pix, fs->ref_grey, px, &n);
+    else
+        count_depth(pix, fs->ref_depth, px, &n, &nbig);
     uint8_t *m = slot_mem(fs, kind, slot);
     coded_layout c = layout(fs, kind, m, n, nbig);
     fs->n_exc[kind][slot] = (int)n;
@@ -256,28 +277,30 @@ static void put_frame(frame_store *fs, int kind, int slot, const void *pix)
         return;
     }
     size_t e = 0, g = 0;
-    for (size_t i = 0; i < px; i++) {
-        if (i % w == 0) {
-            c.row_exc[i / w] = (uint32_t)e;
-            if (kind == DEPTH)
-                c.row_big[i / w] = (uint32_t)g;
+    for (size_t y = 0, i = 0; y < (size_t)fs->height; y++) {
+        c.row_exc[y] = (uint32_t)e;
+        if (kind == DEPTH)
+            c.row_big[y] = (uint32_t)g;
+        const size_t end = i + w;
+        for (; i < end; i++) {
+            const int v = sample(pix, kind, i), r = sample(kind == GREY ? (const void *)fs->ref_grey
+                                                                       : (const void *)fs->ref_depth, kind, i);
+            unsigned code = 0;
+            if (fits(v, r))
+                code = (unsigned)(v - r + NIB_ZERO);
+            else if (kind == GREY)
+                c.exc[e++] = (int8_t)(uint8_t)v;
+            else if (v - r >= -127 && v - r <= 127)
+                c.exc[e++] = (int8_t)(v - r);
+            else {
+                c.exc[e++] = BIG;
+                c.big[g++] = (uint16_t)v;
+            }
+            if (i & 1)
+                m[i / 2] = (uint8_t)(m[i / 2] | code << 4);
+            else
+                m[i / 2] = (uint8_t)code;
         }
-        const int v = sample(pix, kind, i), r = sample(ref, kind, i);
-        unsigned code = 0;
-        if (fits(v, r))
-            code = (unsigned)(v - r + NIB_ZERO);
-        else if (kind == GREY)
-            c.exc[e++] = (int8_t)(uint8_t)v;
-        else if (v - r >= -127 && v - r <= 127)
-            c.exc[e++] = (int8_t)(v - r);
-        else {
-            c.exc[e++] = BIG;
-            c.big[g++] = (uint16_t)v;
-        }
-        if (i & 1)
-            m[i / 2] = (uint8_t)(m[i / 2] | code << 4);
-        else
-            m[i / 2] = (uint8_t)code;
     }
     c.row_exc[fs->height] = (uint32_t)e;
     if (kind == DEPTH)
@@ -307,7 +330,8 @@ static void get_frame(const frame_store *fs, int kind, int slot, void *out)
         const uint8_t *ref = fs->ref_grey;
         for (size_t i = 0; i < px; i++) {
             const unsigned code = code_at(m, i);
-            o[i] = code ? (uint8_t)(ref[i] + (int)code - NIB_ZERO) : (uint8_t)c.exc[e++];
+            /* modulo 256: the code is exact, so is the sum */
+            o[i] = code ? (uint8_t)(ref[i] + code - NIB_ZERO) : (uint8_t)c.exc[e++];
         }
     } else {
         uint16_t *o = out;
@@ -412,8 +436,12 @@ uint16_t frame_store_depth_at(const frame_store *fs, int t, int x, int y)
         return (uint16_t)(fs->ref_depth[i] + (int)code - NIB_ZERO);
     /* An exception: the row's count plus the exceptions before it in the row. */
     const coded_layout c = layout(fs, DEPTH, m, (size_t)fs->n_exc[DEPTH][s], n_big_of(fs, s));
-    size_t e = c.row_exc[y];
-    for (size_t j = row; j < i; j++)
+    size_t e = c.row_exc[y], j = row;
+    if (j & 1 && j < i)
+        e += code_at(m, j++) == 0;
+    for (; j + 1 < i; j += 2) /* a byte (two codes) at a time */
+        e += ((m[j / 2] & 15) == 0) + ((m[j / 2] >> 4) == 0);
+    if (j < i)
         e += code_at(m, j) == 0;
     const int d = c.exc[e];
     if (d != BIG)

@@ -257,6 +257,35 @@ static void test_the_store_takes_what_its_frames_need(void **state)
     frame_store_destroy(&fs);
 }
 
+/* An odd width (rows start in the middle of a code byte): pixel by pixel
+ * reads agree with the frame, exceptions included. */
+static void test_odd_widths_read_back_pixel_by_pixel(void **state)
+{
+    frame_store fs;
+    frame_store_params p = small(3);
+    p.max_width = 64;
+    p.max_height = 48;
+    assert_int_equal(frame_store_init(&fs, &p), MV_OK);
+    static uint8_t g[63 * 47];
+    static uint16_t d[3][63 * 47];
+    uint32_t rng = 99;
+    for (int t = 0; t < 3; t++) {
+        for (int i = 0; i < 63 * 47; i++) {
+            const uint32_t r = rng_next(&rng);
+            g[i] = (uint8_t)(100 + (r & 3));
+            /* mostly noise; one pixel in 8 far off, one in 32 very far */
+            d[t][i] = (uint16_t)(t == 0 ? 900 : 900 + (int)((r >> 4) & 7) - 3 + ((r >> 8) % 8 == 0) * 60 +
+                                                 ((r >> 12) % 32 == 0) * 900);
+        }
+        assert_int_equal(frame_store_push(&fs, g, d[t], 63, 47, t), MV_OK);
+    }
+    for (int t = 0; t < 3; t++)
+        for (int y = 0; y < 47; y++)
+            for (int x = 0; x < 63; x++)
+                assert_int_equal(frame_store_depth_at(&fs, t, x, y), d[t][y * 63 + x]);
+    frame_store_destroy(&fs);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -265,6 +294,7 @@ int main(void)
         cmocka_unit_test(test_sizes_are_checked),
         cmocka_unit_test(test_cached_pyramids_equal_fresh_ones_along_a_walk),
         cmocka_unit_test(test_the_store_takes_what_its_frames_need),
+        cmocka_unit_test(test_odd_widths_read_back_pixel_by_pixel),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
