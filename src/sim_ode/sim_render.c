@@ -9,6 +9,7 @@
 #include "sim_ode/sim_internal.h"
 #include "sim_ode/sim_pixels.h"
 
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -20,12 +21,37 @@ void sim_part_drawn_pose(const sim_world *w, int a, int part, sim_pose *out)
         sim_arm_part_pose(&w->arm[a], part, out);
 }
 
+/* The same frame on every CPU. llvmpipe filters 8-bit textures on an
+ * integer fast path (its "AoS" sampler) whose rounding depends on the CPU:
+ * with SSSE3 it takes x86-only code, elsewhere (ARM, or x86 told it has no
+ * SSSE3) generic code, and the two frames differ by 1-2 grey levels in about
+ * 70 % of the pixels. GALLIVM_PERF=no_aos_sampling makes it filter in
+ * 32-bit float on the general path instead, which x86-64 (AVX2, 256-bit) and
+ * aarch64 (NEON, 128-bit) compute to the same bits here: every pixel of the
+ * default scenario's frames is equal, at no measurable cost (bench
+ * sim_render). It must be in the environment before llvmpipe starts (the
+ * first OSMesa context reads it once); a GALLIVM_PERF the user set is kept,
+ * with the flag added. */
+static void llvmpipe_same_on_every_cpu(void)
+{
+    static const char flag[] = "no_aos_sampling";
+    const char *have = getenv("GALLIVM_PERF");
+    if (!have || !*have) {
+        setenv("GALLIVM_PERF", flag, 1);
+    } else if (!strstr(have, flag)) {
+        char both[256];
+        if (snprintf(both, sizeof both, "%s,%s", have, flag) < (int)sizeof both)
+            setenv("GALLIVM_PERF", both, 1);
+    }
+}
+
 mv_status sim_render_init(sim_world *w)
 {
     const sim_camera_params *c = &w->p.camera;
     w->rgba = malloc((size_t)c->width * (size_t)c->height * 4);
     if (!w->rgba)
         return MV_FAIL(MV_ERR_NOMEM, "no memory for a %dx%d colour buffer", c->width, c->height);
+    llvmpipe_same_on_every_cpu();
     w->gl = OSMesaCreateContextExt(OSMESA_RGBA, 24, 0, 0, NULL);
     if (!w->gl)
         return MV_FAIL(MV_ERR_DEVICE, "OSMesaCreateContextExt failed (is libosmesa6 installed?)");
