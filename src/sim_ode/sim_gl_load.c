@@ -48,6 +48,7 @@
     R(GLuint, glCreateProgram, (void), ()) \
     R(GLuint, glCreateShader, (GLenum type), (type)) \
     V(void, glCullFace, (GLenum mode), (mode)) \
+    V(void, glDeleteLists, (GLuint list, GLsizei range), (list, range)) \
     V(void, glDeleteProgram, (GLuint program), (program)) \
     V(void, glDeleteShader, (GLuint shader), (shader)) \
     V(void, glDeleteTextures, (GLsizei n, const GLuint *textures), (n, textures)) \
