@@ -99,13 +99,17 @@ static int teardown(void **state)
 }
 
 /* Like cmd_run, but a run that should have been refused and went ahead
- * instead is killed after a minute (it shows as a crash, status 137). */
+ * instead is killed after a minute (it shows as a crash, status 137). Under
+ * an emulator (MV_TEST_RUNNER set, make test-arm64) a refusal itself can take
+ * longer than that, so the bound is twenty minutes there. */
 static void run_bounded(cmd_result *r, const char *args)
 {
     char out[300], err[300], cmd[2000];
+    const char *runner = getenv("MV_TEST_RUNNER");
+    const int limit_s = runner && *runner ? 1200 : 60;
     snprintf(out, sizeof out, "%s/stdout.txt", dir);
     snprintf(err, sizeof err, "%s/stderr.txt", dir);
-    snprintf(cmd, sizeof cmd, "timeout -s KILL 60 %s %s >%s 2>%s </dev/null", cmd_bin(), args, out, err);
+    snprintf(cmd, sizeof cmd, "timeout -s KILL %d %s %s >%s 2>%s </dev/null", limit_s, cmd_bin(), args, out, err);
     int s = system(cmd);
     r->status = WIFEXITED(s) ? WEXITSTATUS(s) : -1;
     long n;
