@@ -163,6 +163,13 @@ mv_status cvshim_png_save(const char *path, const void *pix, int width, int heig
     if (setjmp(png_jmpbuf(io->png))) {
         png_destroy_write_struct(&io->png, &io->info);
         free(io->rows);
+        /* A write that failed (full disk, file-size limit): the outfile's
+         * commit says why, in the same words as every other result file,
+         * and removes the temporary. */
+        if (ferror(of.f)) {
+            mv_outfile_commit(&of, err, sizeof err);
+            return MV_FAIL(MV_ERR_IO, "%s", err);
+        }
         mv_outfile_abort(&of);
         return MV_FAIL(MV_ERR_IO, "%s: cannot write PNG (%s)", path, io->msg);
     }

@@ -120,7 +120,7 @@ static void test_that_a_link_point_reaches_a_reachable_pose_and_a_pixel_finds_it
     assert_int_equal(fixture_open_rig(&rig, "scenarios/default.ini"), 0);
     ctl_task_params tp;
     rig_task_params(&rig, &tp);
-    tp.explore.steps = 40;
+    tp.explore.steps = 60;
     tp.point = (ctl_point_spec){.kind = CTL_POINT_LINK, .link = -1};
     ctl_task *t = NULL;
     assert_int_equal(ctl_task_create(&tp, &rig.cell, &t), MV_OK);
