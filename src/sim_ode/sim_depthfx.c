@@ -12,6 +12,14 @@
 #include <math.h>
 #include <string.h>
 
+#include "common/mv_limits.h"
+
+#if defined(__x86_64__) && defined(__GNUC__)
+#define FX_X86 1
+#include <immintrin.h>
+#define AVX2 __attribute__((target("avx2")))
+#endif
+
 #define STEP_MM 20.0f     /* a depth step: the definition of a silhouette */
 #define BLOB_R_PX 3       /* radius of one dropout blob */
 #define DARK_GREY 40      /* clean grey at or below this: a dark surface */
@@ -49,6 +57,77 @@ static void thin_runs(const float *z, uint8_t *m, int n, size_t step, int min_w)
     }
 }
 
+/* The same down the columns of a W x H image, a row at a time (what
+ * thin_runs does along each column, with each column's run start kept in
+ * start[]: the rows stay in cache). */
+static void thin_runs_columns(const float *z, uint8_t *m, int W, int H, int min_w)
+{
+    int start[MV_MAX_WIDTH];
+    for (int x = 0; x < W; x++)
+        start[x] = -1;
+    for (int i = 1; i < H; i++) {
+        const float *za = z + (size_t)(i - 1) * W, *zb = za + W;
+        for (int x = 0; x < W; x++) {
+            float a = za[x], b = zb[x];
+            int rise_to_near = b > 0 && (a == 0 || a - b > STEP_MM);
+            if (start[x] >= 0 && a > 0 && (b == 0 || b - a > STEP_MM)) {
+                if (i - start[x] < min_w)
+                    for (int k = start[x]; k < i; k++)
+                        m[(size_t)k * W + x] |= NO_DEPTH;
+                start[x] = -1;
+            }
+            if (rise_to_near)
+                start[x] = i;
+        }
+    }
+}
+
+/* A row of z-buffer words (bottom-first row zrow) into camera z in mm,
+ * 0 where nothing is seen: z = A / (B - raw). Returns the pixels done; the
+ * caller does the rest the portable way (same IEEE operations, same bytes). */
+#ifdef FX_X86
+AVX2 static int z_row_avx2(const uint32_t *zb, int n, int shift, uint32_t mask, float A, float B, float M,
+                           float *out)
+{
+    const __m256 vA = _mm256_set1_ps(A), vB = _mm256_set1_ps(B), vM = _mm256_set1_ps(M);
+    const __m256i vmask = _mm256_set1_epi32((int)mask);
+    const __m128i sh = _mm_cvtsi32_si128(shift);
+    int x = 0;
+    for (; x + 8 <= n; x += 8) {
+        __m256i raw = _mm256_and_si256(_mm256_srl_epi32(_mm256_loadu_si256((const __m256i *)(zb + x)), sh), vmask);
+        __m256 zf = _mm256_cvtepi32_ps(raw);
+        __m256 v = _mm256_div_ps(vA, _mm256_sub_ps(vB, zf));
+        _mm256_storeu_ps(out + x, _mm256_andnot_ps(_mm256_cmp_ps(zf, vM, _CMP_GE_OQ), v));
+    }
+    return x;
+}
+
+/* out[x] = depth in whole mm of pixel z[x] with noise dn[x], over x0..x1-1:
+ * 0 where z is 0 or masked NO_DEPTH; as the portable loop below. */
+AVX2 static int noise_row_avx2(const float *z, const uint8_t *m, const float *dn, int n, float s0, float k2,
+                               uint16_t *out)
+{
+    const __m256 vs0 = _mm256_set1_ps(s0), vk2 = _mm256_set1_ps(k2), half = _mm256_set1_ps(0.5f);
+    const __m256 one = _mm256_set1_ps(1.0f), top = _mm256_set1_ps(65535.0f), zero = _mm256_setzero_ps();
+    const __m256i nod = _mm256_set1_epi32(NO_DEPTH);
+    int x = 0;
+    for (; x + 8 <= n; x += 8) {
+        __m256 zc = _mm256_loadu_ps(z + x);
+        __m256i mk = _mm256_cvtepu8_epi32(_mm_loadl_epi64((const __m128i *)(m + x)));
+        __m256 sd = _mm256_add_ps(vs0, _mm256_mul_ps(_mm256_mul_ps(vk2, zc), zc));
+        __m256 v = _mm256_add_ps(_mm256_add_ps(zc, _mm256_mul_ps(_mm256_loadu_ps(dn + x), sd)), half);
+        __m256 bad = _mm256_or_ps(_mm256_cmp_ps(zc, zero, _CMP_LE_OQ),
+                                  _mm256_castsi256_ps(_mm256_cmpeq_epi32(_mm256_and_si256(mk, nod), nod)));
+        bad = _mm256_or_ps(bad, _mm256_cmp_ps(v, one, _CMP_LT_OQ));
+        v = _mm256_andnot_ps(bad, _mm256_min_ps(v, top));
+        __m256i q = _mm256_cvttps_epi32(v);
+        q = _mm256_permute4x64_epi64(_mm256_packus_epi32(q, q), 0x08);
+        _mm_storeu_si128((__m128i *)(out + x), _mm256_castsi256_si128(q));
+    }
+    return x;
+}
+#endif
+
 void sim_depth_artefacts(sim_world *w, sim_frame *fr, uint64_t seed)
 {
     const sim_camera_params *c = &w->p.camera;
@@ -63,7 +142,12 @@ void sim_depth_artefacts(sim_world *w, sim_frame *fr, uint64_t seed)
     for (int y = 0; y < H; y++) {
         size_t zrow = (size_t)(H - 1 - y) * W;
         float *zr = z + (size_t)y * W;
-        for (int x = 0; x < W; x++) {
+        int x0 = 0;
+#ifdef FX_X86
+        if (w->simd && w->zbytes == 4 && w->zmask <= 0xffffffu)
+            x0 = z_row_avx2((const uint32_t *)w->zbuf + zrow, W, w->zshift, w->zmask, A, B, (float)M, zr);
+#endif
+        for (int x = x0; x < W; x++) {
             uint32_t raw = w->zbytes == 2 ? ((const uint16_t *)w->zbuf)[zrow + x]
                                           : (((const uint32_t *)w->zbuf)[zrow + x] >> w->zshift) & w->zmask;
             zr[x] = (double)raw >= M ? 0.0f : A / (B - (float)raw);
@@ -88,8 +172,7 @@ void sim_depth_artefacts(sim_world *w, sim_frame *fr, uint64_t seed)
     if (min_w > 1) {
         for (int y = 0; y < H; y++)
             thin_runs(z + (size_t)y * W, m + (size_t)y * W, W, 1, min_w);
-        for (int x = 0; x < W; x++)
-            thin_runs(z + x, m + x, H, (size_t)W, min_w);
+        thin_runs_columns(z, m, W, H, min_w);
     }
     /* Flying pixels: the near side of a step to the right or below takes a
      * depth between the two sides. */
@@ -129,7 +212,20 @@ void sim_depth_artefacts(sim_world *w, sim_frame *fr, uint64_t seed)
         const float *dn = w->fx_unit + (mix_next(&s) & (SIM_DEPTH_TABLE - 1));
         uint16_t *out = fr->depth_mm + (size_t)y * W;
         int sy = y - dv;
-        for (int x = 0; x < W; x++) {
+        int x = 0;
+#ifdef FX_X86
+        /* The pixels whose source sx = x - du is in the image, 8 at a time. */
+        if (w->simd && sy >= 0 && sy < H) {
+            int xa = du > 0 ? du : 0, xb = du < 0 ? W + du : W;
+            for (; x < xa; x++)
+                out[x] = 0;
+            if (xb > xa) {
+                size_t i0 = (size_t)sy * W + (size_t)(xa - du);
+                x = xa + noise_row_avx2(z + i0, m + i0, dn + xa, xb - xa, s0, k2, out + xa);
+            }
+        }
+#endif
+        for (; x < W; x++) {
             int sx = x - du;
             float v = 0;
             if (sy >= 0 && sy < H && sx >= 0 && sx < W) {

@@ -208,7 +208,9 @@ struct sim_world {
     sim_pose *hist;                 /* SIM_HIST_LEN x SIM_MAX_ARMS x SIM_ARM_JOINTS body poses */
     const sim_pose *view[SIM_MAX_ARMS]; /* bodies to draw (NULL: ODE's, now) */
     long long frame_step;           /* the physics step the last frame's middle shows */
-    uint16_t *acc;                  /* W*H*3 sums of the renders a row integrates */
+    uint16_t *acc;                  /* W*H*4 sums (rgba) of the renders a row integrates */
+    GLuint blur_fbo, blur_rb[2];    /* the renders other than the middle one go here (0: to the window) */
+    uint8_t *blur_rgba;             /* their box, read back: rows bottom first, box width * 4 bytes each */
     float *vig;                     /* W gain per pixel, W*H */
 };
 

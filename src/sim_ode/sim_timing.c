@@ -6,7 +6,10 @@
  * rolling_shutter_ms * row / (rows - 1) after the first; the global gain
  * flickers from frame to frame and the corners fall off (vignetting). Depth
  * and labels are those of the render nearest the middle of the exposure. */
+#define GL_GLEXT_PROTOTYPES 1
 #include "sim_ode/sim_internal.h"
+
+#include <GL/glext.h>
 
 #include <math.h>
 #include <stdio.h>
@@ -14,6 +17,12 @@
 #include <string.h>
 
 #include "common/mv_limits.h"
+
+#if defined(__x86_64__) && defined(__GNUC__)
+#define TM_X86 1
+#include <immintrin.h>
+#define AVX2 __attribute__((target("avx2")))
+#endif
 
 static inline uint64_t mix(uint64_t z)
 {
@@ -75,10 +84,36 @@ mv_status sim_timing_init(sim_world *w)
         sim_timing_record(w);
     }
     if (w->compose) {
-        w->acc = malloc(3 * n * sizeof w->acc[0]);
+        w->acc = malloc(4 * n * sizeof w->acc[0]);
         w->vig = malloc(n * sizeof w->vig[0]);
         if (!w->acc || !w->vig)
             return MV_FAIL(MV_ERR_NOMEM, "no memory for the exposure buffers");
+        /* The renders other than the middle one draw into a framebuffer of
+         * the window's size and formats, and only their box is read back
+         * (the window would copy out all of its colour and depth at each
+         * glFinish). Without a complete one they draw into the window. */
+        if (blur_count(c) > 1) {
+            w->blur_rgba = malloc(4 * n);
+            if (!w->blur_rgba)
+                return MV_FAIL(MV_ERR_NOMEM, "no memory for the exposure buffers");
+            glGenFramebuffers(1, &w->blur_fbo);
+            glGenRenderbuffers(2, w->blur_rb);
+            glBindRenderbuffer(GL_RENDERBUFFER, w->blur_rb[0]);
+            glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, c->width, c->height);
+            glBindRenderbuffer(GL_RENDERBUFFER, w->blur_rb[1]);
+            glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH24_STENCIL8, c->width, c->height);
+            glBindRenderbuffer(GL_RENDERBUFFER, 0);
+            glBindFramebuffer(GL_FRAMEBUFFER, w->blur_fbo);
+            glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, w->blur_rb[0]);
+            glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, w->blur_rb[1]);
+            GLenum st = glCheckFramebufferStatus(GL_FRAMEBUFFER);
+            glBindFramebuffer(GL_FRAMEBUFFER, 0);
+            if (st != GL_FRAMEBUFFER_COMPLETE || glGetError() != GL_NO_ERROR) {
+                glDeleteFramebuffers(1, &w->blur_fbo);
+                glDeleteRenderbuffers(2, w->blur_rb);
+                w->blur_fbo = w->blur_rb[0] = w->blur_rb[1] = 0;
+            }
+        }
         /* Fall-off with the square of the distance from the principal point,
          * reaching `vignetting` at the farthest corner. */
         double dx = fmax(c->cx, c->width - 1 - c->cx), dy = fmax(c->cy, c->height - 1 - c->cy);
@@ -112,6 +147,9 @@ void sim_timing_destroy(sim_world *w)
     free(w->hist);
     free(w->acc);
     free(w->vig);
+    free(w->blur_rgba); /* the framebuffer went with the GL context */
+    w->blur_rgba = NULL;
+    w->blur_fbo = w->blur_rb[0] = w->blur_rb[1] = 0;
     free(w->fx_z);
     free(w->fx_mask);
     free(w->fx_unit);
@@ -152,15 +190,86 @@ static mv_status next_tick(sim_world *w, double mid_off_s, long long *tick)
     }
 }
 
-/* acc += wgt * rgb over pixels x0..x1-1 of a row. */
-static void add_span(uint16_t *acc, const uint8_t *rgba, int x0, int x1, int wgt)
+/* acc += wgt * rgba over pixels x0..x1-1 of a row (set = 1: acc = wgt *
+ * rgba). acc keeps the four channels of the colour buffer, so a span is one
+ * run of bytes; the alpha sum is never read. */
+#ifdef TM_X86
+AVX2 static int span_avx2(uint16_t *acc, const uint8_t *rgba, int n, int wgt, int set)
 {
-    if (wgt == 0)
+    const __m256i k = _mm256_set1_epi16((short)wgt);
+    int i = 0;
+    for (; i + 16 <= 4 * n; i += 16) {
+        __m256i v = _mm256_mullo_epi16(_mm256_cvtepu8_epi16(_mm_loadu_si128((const __m128i *)(rgba + i))), k);
+        if (!set)
+            v = _mm256_add_epi16(v, _mm256_loadu_si256((const __m256i *)(acc + i)));
+        _mm256_storeu_si256((__m256i *)(acc + i), v);
+    }
+    return i;
+}
+#endif
+
+static void span(uint16_t *acc, const uint8_t *rgba, int x0, int x1, int wgt, int set, int simd)
+{
+    if ((wgt == 0 && !set) || x1 <= x0)
         return;
-    for (int x = x0; x < x1; x++) {
-        acc[3 * x] += (uint16_t)(wgt * rgba[4 * x]);
-        acc[3 * x + 1] += (uint16_t)(wgt * rgba[4 * x + 1]);
-        acc[3 * x + 2] += (uint16_t)(wgt * rgba[4 * x + 2]);
+    acc += 4 * (size_t)x0;
+    rgba += 4 * (size_t)x0;
+    int i = 0, n = 4 * (x1 - x0);
+#ifdef TM_X86
+    if (simd)
+        i = span_avx2(acc, rgba, x1 - x0, wgt, set);
+#endif
+    if (set)
+        for (; i < n; i++)
+            acc[i] = (uint16_t)(wgt * rgba[i]);
+    else
+        for (; i < n; i++)
+            acc[i] += (uint16_t)(wgt * rgba[i]);
+}
+
+/* A row of the frame from its sums: rgb = clamp(acc * g * vig + 0.5, 0, 255)
+ * truncated, alpha (the label) left as it is. The vector code does the same
+ * IEEE operations in the same order, so the bytes are the same. */
+#ifdef TM_X86
+AVX2 static int compose_avx2(uint8_t *q, const uint16_t *acc, const float *vig, float g, int n)
+{
+    const __m256 vg = _mm256_set1_ps(g), half = _mm256_set1_ps(0.5f), lo = _mm256_setzero_ps(),
+                 hi = _mm256_set1_ps(255.0f);
+    const __m256i alpha = _mm256_set1_epi32((int)0xff000000u), order = _mm256_setr_epi32(0, 4, 1, 5, 2, 6, 3, 7);
+    __m256i pair[4];
+    for (int k = 0; k < 4; k++)
+        pair[k] = _mm256_setr_epi32(2 * k, 2 * k, 2 * k, 2 * k, 2 * k + 1, 2 * k + 1, 2 * k + 1, 2 * k + 1);
+    int x = 0;
+    for (; x + 8 <= n; x += 8) {
+        __m256 gx = _mm256_mul_ps(vg, _mm256_loadu_ps(vig + x));
+        __m256i m[4];
+        for (int k = 0; k < 4; k++) { /* pixels x + 2k, x + 2k + 1 */
+            __m256 a = _mm256_cvtepi32_ps(_mm256_cvtepu16_epi32(_mm_loadu_si128((const __m128i *)(acc + 4 * x + 8 * k))));
+            __m256 v = _mm256_add_ps(_mm256_mul_ps(a, _mm256_permutevar8x32_ps(gx, pair[k])), half);
+            m[k] = _mm256_cvttps_epi32(_mm256_min_ps(_mm256_max_ps(v, lo), hi));
+        }
+        __m256i b = _mm256_packus_epi16(_mm256_packus_epi32(m[0], m[1]), _mm256_packus_epi32(m[2], m[3]));
+        b = _mm256_permutevar8x32_epi32(b, order);
+        __m256i old = _mm256_loadu_si256((const __m256i *)(q + 4 * x));
+        _mm256_storeu_si256((__m256i *)(q + 4 * x), _mm256_blendv_epi8(b, old, alpha));
+    }
+    return x;
+}
+#endif
+
+static void compose_row(uint8_t *q, const uint16_t *acc, const float *vig, float g, int n, int simd)
+{
+    int x = 0;
+#ifdef TM_X86
+    if (simd)
+        x = compose_avx2(q, acc, vig, g, n);
+#endif
+    for (; x < n; x++) {
+        float gx = g * vig[x];
+        for (int ch = 0; ch < 3; ch++) {
+            float v = (float)acc[4 * x + ch] * gx + 0.5f;
+            q[4 * x + ch] = (uint8_t)(v > 255.0f ? 255 : v < 0.0f ? 0 : (int)v);
+        }
     }
 }
 
@@ -230,6 +339,34 @@ static void moving_box(const sim_world *w, const long long *steps, int n, int ou
         out[0] = out[1] = out[2] = out[3] = 0;
 }
 
+/* Draw into the exposure framebuffer. Mesa draws a window's framebuffer
+ * upside down against a framebuffer object, so the projection is flipped
+ * in y (and with it which side of a triangle is its front): the pixels then
+ * come out the same as in the window, bit for bit, only with rows top down. */
+static void flipped_begin(sim_world *w)
+{
+    double m[16];
+    sim_camera_gl_projection(&w->p.camera, m);
+    for (int c = 0; c < 4; c++)
+        m[4 * c + 1] = -m[4 * c + 1];
+    glBindFramebuffer(GL_FRAMEBUFFER, w->blur_fbo);
+    glMatrixMode(GL_PROJECTION);
+    glLoadMatrixd(m);
+    glMatrixMode(GL_MODELVIEW);
+    glFrontFace(GL_CW);
+}
+
+static void flipped_end(sim_world *w)
+{
+    double m[16];
+    sim_camera_gl_projection(&w->p.camera, m);
+    glFrontFace(GL_CCW);
+    glMatrixMode(GL_PROJECTION);
+    glLoadMatrixd(m);
+    glMatrixMode(GL_MODELVIEW);
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+}
+
 mv_status sim_timing_frame(sim_world *w, sim_frame *f)
 {
     const sim_camera_params *c = &w->p.camera;
@@ -274,35 +411,57 @@ mv_status sim_timing_frame(sim_world *w, sim_frame *f)
     if (S > 1)
         moving_box(w, step, S, box);
 
+    /* Only the box gets sums from more than one render: the rest is set by
+     * the middle one (drawn last). */
     if (w->compose)
-        memset(w->acc, 0, 3 * (size_t)W * H * sizeof w->acc[0]);
+        for (int y = box[1]; y < box[3]; y++)
+            memset(w->acc + 4 * ((size_t)W * y + box[0]), 0, 4 * (size_t)(box[2] - box[0]) * sizeof w->acc[0]);
+    /* The shadow map is drawn at the first render (sim_shade.c), into the
+     * window's depth buffer: before the exposure framebuffer is bound. */
+    if (w->blur_fbo && w->prog && w->p.shadows && S > 1) {
+        for (int a = 0; a < SIM_MAX_ARMS; a++)
+            w->view[a] = w->timed && w->arm[a].enabled ? hist_at(w, step[0]) + a * SIM_ARM_JOINTS : NULL;
+        sim_shade_begin(w);
+        sim_shade_end(w);
+    }
     for (int k = 0; k < S; k++) {
         int i = k < S - 1 ? (k < mid ? k : k + 1) : mid; /* the middle one last: its depth and labels stay */
         for (int a = 0; a < SIM_MAX_ARMS; a++)
             w->view[a] = w->timed && w->arm[a].enabled ? hist_at(w, step[i]) + a * SIM_ARM_JOINTS : NULL;
+        int off = i != mid && w->blur_fbo, bw = box[2] - box[0];
         if (i != mid) {
             glEnable(GL_SCISSOR_TEST);
-            glScissor(box[0], H - box[3], box[2] - box[0], box[3] - box[1]); /* window rows run bottom up */
+            /* Window rows run bottom up; the framebuffer's, drawn flipped, top down. */
+            glScissor(box[0], off ? box[1] : H - box[3], bw, box[3] - box[1]);
         } else {
             glDisable(GL_SCISSOR_TEST);
         }
+        if (off)
+            flipped_begin(w);
         sim_render_draw(w);
+        if (off) {
+            if (bw > 0 && box[3] > box[1])
+                glReadPixels(box[0], box[1], bw, box[3] - box[1], GL_RGBA, GL_UNSIGNED_BYTE, w->blur_rgba);
+            flipped_end(w);
+        }
         if (!w->compose)
             continue;
         for (int y = 0; y < H; y++) {
             int in_rows = y >= box[1] && y < box[3], cnt = __builtin_popcount(rows[y]);
             int mine = rows[y] >> i & 1;
             const uint8_t *q = w->rgba + 4 * (size_t)W * y;
-            uint16_t *acc = w->acc + 3 * (size_t)W * y;
+            uint16_t *acc = w->acc + 4 * (size_t)W * y;
             if (i != mid) {
-                if (mine && in_rows)
-                    add_span(acc, q, box[0], box[2], 1);
+                if (mine && in_rows && off) /* the read-back box */
+                    span(acc + 4 * box[0], w->blur_rgba + 4 * (size_t)bw * (y - box[1]), 0, bw, 1, 0, w->simd);
+                else if (mine && in_rows)
+                    span(acc, q, box[0], box[2], 1, 0, w->simd);
             } else if (!in_rows) {
-                add_span(acc, q, 0, W, cnt);
+                span(acc, q, 0, W, cnt, 1, w->simd);
             } else {
-                add_span(acc, q, 0, box[0], cnt);
-                add_span(acc, q, box[0], box[2], mine);
-                add_span(acc, q, box[2], W, cnt);
+                span(acc, q, 0, box[0], cnt, 1, w->simd);
+                span(acc, q, box[0], box[2], mine, 0, w->simd);
+                span(acc, q, box[2], W, cnt, 1, w->simd);
             }
         }
     }
@@ -313,16 +472,8 @@ mv_status sim_timing_frame(sim_world *w, sim_frame *f)
         for (int y = 0; y < H; y++) {
             int cnt = __builtin_popcount(rows[y]);
             float g = gain / (float)cnt;
-            uint8_t *q = w->rgba + 4 * (size_t)W * y;
-            const uint16_t *acc = w->acc + 3 * (size_t)W * y;
-            const float *vig = w->vig + (size_t)W * y;
-            for (int x = 0; x < W; x++) {
-                float gx = g * vig[x];
-                for (int ch = 0; ch < 3; ch++) {
-                    float v = (float)acc[3 * x + ch] * gx + 0.5f;
-                    q[4 * x + ch] = (uint8_t)(v > 255.0f ? 255 : v < 0.0f ? 0 : (int)v);
-                }
-            }
+            compose_row(w->rgba + 4 * (size_t)W * y, w->acc + 4 * (size_t)W * y, w->vig + (size_t)W * y, g, W,
+                        w->simd);
         }
     }
     GLint dw, dh, bytes;
