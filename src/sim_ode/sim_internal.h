@@ -189,6 +189,7 @@ struct sim_world {
     GLuint tex[SIM_TEX_ALL];
     /* look = real or shadows (sim_shade.c) */
     GLuint prog, shadow_tex;
+    GLuint prog_foot;               /* the same vertex shader, alpha only: the footprint pass */
     int shadow_size;
     int shadow_done;                /* this frame's shadow map is drawn (one per frame, not per blur render) */
     double light_view[16];          /* world -> light clip, column-major, with the [0, 1] bias */
@@ -207,6 +208,11 @@ struct sim_world {
     uint64_t drop_seed;
     sim_pose *hist;                 /* SIM_HIST_LEN x SIM_MAX_ARMS x SIM_ARM_JOINTS body poses */
     const sim_pose *view[SIM_MAX_ARMS]; /* bodies to draw (NULL: ODE's, now) */
+    /* sim_render_draw's footprint pass (sim_timing.c): when set, only the
+     * pixels the arms cover at view[] or at foot_view[] are drawn; the rest
+     * keep alpha 255 (no label has it) and the colour pass skips them. */
+    int footprint;
+    const sim_pose *foot_view[SIM_MAX_ARMS];
     long long frame_step;           /* the physics step the last frame's middle shows */
     uint16_t *acc;                  /* W*H*4 sums (rgba) of the renders a row integrates */
     GLuint blur_fbo, blur_rb[2];    /* the renders other than the middle one go here (0: to the window) */

@@ -57,6 +57,12 @@ static const char *FS =
     "  gl_FragColor = vec4(min(c, vec3(1.0)), gl_Color.a);\n"
     "}\n";
 
+/* The footprint pass (sim_render.c): the colour pass's vertex shader, so
+ * that it covers the same pixels, and only the label's alpha. */
+static const char *FS_FOOT =
+    "#version 120\n"
+    "void main() { gl_FragColor = vec4(0.0, 0.0, 0.0, gl_Color.a); }\n";
+
 static mv_status compile(GLenum kind, const char *src, GLuint *out)
 {
     GLuint s = glCreateShader(kind);
@@ -92,6 +98,20 @@ mv_status sim_shade_init(sim_world *w)
     glGetProgramiv(w->prog, GL_LINK_STATUS, &ok);
     if (!ok)
         return MV_FAIL(MV_ERR_DEVICE, "shader link failed");
+    GLuint vs2, fs2;
+    if ((st = compile(GL_VERTEX_SHADER, VS, &vs2)) != MV_OK)
+        return st;
+    if ((st = compile(GL_FRAGMENT_SHADER, FS_FOOT, &fs2)) != MV_OK)
+        return st;
+    w->prog_foot = glCreateProgram();
+    glAttachShader(w->prog_foot, vs2);
+    glAttachShader(w->prog_foot, fs2);
+    glLinkProgram(w->prog_foot);
+    glDeleteShader(vs2);
+    glDeleteShader(fs2);
+    glGetProgramiv(w->prog_foot, GL_LINK_STATUS, &ok);
+    if (!ok)
+        return MV_FAIL(MV_ERR_DEVICE, "shader link failed (footprint)");
     glUseProgram(w->prog);
     glUniform1i(glGetUniformLocation(w->prog, "u_tex"), 0);
     glUniform1i(glGetUniformLocation(w->prog, "u_map"), 1);
@@ -124,6 +144,9 @@ void sim_shade_destroy(sim_world *w)
 {
     if (w->prog)
         glDeleteProgram(w->prog);
+    if (w->prog_foot)
+        glDeleteProgram(w->prog_foot);
+    w->prog_foot = 0;
     if (w->shadow_tex)
         glDeleteTextures(1, &w->shadow_tex);
     w->prog = w->shadow_tex = 0;

@@ -227,6 +227,40 @@ static void span(uint16_t *acc, const uint8_t *rgba, int x0, int x1, int wgt, in
             acc[i] += (uint16_t)(wgt * rgba[i]);
 }
 
+/* acc += (fb's alpha is 255 ? mid : fb) over n rgba pixels: fb is a render
+ * drawn with the footprint pass (255: outside the footprint, where the
+ * render is the middle one). */
+#ifdef TM_X86
+AVX2 static int pick_avx2(uint16_t *acc, const uint8_t *fb, const uint8_t *mid, int n)
+{
+    const __m128i a_mask = _mm_set1_epi32((int)0xff000000u);
+    int x = 0;
+    for (; x + 4 <= n; x += 4) {
+        __m128i f = _mm_loadu_si128((const __m128i *)(fb + 4 * x));
+        __m128i m = _mm_loadu_si128((const __m128i *)(mid + 4 * x));
+        __m128i out = _mm_cmpeq_epi32(_mm_and_si128(f, a_mask), a_mask);
+        __m128i v = _mm_blendv_epi8(f, m, out);
+        __m256i sum = _mm256_add_epi16(_mm256_cvtepu8_epi16(v), _mm256_loadu_si256((const __m256i *)(acc + 4 * x)));
+        _mm256_storeu_si256((__m256i *)(acc + 4 * x), sum);
+    }
+    return x;
+}
+#endif
+
+static void span_pick(uint16_t *acc, const uint8_t *fb, const uint8_t *mid, int n, int simd)
+{
+    int x = 0;
+#ifdef TM_X86
+    if (simd)
+        x = pick_avx2(acc, fb, mid, n);
+#endif
+    for (; x < n; x++) {
+        const uint8_t *q = fb[4 * x + 3] == 255 ? mid + 4 * x : fb + 4 * x;
+        for (int ch = 0; ch < 4; ch++)
+            acc[4 * x + ch] += q[ch];
+    }
+}
+
 /* A row of the frame from its sums: rgb = clamp(acc * g * vig + 0.5, 0, 255)
  * truncated, alpha (the label) left as it is. The vector code does the same
  * IEEE operations in the same order, so the bytes are the same. */
@@ -299,37 +333,29 @@ static void grow(const sim_world *w, const double P[3], double pad_m, double b[4
 static const double BODY_REACH_M[SIM_ARM_JOINTS] = {0.09, 0.10, 0.09, 0.06, 0.07};
 #define END_REACH_M 0.03
 
-/* The image box the arms, and with shadows their shadows on the table,
- * cover at the given physics steps. */
+/* The image box the arms cover at the given physics steps. Their shadows
+ * need no room of their own: the shadow map is drawn once a frame
+ * (sim_shade.c) and every render of the exposure reads the same one, so a
+ * table pixel no arm covers in either of two renders is the same in both,
+ * shadowed or not. (If the map were drawn per render, the box would have to
+ * cover where each shadow falls too.) */
 static void moving_box(const sim_world *w, const long long *steps, int n, int out[4])
 {
     const sim_camera_params *c = &w->p.camera;
     double b[4] = {1e9, 1e9, -1e9, -1e9};
-    const double *L = w->p.light_dir;
     for (int k = 0; k < n; k++)
         for (int a = 0; a < SIM_MAX_ARMS; a++) {
             const sim_arm *arm = &w->arm[a];
             if (!arm->enabled)
                 continue;
             const sim_pose *bodies = hist_at(w, steps[k]) + a * SIM_ARM_JOINTS;
-            double pts[SIM_ARM_JOINTS + 1][3], reach[SIM_ARM_JOINTS + 1];
-            int np = 0;
-            for (int j = 0; j < arm->n_bodies; j++) {
-                memcpy(pts[np], bodies[j].p, sizeof pts[0]);
-                reach[np++] = BODY_REACH_M[j];
-            }
+            for (int j = 0; j < arm->n_bodies; j++)
+                grow(w, bodies[j].p, BODY_REACH_M[j], b);
             sim_pose ee;
+            double tip[3];
             sim_arm_part_pose_from(arm, bodies, arm->ee_part, &ee);
-            sim_pose_apply(&ee, arm->ee_local, pts[np]);
-            reach[np++] = END_REACH_M;
-            for (int i = 0; i < np; i++) {
-                grow(w, pts[i], reach[i], b);
-                if (w->p.shadows && L[2] > 1e-3) { /* where its shadow falls on the table (z = 0) */
-                    double h = fmax(pts[i][2] + reach[i], 0) / L[2];
-                    double sp[3] = {pts[i][0] - L[0] * h, pts[i][1] - L[1] * h, 0};
-                    grow(w, sp, reach[i] * (1 + hypot(L[0], L[1]) / L[2]), b);
-                }
-            }
+            sim_pose_apply(&ee, arm->ee_local, tip);
+            grow(w, tip, END_REACH_M, b);
         }
     out[0] = (int)fmax(0, floor(b[0]));
     out[1] = (int)fmax(0, floor(b[1]));
@@ -365,6 +391,114 @@ static void flipped_end(sim_world *w)
     glLoadMatrixd(m);
     glMatrixMode(GL_MODELVIEW);
     glBindFramebuffer(GL_FRAMEBUFFER, 0);
+}
+
+static void set_views(sim_world *w, long long step)
+{
+    for (int a = 0; a < SIM_MAX_ARMS; a++)
+        w->view[a] = w->timed && w->arm[a].enabled ? hist_at(w, step) + a * SIM_ARM_JOINTS : NULL;
+}
+
+/* The exposure's renders drawn in the window, the middle one last (its
+ * depth and labels stay): the sums of each row's renders into w->acc, the
+ * others drawn inside the box only. */
+static void exposure_in_window(sim_world *w, int S, int mid, const long long *step, const uint8_t *rows,
+                               const int box[4])
+{
+    const int W = w->p.camera.width, H = w->p.camera.height;
+    if (!w->compose) { /* one render, taken as it is */
+        set_views(w, step[mid]);
+        glDisable(GL_SCISSOR_TEST);
+        sim_render_draw(w);
+        return;
+    }
+    /* Only the box gets sums from more than one render: the rest is set by
+     * the middle one. */
+    for (int y = box[1]; y < box[3]; y++)
+        memset(w->acc + 4 * ((size_t)W * y + box[0]), 0, 4 * (size_t)(box[2] - box[0]) * sizeof w->acc[0]);
+    for (int k = 0; k < S; k++) {
+        int i = k < S - 1 ? (k < mid ? k : k + 1) : mid;
+        set_views(w, step[i]);
+        if (i != mid) {
+            glEnable(GL_SCISSOR_TEST);
+            glScissor(box[0], H - box[3], box[2] - box[0], box[3] - box[1]); /* window rows run bottom up */
+        } else {
+            glDisable(GL_SCISSOR_TEST);
+        }
+        sim_render_draw(w);
+        for (int y = 0; y < H; y++) {
+            int in_rows = y >= box[1] && y < box[3], cnt = __builtin_popcount(rows[y]);
+            int mine = rows[y] >> i & 1;
+            const uint8_t *q = w->rgba + 4 * (size_t)W * y;
+            uint16_t *acc = w->acc + 4 * (size_t)W * y;
+            if (i != mid) {
+                if (mine && in_rows)
+                    span(acc, q, box[0], box[2], 1, 0, w->simd);
+            } else if (!in_rows) {
+                span(acc, q, 0, W, cnt, 1, w->simd);
+            } else {
+                span(acc, q, 0, box[0], cnt, 1, w->simd);
+                span(acc, q, box[0], box[2], mine, 0, w->simd);
+                span(acc, q, box[2], W, cnt, 1, w->simd);
+            }
+        }
+    }
+}
+
+/* The same sums with the middle render drawn first, in the window, and
+ * each other one into the exposure framebuffer: flipped like the window
+ * (bit-equal pixels), inside the box, and only where an arm is at its pose
+ * or at the middle one's (the footprint pass, sim_render.c); elsewhere in
+ * the box it is the middle render, pixel for pixel, since nothing else
+ * moves and every render reads the same shadow map. The shadow map is
+ * drawn first, at the first render's poses, as the in-window order does. */
+static void exposure_offscreen(sim_world *w, int S, int mid, const long long *step, const uint8_t *rows,
+                               const int box[4])
+{
+    const int W = w->p.camera.width, H = w->p.camera.height, bw = box[2] - box[0], bh = box[3] - box[1];
+    if (w->prog && w->p.shadows) {
+        set_views(w, step[0]);
+        sim_shade_begin(w);
+        sim_shade_end(w);
+    }
+    set_views(w, step[mid]);
+    glDisable(GL_SCISSOR_TEST);
+    sim_render_draw(w);
+    for (int y = 0; y < H; y++) {
+        const uint8_t *q = w->rgba + 4 * (size_t)W * y;
+        uint16_t *acc = w->acc + 4 * (size_t)W * y;
+        int cnt = __builtin_popcount(rows[y]);
+        if (y < box[1] || y >= box[3]) {
+            span(acc, q, 0, W, cnt, 1, w->simd);
+        } else {
+            span(acc, q, 0, box[0], cnt, 1, w->simd);
+            span(acc, q, box[0], box[2], rows[y] >> mid & 1, 1, w->simd);
+            span(acc, q, box[2], W, cnt, 1, w->simd);
+        }
+    }
+    if (bw <= 0 || bh <= 0)
+        return;
+    const sim_pose *mid_view[SIM_MAX_ARMS];
+    memcpy(mid_view, w->view, sizeof mid_view);
+    for (int i = 0; i < S; i++) {
+        if (i == mid)
+            continue;
+        set_views(w, step[i]);
+        memcpy(w->foot_view, mid_view, sizeof mid_view);
+        w->footprint = w->prog_foot != 0; /* without, the whole box is drawn */
+        glEnable(GL_SCISSOR_TEST);
+        glScissor(box[0], box[1], bw, bh); /* the framebuffer's rows, drawn flipped, run top down */
+        flipped_begin(w);
+        sim_render_draw(w);
+        glReadPixels(box[0], box[1], bw, bh, GL_RGBA, GL_UNSIGNED_BYTE, w->blur_rgba);
+        flipped_end(w);
+        w->footprint = 0;
+        for (int y = box[1]; y < box[3]; y++)
+            if (rows[y] >> i & 1)
+                span_pick(w->acc + 4 * ((size_t)W * y + box[0]), w->blur_rgba + 4 * (size_t)bw * (y - box[1]),
+                          w->rgba + 4 * ((size_t)W * y + box[0]), bw, w->simd);
+    }
+    glDisable(GL_SCISSOR_TEST);
 }
 
 mv_status sim_timing_frame(sim_world *w, sim_frame *f)
@@ -403,68 +537,18 @@ mv_status sim_timing_frame(sim_world *w, sim_frame *f)
         rows[y] = (uint8_t)(bits ? bits : 1 << best);
     }
     sim_camera_next(&w->cam, c);
-    /* Outside the box where the arms and their shadows move during the
-     * exposure every render is the middle one, so the others are drawn
+    /* Outside the box where the arms move during the exposure every
+     * render is the middle one, so the others are drawn
      * inside it only (an exact shortcut: the camera's pose is fixed within a
      * frame and nothing else moves). */
     int box[4] = {0, 0, W, H};
     if (S > 1)
         moving_box(w, step, S, box);
 
-    /* Only the box gets sums from more than one render: the rest is set by
-     * the middle one (drawn last). */
-    if (w->compose)
-        for (int y = box[1]; y < box[3]; y++)
-            memset(w->acc + 4 * ((size_t)W * y + box[0]), 0, 4 * (size_t)(box[2] - box[0]) * sizeof w->acc[0]);
-    /* The shadow map is drawn at the first render (sim_shade.c), into the
-     * window's depth buffer: before the exposure framebuffer is bound. */
-    if (w->blur_fbo && w->prog && w->p.shadows && S > 1) {
-        for (int a = 0; a < SIM_MAX_ARMS; a++)
-            w->view[a] = w->timed && w->arm[a].enabled ? hist_at(w, step[0]) + a * SIM_ARM_JOINTS : NULL;
-        sim_shade_begin(w);
-        sim_shade_end(w);
-    }
-    for (int k = 0; k < S; k++) {
-        int i = k < S - 1 ? (k < mid ? k : k + 1) : mid; /* the middle one last: its depth and labels stay */
-        for (int a = 0; a < SIM_MAX_ARMS; a++)
-            w->view[a] = w->timed && w->arm[a].enabled ? hist_at(w, step[i]) + a * SIM_ARM_JOINTS : NULL;
-        int off = i != mid && w->blur_fbo, bw = box[2] - box[0];
-        if (i != mid) {
-            glEnable(GL_SCISSOR_TEST);
-            /* Window rows run bottom up; the framebuffer's, drawn flipped, top down. */
-            glScissor(box[0], off ? box[1] : H - box[3], bw, box[3] - box[1]);
-        } else {
-            glDisable(GL_SCISSOR_TEST);
-        }
-        if (off)
-            flipped_begin(w);
-        sim_render_draw(w);
-        if (off) {
-            if (bw > 0 && box[3] > box[1])
-                glReadPixels(box[0], box[1], bw, box[3] - box[1], GL_RGBA, GL_UNSIGNED_BYTE, w->blur_rgba);
-            flipped_end(w);
-        }
-        if (!w->compose)
-            continue;
-        for (int y = 0; y < H; y++) {
-            int in_rows = y >= box[1] && y < box[3], cnt = __builtin_popcount(rows[y]);
-            int mine = rows[y] >> i & 1;
-            const uint8_t *q = w->rgba + 4 * (size_t)W * y;
-            uint16_t *acc = w->acc + 4 * (size_t)W * y;
-            if (i != mid) {
-                if (mine && in_rows && off) /* the read-back box */
-                    span(acc + 4 * box[0], w->blur_rgba + 4 * (size_t)bw * (y - box[1]), 0, bw, 1, 0, w->simd);
-                else if (mine && in_rows)
-                    span(acc, q, box[0], box[2], 1, 0, w->simd);
-            } else if (!in_rows) {
-                span(acc, q, 0, W, cnt, 1, w->simd);
-            } else {
-                span(acc, q, 0, box[0], cnt, 1, w->simd);
-                span(acc, q, box[0], box[2], mine, 0, w->simd);
-                span(acc, q, box[2], W, cnt, 1, w->simd);
-            }
-        }
-    }
+    if (w->blur_fbo)
+        exposure_offscreen(w, S, mid, step, rows, box);
+    else
+        exposure_in_window(w, S, mid, step, rows, box);
     for (int a = 0; a < SIM_MAX_ARMS; a++)
         w->view[a] = NULL;
     if (w->compose) {
