@@ -83,12 +83,15 @@ static int write_variant(const char *out, const robust_factor *f, const char *le
     return 0;
 }
 
-static void add_runs(const char *factor, const char *level, const char *ini, int seed, int quick)
+/* task 0: the recognition run of a variant, 1: its reaching run. */
+static void add_run(int task, const char *factor, const char *level, const char *ini, int seed, int quick)
 {
-    eval_add_job("robust_recog", factor, level, "recognize --scenario %s --seed %d --json --no-log --no-pictures", ini,
-                 seed);
-    eval_add_job("robust_reach", factor, level, "reach --scenario %s --seed %d --between return --goals %d --json "
-                 "--quiet --no-log", ini, seed, quick ? 3 : 9);
+    if (task == 0)
+        eval_add_job("robust_recog", factor, level, "recognize --scenario %s --seed %d --json --no-log --no-pictures",
+                     ini, seed);
+    else
+        eval_add_job("robust_reach", factor, level, "reach --scenario %s --seed %d --between return --goals %d --json "
+                     "--quiet --no-log", ini, seed, quick ? 3 : 9);
 }
 
 int eval_robust_cmd(const char *self, const char *out, int quick, int seeds, int jobs)
@@ -99,21 +102,24 @@ int eval_robust_cmd(const char *self, const char *out, int quick, int seeds, int
         fprintf(stderr, "mavric: eval: --out %s: cannot create the directory\n", out);
         return 2;
     }
-    /* Reporting seeds 11.. (1-4 are the tuning seeds). */
-    for (int s = 11; s < 11 + seeds; s++) {
-        add_runs("profile", "profile", ROBUST_BASE, s, quick);
-        for (int i = 0; i < ROBUST_NFACTORS; i++) {
-            const robust_factor *f = &FACTORS[i];
-            if (write_variant(out, f, "off", f->off, path, sizeof path))
-                return 1;
-            add_runs(f->key, "off", path, s, quick);
-            if (f->twice) {
-                if (write_variant(out, f, "twice", f->twice, path, sizeof path))
+    /* Reporting seeds 11.. (1-4 are the tuning seeds). Every recognition
+     * run comes before the reaching runs (which take several times longer),
+     * so that a sweep cut short still has the recognition panel whole. */
+    for (int task = 0; task < 2; task++)
+        for (int s = 11; s < 11 + seeds; s++) {
+            add_run(task, "profile", "profile", ROBUST_BASE, s, quick);
+            for (int i = 0; i < ROBUST_NFACTORS; i++) {
+                const robust_factor *f = &FACTORS[i];
+                if (write_variant(out, f, "off", f->off, path, sizeof path))
                     return 1;
-                add_runs(f->key, "twice", path, s, quick);
+                add_run(task, f->key, "off", path, s, quick);
+                if (f->twice) {
+                    if (write_variant(out, f, "twice", f->twice, path, sizeof path))
+                        return 1;
+                    add_run(task, f->key, "twice", path, s, quick);
+                }
             }
         }
-    }
     if (eval_write_jobs(out))
         return 1;
     fprintf(stderr, "eval: robustness: %d runs (%s, seeds 11-%d), %d in parallel, results in %s\n", eval_job_count(),

@@ -4,6 +4,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "common/mv_median.h"
 #include "control/ctl_tip.h"
 #include "track/pyramid.h"
 #include "track/trackset.h"
@@ -14,6 +15,16 @@
 
 /* See drop_depth_jumps: a servo step moves a part at most ~30 mm in depth. */
 #define DEPTH_JUMP_MM 50.0f
+
+/* See carry_motion: a point is off the group's motion when its residual
+ * exceeds RIGID_K times the median residual and RIGID_MIN_PX (Lucas-Kanade's
+ * own error on a blurred frame is about a pixel); the tip walk is taken
+ * when it ends within GATE_FRAC of the seed's tip offset (at least
+ * GATE_MIN_PX) of where the points' motion carries the last tip. */
+#define RIGID_K 4.0
+#define RIGID_MIN_PX 3.0
+#define GATE_FRAC 0.25
+#define GATE_MIN_PX 3.0
 
 struct ctl_live {
     int width, height;
@@ -39,6 +50,7 @@ struct ctl_live {
     float guess_du[RECOG_MAX_TOP_K], guess_dv[RECOG_MAX_TOP_K]; /* predict_motion */
     double S[3];
     int n_points;
+    double gate_px; /* the tip walk's gate (GATE_FRAC), set at the seed */
 };
 
 lk_params ctl_live_lk(const recog_params *rp)
@@ -233,8 +245,86 @@ static void drop_depth_jumps(ctl_live *lm)
     }
 }
 
+/* The live points' motion over the last frame pair as one similarity
+ * (u' = a u - b v + tu, v' = b u + a v + tv; least squares), fitted twice:
+ * points whose residual is off the first fit by more than RIGID_K times the
+ * median and RIGID_MIN_PX have slid off the part (a dark, blurred part
+ * gives the tracker little to hold) and are dropped before the second.
+ * 0 (nothing dropped, no fit) with fewer than 4 points. m = a, b, tu, tv. */
+static int fit_similarity(const float *u0, const float *v0, const float *u1, const float *v1, const uint8_t *use,
+                          int n, double m[4])
+{
+    double su0 = 0, sv0 = 0, su1 = 0, sv1 = 0;
+    int k = 0;
+    for (int i = 0; i < n; i++)
+        if (use[i]) {
+            su0 += u0[i];
+            sv0 += v0[i];
+            su1 += u1[i];
+            sv1 += v1[i];
+            k++;
+        }
+    if (k < 2)
+        return 0;
+    su0 /= k, sv0 /= k, su1 /= k, sv1 /= k;
+    double sxx = 0, sa = 0, sb = 0;
+    for (int i = 0; i < n; i++)
+        if (use[i]) {
+            double x = u0[i] - su0, y = v0[i] - sv0, X = u1[i] - su1, Y = v1[i] - sv1;
+            sxx += x * x + y * y;
+            sa += x * X + y * Y;
+            sb += x * Y - y * X;
+        }
+    m[0] = sxx > 1e-9 ? sa / sxx : 1.0;
+    m[1] = sxx > 1e-9 ? sb / sxx : 0.0;
+    m[2] = su1 - (m[0] * su0 - m[1] * sv0);
+    m[3] = sv1 - (m[1] * su0 + m[0] * sv0);
+    return 1;
+}
+
+static int carry_motion(ctl_live *lm, double m[4])
+{
+    trackset *ts = &lm->ts;
+    const int t = ts->frames - 1;
+    if (t < 1)
+        return 0;
+    float u0[RECOG_MAX_TOP_K], v0[RECOG_MAX_TOP_K], u1[RECOG_MAX_TOP_K], v1[RECOG_MAX_TOP_K];
+    uint8_t use[RECOG_MAX_TOP_K];
+    int n = 0;
+    for (int i = 0; i < ts->n; i++) {
+        u0[i] = trackset_u(ts, i)[t - 1];
+        v0[i] = trackset_v(ts, i)[t - 1];
+        u1[i] = trackset_u(ts, i)[t];
+        v1[i] = trackset_v(ts, i)[t];
+        use[i] = ts->alive[i] && isfinite(u0[i]) && isfinite(v0[i]);
+        n += use[i];
+    }
+    if (n < 3 || !fit_similarity(u0, v0, u1, v1, use, ts->n, m))
+        return 0;
+    if (n < 4)
+        return 1;
+    double r[RECOG_MAX_TOP_K], rs[RECOG_MAX_TOP_K];
+    int k = 0;
+    for (int i = 0; i < ts->n; i++)
+        if (use[i]) {
+            r[i] = hypot(m[0] * u0[i] - m[1] * v0[i] + m[2] - u1[i], m[1] * u0[i] + m[0] * v0[i] + m[3] - v1[i]);
+            rs[k++] = r[i];
+        }
+    double med = mv_median_sort(rs, k), lim = fmax(RIGID_K * med, RIGID_MIN_PX);
+    int dropped = 0;
+    for (int i = 0; i < ts->n; i++)
+        if (use[i] && r[i] > lim && n - dropped > 3) {
+            ctl_live_lose_point(lm, i);
+            use[i] = 0;
+            dropped++;
+        }
+    if (dropped)
+        fit_similarity(u0, v0, u1, v1, use, ts->n, m);
+    return 1;
+}
+
 /* S* from S_points and the tip, walked from the alive points on `slot`. */
-static void place_tip(ctl_live *lm, int slot)
+static void place_tip(ctl_live *lm, int slot, const double *pred)
 {
     const trackset *ts = &lm->ts;
     const int t = ts->frames - 1;
@@ -247,7 +337,10 @@ static void place_tip(ctl_live *lm, int slot)
             n++;
         }
     mv_image_u16 dv = depth_view(lm, slot);
-    ctl_tip_place(&lm->tip, &dv, u, v, n, lm->S_points, lm->S);
+    if (pred)
+        ctl_tip_place_gated(&lm->tip, &dv, u, v, n, lm->S_points, pred, lm->gate_px, lm->S);
+    else
+        ctl_tip_place(&lm->tip, &dv, u, v, n, lm->S_points, lm->S);
 }
 
 mv_status ctl_live_seed(ctl_live *lm, const uint8_t *grey, const uint16_t *depth_mm, const float *u, const float *v,
@@ -287,6 +380,7 @@ mv_status ctl_live_seed(ctl_live *lm, const uint8_t *grey, const uint16_t *depth
     lm->carry[0] = lm->carry[1] = lm->carry[2] = 0.0;
     memcpy(lm->S, lm->S_points, sizeof lm->S);
     ctl_tip_seed(&lm->tip, &dv, u, v, n, tip_dir, lm->S_points, lm->S);
+    lm->gate_px = fmax(GATE_FRAC * hypot(lm->tip.offset[0], lm->tip.offset[1]), GATE_MIN_PX);
     lm->n_points = n;
     lm->seeded = 1;
     return MV_OK;
@@ -311,8 +405,17 @@ mv_status ctl_live_track(ctl_live *lm, const uint8_t *grey, const uint16_t *dept
         return s;
     lm->cur = nxt;
     drop_depth_jumps(lm);
+    /* The last S* carried by the points' own motion: the tip walk's gate. */
+    double m[4], pred[3], prev_S[3], prev_Sp = lm->S_points[2];
+    memcpy(prev_S, lm->S, sizeof prev_S);
+    int carried = carry_motion(lm, m);
     update_points(lm);
-    place_tip(lm, nxt);
+    if (carried) {
+        pred[0] = m[0] * prev_S[0] - m[1] * prev_S[1] + m[2];
+        pred[1] = m[1] * prev_S[0] + m[0] * prev_S[1] + m[3];
+        pred[2] = prev_S[2] + (lm->S_points[2] - prev_Sp);
+    }
+    place_tip(lm, nxt, carried ? pred : NULL);
     return MV_OK;
 }
 

@@ -10,8 +10,16 @@
  *    frame has slid off its part onto what lies behind and is dropped.
  *  - Motion guess: every point starts its search at the points' mean motion
  *    over the last frame pair.
+ *  - Off the group's motion: each frame pair's motion of the points is
+ *    fitted as one image similarity; a point far off it (RIGID_K times the
+ *    median residual, at least RIGID_MIN_PX) has slid and is dropped.
  *  - Tip (control/ctl_tip.h): seeded with recognition's tip direction, S*
- *    is the points' S* plus the tip's offset from it.
+ *    is the points' S* plus the tip's offset from it. The walk of each
+ *    frame is gated: when it ends farther than GATE_FRAC of the seed's
+ *    offset from the last S* carried by that similarity, the carried S*
+ *    stands in for it (measured on the real cell, no-tool tuning seed 3:
+ *    the walk on the dark arm's holey depth jumped 5-12 px on single frames
+ *    and the median followed; the points' mean itself stayed on the arm).
  *
  * Frames are handed in as plain grey and depth arrays of the size given at
  * create; they are copied (the depth gate needs the previous frame's depth).

@@ -27,6 +27,7 @@ void ctl_tip_seed(ctl_tip *t, const mv_image_u16 *depth, const float *u, const f
 {
     t->on = t->held = 0;
     t->n_hist = t->next_hist = 0;
+    t->rejected = 0;
     if (!dir || !(hypot(dir[0], dir[1]) > 0))
         return;
     double tip[3];
@@ -45,11 +46,17 @@ void ctl_tip_seed(ctl_tip *t, const mv_image_u16 *depth, const float *u, const f
  * S_points joins the history, and the offset in use becomes the history's
  * median. Nothing changes when there is no tip. */
 static void walk_offset(ctl_tip *t, const mv_image_u16 *depth, const float *u, const float *v, int n,
-                        const double S_points[3])
+                        const double S_points[3], const double *pred, double gate_px)
 {
     double tip[3];
-    if (n == 0 || tip_find(&t->finder, depth, u, v, n, t->offset, t->radius_px, tip, NULL) != MV_OK)
-        return;
+    if (n == 0 || tip_find(&t->finder, depth, u, v, n, t->offset, t->radius_px, tip, NULL) != MV_OK) {
+        if (!pred)
+            return;
+        memcpy(tip, pred, sizeof tip);
+    } else if (pred && hypot(tip[0] - pred[0], tip[1] - pred[1]) > gate_px) {
+        memcpy(tip, pred, sizeof tip); /* the walk ran elsewhere: the carried tip instead */
+        t->rejected++;
+    }
     for (int k = 0; k < 3; k++)
         t->hist[t->next_hist][k] = tip[k] - S_points[k];
     t->next_hist = (t->next_hist + 1) % CTL_TIP_HISTORY;
@@ -70,7 +77,19 @@ void ctl_tip_place(ctl_tip *t, const mv_image_u16 *depth, const float *u, const 
     if (!t->on)
         return;
     if (!t->held)
-        walk_offset(t, depth, u, v, n, S_points);
+        walk_offset(t, depth, u, v, n, S_points, NULL, 0);
+    for (int k = 0; k < 3; k++)
+        S[k] = S_points[k] + t->offset[k];
+}
+
+void ctl_tip_place_gated(ctl_tip *t, const mv_image_u16 *depth, const float *u, const float *v, int n,
+                         const double S_points[3], const double pred[3], double gate_px, double S[3])
+{
+    memcpy(S, S_points, 3 * sizeof *S);
+    if (!t->on)
+        return;
+    if (!t->held)
+        walk_offset(t, depth, u, v, n, S_points, pred, gate_px);
     for (int k = 0; k < 3; k++)
         S[k] = S_points[k] + t->offset[k];
 }

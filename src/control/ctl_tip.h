@@ -24,6 +24,7 @@ typedef struct {
     double hist[CTL_TIP_HISTORY][3];
     double offset[3];        /* the median offset in use (u px, v px, depth mm) */
     double radius_px;        /* the live walk's radius (ctl_tip.c says why) */
+    int rejected;            /* walks not taken by ctl_tip_place_gated since the seed */
 } ctl_tip;
 
 mv_status ctl_tip_init(ctl_tip *t, const tip_params *p, int width, int height);
@@ -40,5 +41,13 @@ void ctl_tip_seed(ctl_tip *t, const mv_image_u16 *depth, const float *u, const f
  * again first (from the alive points u, v, n) unless held. */
 void ctl_tip_place(ctl_tip *t, const mv_image_u16 *depth, const float *u, const float *v, int n,
                    const double S_points[3], double S[3]);
+
+/* As ctl_tip_place, with pred: where the tip is expected on this frame (the
+ * last tip carried by the points' own motion). A walk ending more than
+ * gate_px from pred in the image, or no walk, puts pred's offset into the
+ * history instead: on a dark part with holes in its depth the walk leaks
+ * onto another surface on many frames in a row, and the median would follow. */
+void ctl_tip_place_gated(ctl_tip *t, const mv_image_u16 *depth, const float *u, const float *v, int n,
+                         const double S_points[3], const double pred[3], double gate_px, double S[3]);
 
 #endif
