@@ -91,6 +91,18 @@
     V(void, glUniformMatrix4fv, (GLint location, GLsizei count, GLboolean transpose, const GLfloat *value), (location, count, transpose, value)) \
     V(void, glUseProgram, (GLuint program), (program)) \
     V(void, glVertex3d, (GLdouble x, GLdouble y, GLdouble z), (x, y, z)) \
+    V(void, glBindFramebuffer, (GLenum target, GLuint framebuffer), (target, framebuffer)) \
+    V(void, glBindRenderbuffer, (GLenum target, GLuint renderbuffer), (target, renderbuffer)) \
+    R(GLenum, glCheckFramebufferStatus, (GLenum target), (target)) \
+    V(void, glDeleteFramebuffers, (GLsizei n, const GLuint *framebuffers), (n, framebuffers)) \
+    V(void, glDeleteRenderbuffers, (GLsizei n, const GLuint *renderbuffers), (n, renderbuffers)) \
+    V(void, glDepthRange, (GLclampd near_val, GLclampd far_val), (near_val, far_val)) \
+    V(void, glFramebufferRenderbuffer, (GLenum target, GLenum attachment, GLenum renderbuffertarget, GLuint renderbuffer), (target, attachment, renderbuffertarget, renderbuffer)) \
+    V(void, glFrontFace, (GLenum mode), (mode)) \
+    V(void, glGenFramebuffers, (GLsizei n, GLuint *framebuffers), (n, framebuffers)) \
+    V(void, glGenRenderbuffers, (GLsizei n, GLuint *renderbuffers), (n, renderbuffers)) \
+    V(void, glReadPixels, (GLint x, GLint y, GLsizei width, GLsizei height, GLenum format, GLenum type, GLvoid *pixels), (x, y, width, height, format, type, pixels)) \
+    V(void, glRenderbufferStorage, (GLenum target, GLenum internalformat, GLsizei width, GLsizei height), (target, internalformat, width, height)) \
     V(void, glViewport, (GLint x, GLint y, GLsizei width, GLsizei height), (x, y, width, height))
 
 #define POINTER(ret, name, params, args) static ret(*p_##name) params;
