@@ -21,6 +21,7 @@ mv_status cam_motion_init(cam_motion *c, int max_particles, int max_frames)
     c->keep = 0.6;
     c->rounds = 4;
     c->min_rms_px = 0.5;
+    c->perspective = 1;
     size_t hist = (size_t)max_particles * (size_t)max_frames;
     c->model = calloc((size_t)max_frames * CAM_MOTION_PARAMS, sizeof *c->model);
     c->res = calloc((size_t)max_particles * (2 + S_COUNT), sizeof *c->res);
@@ -99,6 +100,108 @@ static int solve3(double A[3][3], double b[3], double x[3])
     return 1;
 }
 
+/* Solves the n x n system A x = b (n <= CAM_QUAD_UNKNOWNS, row-major A)
+ * by Gaussian elimination with partial pivoting; 0 when near singular. */
+#define CAM_QUAD_UNKNOWNS 8
+static int solve_n(double *A, double *b, double *x, int n)
+{
+    double scale = 0;
+    for (int i = 0; i < n; i++)
+        scale += fabs(A[i * n + i]);
+    for (int col = 0; col < n; col++) {
+        int piv = col;
+        for (int r = col + 1; r < n; r++)
+            if (fabs(A[r * n + col]) > fabs(A[piv * n + col]))
+                piv = r;
+        if (!(fabs(A[piv * n + col]) > 1e-12 * scale))
+            return 0;
+        if (piv != col) {
+            for (int k = 0; k < n; k++) {
+                double t = A[col * n + k];
+                A[col * n + k] = A[piv * n + k];
+                A[piv * n + k] = t;
+            }
+            double t = b[col];
+            b[col] = b[piv];
+            b[piv] = t;
+        }
+        for (int r = col + 1; r < n; r++) {
+            double f = A[r * n + col] / A[col * n + col];
+            for (int k = col; k < n; k++)
+                A[r * n + k] -= f * A[col * n + k];
+            b[r] -= f * b[col];
+        }
+    }
+    for (int r = n - 1; r >= 0; r--) {
+        double sum = b[r];
+        for (int k = r + 1; k < n; k++)
+            sum -= A[r * n + k] * x[k];
+        x[r] = sum / A[r * n + r];
+    }
+    return 1;
+}
+
+/* The 2-D model's displacement at (x, y): affine par[0..5] and the shared
+ * perspective terms q[0..1] (in units of the scale s: x / s, y / s). */
+static void model_uv(const double *par, const double *q, double s, double x, double y, double *pu, double *pv)
+{
+    const double xs = x / s, ys = y / s;
+    *pu = par[0] + par[1] * x + par[2] * y + s * (q[0] * xs * xs + q[1] * xs * ys);
+    *pv = par[3] + par[4] * x + par[5] * y + s * (q[0] * xs * ys + q[1] * ys * ys);
+}
+
+/* Refits the image model par[0..5], q[0..1] jointly, the eight parameters
+ * of the small-motion projective ("pseudo-perspective") flow
+ *   du = a0 + a1 x + a2 y + q0 x^2 + q1 x y,  dv = b0 + b1 x + b2 y + q0 x y + q1 y^2
+ * (x, y in units of s), trimmed like fit_trimmed and started from its
+ * affine fit. A camera's rotation moves the image by exactly such a flow
+ * whatever its focal length: in a wide lens the quadratic part is several
+ * pixels at the image's edges for a shake of half a degree, which an affine
+ * model leaves in every static particle's track. */
+static void fit_quad(cam_motion *c, const double *x, const double *y, const double *du, const double *dv, int n,
+                     double s, double *par, double *q)
+{
+    q[0] = q[1] = 0;
+    if (n < 16)
+        return;
+    int keep = (int)ceil(c->keep * n);
+    for (int round = 0; round < c->rounds; round++) {
+        for (int i = 0; i < n; i++) {
+            double pu, pv;
+            model_uv(par, q, s, x[i], y[i], &pu, &pv);
+            c->res[i] = (du[i] - pu) * (du[i] - pu) + (dv[i] - pv) * (dv[i] - pv);
+            c->sel[i] = c->res[i];
+        }
+        double limit = mv_select_kth(c->sel, n, keep - 1);
+        double A[CAM_QUAD_UNKNOWNS * CAM_QUAD_UNKNOWNS] = {0}, b[CAM_QUAD_UNKNOWNS] = {0}, sol[CAM_QUAD_UNKNOWNS];
+        int used = 0;
+        for (int i = 0; i < n && used < keep; i++) {
+            if (c->res[i] > limit)
+                continue;
+            const double xs = x[i] / s, ys = y[i] / s;
+            /* Unknowns: a0, a1 s, a2 s, b0, b1 s, b2 s, q0 s, q1 s (all px). */
+            const double fu[CAM_QUAD_UNKNOWNS] = {1, xs, ys, 0, 0, 0, xs * xs, xs * ys};
+            const double fv[CAM_QUAD_UNKNOWNS] = {0, 0, 0, 1, xs, ys, xs * ys, ys * ys};
+            for (int a = 0; a < CAM_QUAD_UNKNOWNS; a++) {
+                for (int bb = 0; bb < CAM_QUAD_UNKNOWNS; bb++)
+                    A[a * CAM_QUAD_UNKNOWNS + bb] += fu[a] * fu[bb] + fv[a] * fv[bb];
+                b[a] += fu[a] * du[i] + fv[a] * dv[i];
+            }
+            used++;
+        }
+        if (!solve_n(A, b, sol, CAM_QUAD_UNKNOWNS))
+            return; /* degenerate layout: the affine fit stays, no perspective terms */
+        par[0] = sol[0];
+        par[1] = sol[1] / s;
+        par[2] = sol[2] / s;
+        par[3] = sol[3];
+        par[4] = sol[4] / s;
+        par[5] = sol[5] / s;
+        q[0] = sol[6] / s;
+        q[1] = sol[7] / s;
+    }
+}
+
 /* Fits `ch` channels (1 or 2) of val[ch][i] = p0 + p1 x + p2 y, trimmed:
  * starts at the channels' medians (a pure shift), then `rounds` times keeps
  * the `keep` fraction of the particles with the smallest squared residual
@@ -171,6 +274,9 @@ void cam_motion_fit(cam_motion *c, const float *u, const float *v, const float *
         frames = c->max_frames;
     c->cx = 0.5 * (width - 1);
     c->cy = 0.5 * (height - 1);
+    c->scale = c->cx > c->cy ? c->cx : c->cy;
+    if (!(c->scale > 0))
+        c->scale = 1;
     c->steps = frames > 1 ? frames - 1 : 0;
     double *x = scratch(c, S_X), *y = scratch(c, S_Y), *du = scratch(c, S_DU), *dv = scratch(c, S_DV),
            *dd = scratch(c, S_DD);
@@ -191,12 +297,16 @@ void cam_motion_fit(cam_motion *c, const float *u, const float *v, const float *
         double *m = c->model + (size_t)t * CAM_MOTION_PARAMS;
         const double *uv[2] = {du, dv}, *z[1] = {dd};
         fit_trimmed(c, x, y, uv, 2, NULL, n, m);
+        m[9] = m[10] = 0;
+        if (c->perspective)
+            fit_quad(c, x, y, du, dv, n, c->scale, m, m + 9);
         if (nd > 0)
             fit_trimmed(c, x, y, z, 1, ok, n, m + 6);
         else
             m[6] = m[7] = m[8] = 0;
         for (int i = 0; i < n; i++) {
-            double pu = m[0] + m[1] * x[i] + m[2] * y[i], pv = m[3] + m[4] * x[i] + m[5] * y[i];
+            double pu, pv;
+            model_uv(m, m + 9, c->scale, x[i], y[i], &pu, &pv);
             s2 += pu * pu + pv * pv;
         }
     }
@@ -208,8 +318,7 @@ void cam_motion_predict(const cam_motion *c, int t, double u, double v, double o
 {
     const double *m = c->model + (size_t)t * CAM_MOTION_PARAMS;
     const double x = u - c->cx, y = v - c->cy;
-    out[0] = m[0] + m[1] * x + m[2] * y;
-    out[1] = m[3] + m[4] * x + m[5] * y;
+    model_uv(m, m + 9, c->scale, x, y, &out[0], &out[1]);
     out[2] = m[6] + m[7] * x + m[8] * y;
 }
 

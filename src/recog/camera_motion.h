@@ -7,6 +7,10 @@
  * the coarse survivors:
  *   du = a0 + a1 x + a2 y,  dv = b0 + b1 x + b2 y   (2-D affine: shift, roll,
  *        zoom and the first-order perspective of a near-planar scene),
+ *        plus q0 (x^2, x y) and q1 (x y, y^2), the second-order terms a
+ *        rotating camera's flow has whatever its focal length (the 8-parameter
+ *        pseudo-perspective flow; a 0.5 deg shake in a 90 deg lens moves the
+ *        edges ~5 px more than the centre, which an affine model leaves in),
  *   dd = c0 + c1 x + c2 y                              (depth, mm: the camera's
  *        translation along and rotation about its axes, seen on the table),
  * with (x, y) the particle's position at frame t less the image centre. The
@@ -28,13 +32,16 @@
 
 #include "common/mv_status.h"
 
-#define CAM_MOTION_PARAMS 9 /* a0..a2, b0..b2, c0..c2 */
+#define CAM_MOTION_PARAMS 11 /* a0..a2, b0..b2, c0..c2, q0, q1 */
 
 typedef struct {
     int max_particles, max_frames;
     double keep;         /* fraction of particles kept by each trimming round (0.6) */
     int rounds;          /* trimming rounds after the median start (4) */
     double cx, cy;       /* image centre the model's (x, y) are taken from */
+    double scale;        /* px: the perspective terms' unit (half the larger image side) */
+    int perspective;     /* 1: the image model also has the pseudo-perspective terms q0, q1
+                            (a rotating wide lens's flow is quadratic at the edges); 0: affine (1) */
     int steps;           /* models fitted (frames - 1), 0 before the first fit */
     double rms_px;       /* RMS of the models' predicted 2-D displacement over the fitted
                             particles and steps: the camera's own image motion, px per step */

@@ -34,6 +34,7 @@ recog_params recog_params_default(void)
         .method = RECOG_MAVRIC,
         .stages = 2,
         .top_k = 15,
+        .top_rel = 0.5,
         .candidates = 8,
         .grid_side = 15,
         .grid_spacing_px = 2.0,
@@ -41,6 +42,7 @@ recog_params recog_params_default(void)
         .mrcp_trim = 3.0,
         .tip_extend = 1,
         .tip_ref = 60,
+        .mrcp_axis = 1,
         .tip = tip_params_default(),
         .tip_slope_steps = 4.0,
         .tip_motion_ref_px = 7.0,
@@ -82,6 +84,20 @@ recog_params recog_params_default(void)
     return p;
 }
 
+/* How many of the n best particles (score order) score at least rel times
+ * the best: responsiveness is zero nats for a point the actions do not
+ * move, so the ratio is free of the scene's scale. n when rel <= 0 or the
+ * best does not score above zero. */
+static int responsive_count(const recog_particle *best, int n, double rel)
+{
+    if (!(rel > 0) || n < 1 || !(best[0].score > 0))
+        return n;
+    int k = 0;
+    while (k < n && best[k].score >= rel * best[0].score)
+        k++;
+    return k;
+}
+
 static mv_status check_knobs(const recog_params *p)
 {
     if (p->method != RECOG_MAVRIC && p->method != RECOG_MAXMOTION)
@@ -92,6 +108,8 @@ static mv_status check_knobs(const recog_params *p)
         return MV_FAIL(MV_ERR_ARG, "top_k must be in 1..%d, got %d", RECOG_MAX_TOP_K, p->top_k);
     if (!(p->mrcp_trim >= 0))
         return MV_FAIL(MV_ERR_ARG, "mrcp_trim must be >= 0, got %g", p->mrcp_trim);
+    if (!(p->top_rel >= 0 && p->top_rel < 1))
+        return MV_FAIL(MV_ERR_ARG, "top_rel must be in [0, 1), got %g", p->top_rel);
     if (!(p->grid_spacing_px > 0 && p->grid_spacing_px < 100))
         return MV_FAIL(MV_ERR_ARG, "grid_spacing_px must be in (0, 100), got %g", p->grid_spacing_px);
     if (!(p->resp.noise_var_px2 >= 0 && p->resp.noise_var_px2 < 1e6))
@@ -109,8 +127,9 @@ static mv_status check_knobs(const recog_params *p)
                                    "tip_min_move >= 0 (%g, %g, %g, %g, %g)",
                        p->tip_motion_ref_px, p->tip_noise_ref_mm, p->tip_max_walk, p->tip_slope_steps,
                        p->tip_min_move);
-    if ((p->tip_extend != 0 && p->tip_extend != 1) || p->tip_ref < 1)
-        return MV_FAIL(MV_ERR_ARG, "need tip_extend 0 or 1 and tip_ref >= 1 (%d, %d)", p->tip_extend, p->tip_ref);
+    if ((p->tip_extend != 0 && p->tip_extend != 1) || p->tip_ref < 1 || (p->mrcp_axis != 0 && p->mrcp_axis != 1))
+        return MV_FAIL(MV_ERR_ARG, "need tip_extend and mrcp_axis 0 or 1 and tip_ref >= 1 (%d, %d, %d)",
+                       p->tip_extend, p->mrcp_axis, p->tip_ref);
     if (p->max_action_lag < 0 || p->max_action_lag > 4)
         return MV_FAIL(MV_ERR_ARG, "max_action_lag must be in 0..4, got %d", p->max_action_lag);
     if (!(p->bg_margin >= 0 && p->bg_margin < 100) || !(p->bg_reject > 0 && p->bg_reject <= 1))
@@ -393,7 +412,20 @@ static int trim_top(recog_particle *top, int n, double trim, int *trimmed)
     return k;
 }
 
-static void mrcp_of(const recog_particle *top, int n, double first[3], double last[3])
+/* The median of the positive depths among the top K (0 when none). */
+static double median_depth(const recog_particle *top, int n, int first)
+{
+    double z[RECOG_MAX_TOP_K];
+    int m = 0;
+    for (int i = 0; i < n; i++) {
+        const double d = first ? top[i].depth0_mm : top[i].depth_mm;
+        if (d > 0)
+            z[m++] = d;
+    }
+    return m ? mv_median_sort(z, m) : 0;
+}
+
+static void mrcp_of(const recog_particle *top, int n, double first[3], double last[3], int median)
 {
     double s0[3] = {0}, s1[3] = {0};
     int d0 = 0, d1 = 0;
@@ -417,6 +449,12 @@ static void mrcp_of(const recog_particle *top, int n, double first[3], double la
     last[0] = s1[0] / n;
     last[1] = s1[1] / n;
     last[2] = d1 ? s1[2] / d1 : 0;
+    /* A particle near a thin part's edge can read the surface behind it
+     * (centimetres deeper); the median keeps the part's own depth. */
+    if (median) {
+        first[2] = median_depth(top, n, 1);
+        last[2] = median_depth(top, n, 0);
+    }
 }
 
 /* Responsiveness where a walk ended: the median score of the particles of
@@ -623,6 +661,10 @@ static void extend_to_tip(recog *r, recog_result *out, int frames)
     out->top_move = r->top_move;
     if (out->tip_reject)
         return;
+    if (r->p.mrcp_axis) {
+        tip0[2] = info0.axis_mm;
+        tip1[2] = out->tip_walk.axis_mm;
+    }
     if (!(why0 & RECOG_TIP_NO_WALK)) {
         memcpy(out->mrcp0, tip0, sizeof tip0);
         memcpy(out->tip_dir0, dir0, sizeof dir0);
@@ -763,6 +805,7 @@ mv_status recog_run(recog *r, recog_result *out)
         if (n_fine > 0) {
             last = r->fine;
             n_last = n_fine;
+            out->top_stage = 2;
         } else {
             MV_WARN("every fine-stage particle was lost: the MRCP comes from the coarse stage");
         }
@@ -772,11 +815,26 @@ mv_status recog_run(recog *r, recog_result *out)
     out->bg_rejected[0] = r->bg_rejected[0];
     out->bg_rejected[1] = r->bg_rejected[1];
 
+    /* The top K are the stage's responsive particles only: when nearly
+     * every fine particle around the best candidates was lost (a dark or
+     * textureless part), the rest of the K would be the static scene's,
+     * scoring near zero nats. With fewer than 3 left the fine stage has
+     * lost the part and the coarse stage's own ranking is used. */
+    int n_resp = responsive_count(last, n_last < r->p.top_k ? n_last : r->p.top_k, r->p.top_rel);
+    if (n_resp < 3 && last == r->fine && n_coarse > 0) {
+        last = r->coarse;
+        n_last = n_coarse;
+        n_resp = responsive_count(last, n_last < r->p.top_k ? n_last : r->p.top_k, r->p.top_rel);
+        out->top_stage = 1;
+    }
+    if (n_resp >= 1 && n_resp < n_last)
+        n_last = n_resp;
+
     /* MRCP: the mean of the top K (paper, "Handling tracking failures"). */
     out->top_n = n_last < r->p.top_k ? n_last : r->p.top_k;
     memcpy(out->top, last, (size_t)out->top_n * sizeof *out->top);
     out->top_n = trim_top(out->top, out->top_n, r->p.mrcp_trim, &out->top_trimmed);
-    mrcp_of(out->top, out->top_n, out->mean0, out->mean);
+    mrcp_of(out->top, out->top_n, out->mean0, out->mean, r->p.mrcp_axis);
     memcpy(out->mrcp0, out->mean0, sizeof out->mrcp0);
     memcpy(out->mrcp, out->mean, sizeof out->mrcp);
     out->mrcp_source = RECOG_MRCP_MEAN;

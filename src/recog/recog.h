@@ -84,6 +84,10 @@ typedef struct {
     double candidate_sep_px;   /* fine-stage candidates are the best coarse particles at least this
                                   far apart at frame 0, so the grids spread over the moving parts
                                   instead of piling on one (20; 0: the plain top `candidates`) */
+    double top_rel;            /* the top K keep only particles scoring at least this fraction of the
+                                  stage's best; with fewer than 3 such fine particles, the coarse
+                                  stage's are used (0.5; the shipped scenes' 15th scores 0.91-0.97 of
+                                  the best; 0: the plain top K) */
     double mrcp_trim;          /* top-K particles farther from their median (last frame) than
                                   mrcp_trim times the median such distance (at least 3 px) are
                                   left out of the MRCP (3; 0: the paper's plain mean) */
@@ -92,6 +96,9 @@ typedef struct {
                                   centre (the mean of the best tip_ref coarse particles) towards
                                   them (recog/tip.h); 0: the paper's mean (1) */
     int tip_ref;               /* coarse particles whose mean is the body's centre (60) */
+    int mrcp_axis;             /* 1: the MRCP's depth is the part's axis, not its skin: the top-K
+                                  particles' median depth, and a tip's outline depth (tip_info.axis_mm);
+                                  0: the top-K mean depth and the tip band's median (1) */
     tip_params tip;            /* the surface walk (tip_params_default): its lengths as set for
                                   the reference cell below (the live servo walks with it as given) */
     double tip_slope_steps;    /* the recognition walk's tip.slope_steps (4: a pencil seen end-on
@@ -181,6 +188,8 @@ typedef struct {
                                       the last stage, less the spatial outliers (mrcp_trim) */
     int top_n;                     /* how many */
     int top_trimmed;               /* top-K particles left out as spatial outliers */
+    int top_stage;                 /* the stage the top K come from: 2 fine, 1 coarse (top_rel), 0
+                                      with one stage */
     double motion_px;              /* motion scale of the exploration (noise_rel), px per step */
     double depth_noise_mm;         /* the static scene's depth noise, measured on frames 0 and 1 */
     double noise_var_px2;          /* noise variance the scores were computed with, px^2 */

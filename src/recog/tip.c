@@ -210,9 +210,10 @@ mv_status tip_find_info(tip_finder *tf, const mv_image_u16 *depth, const float *
         }
         /* On the rim: within 1.5 px (a pixel's diagonal) of the disc's edge. */
         info->at_rim = hypot(at % w - cu, at / w - cv) >= info->radius_px - 1.5;
-        uint16_t band[TIP_MAX_BAND];
-        int nb = 0, nd = 0;
+        uint16_t band[TIP_MAX_BAND], rim[TIP_MAX_BAND];
+        int nb = 0, nd = 0, nr = 0;
         double su = 0, sv = 0;
+        const int h = depth->height;
         for (int i = 0; i < tail; i++) {
             const int x = tf->queue[i] % w, y = tf->queue[i] / w;
             if ((x - cu) * gx + (y - cv) * gy < best - p->band_px)
@@ -220,8 +221,23 @@ mv_status tip_find_info(tip_finder *tf, const mv_image_u16 *depth, const float *
             su += x;
             sv += y;
             nb++;
+            const uint16_t z = depth->data[(size_t)y * depth->stride + x];
             if (nd < TIP_MAX_BAND)
-                band[nd++] = depth->data[(size_t)y * depth->stride + x];
+                band[nd++] = z;
+            /* The part's side outline: a region pixel with a 4-neighbour
+             * across the walk's direction that is not of the region
+             * (another surface, or none); the end's own face, along the
+             * direction, is the part's front. */
+            int edge = 0;
+            for (int k = 0; k < 4 && !edge; k++) {
+                static const int EX[4] = {1, -1, 0, 0}, EY[4] = {0, 0, 1, -1};
+                if (fabs(EX[k] * gx + EY[k] * gy) >= 0.75)
+                    continue;
+                const int X = x + EX[k], Y = y + EY[k];
+                edge = X < 0 || Y < 0 || X >= w || Y >= h || !tf->seen[(size_t)Y * w + X];
+            }
+            if (edge && nr < TIP_MAX_BAND)
+                rim[nr++] = z;
         }
         if (nd == 0) { /* not reached: the extreme pixel is in its own band */
             s = MV_ERR_STATE;
@@ -230,6 +246,15 @@ mv_status tip_find_info(tip_finder *tf, const mv_image_u16 *depth, const float *
             tip[0] = su / nb;
             tip[1] = sv / nb;
             tip[2] = nd % 2 ? band[nd / 2] : 0.5 * (band[nd / 2 - 1] + band[nd / 2]);
+            /* A rounded part's surface turns away from the camera at its
+             * outline, where it is as deep as the part's axis: the median
+             * outline depth is the axis's (the band's own when the outline
+             * has fewer than 3 pixels). */
+            info->axis_mm = tip[2];
+            if (nr >= 3) {
+                mv_sort_u16(rim, nr);
+                info->axis_mm = nr % 2 ? rim[nr / 2] : 0.5 * (rim[nr / 2 - 1] + rim[nr / 2]);
+            }
         }
     }
     unmark(tf, tail);

@@ -81,6 +81,10 @@ typedef struct {
     int leaked;        /* it still filled more than leak_frac of that disc: a large surface, no tip */
     int at_rim;        /* its extreme lies on the disc's rim: the surface goes on past the walk */
     double mean[2];    /* the particles' mean the walk was centred on, px */
+    double axis_mm;    /* the median depth of the region's side outline within the tip band (its
+                          pixels with a neighbour off the region across the walk's direction):
+                          where a rounded part's surface turns away it is as deep as the part's
+                          axis (tip[2] is its front); tip[2] when the outline is under 3 px */
 } tip_info;
 
 /* tip_find with the walk's parameters p (NULL: the finder's; radius_px at

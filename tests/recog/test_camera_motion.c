@@ -156,6 +156,65 @@ static int coarse_top_on_arm(const recog_result *res, double ax, double ay, int 
     return n;
 }
 
+/* A camera turning by a small rotation each frame (a handheld shake) moves a
+ * static point at (x, y) from the image centre, focal length f, by exactly
+ *   du = (x y / f) wx - (f + x^2 / f) wy + y wz,  dv = (f + y^2 / f) wx - (x y / f) wy - x wz
+ * to first order in the angles: quadratic at the edges of a wide lens. The
+ * fit (which never sees f) predicts it within 0.1 px at a corner, where the
+ * affine terms alone would be off by more than 1 px. */
+static void test_fit_follows_a_rotating_wide_lens(void **state)
+{
+    (void)state;
+    mv_rng g;
+    mv_rng_seed(&g, 5);
+    const int w = 1280, h = 720;
+    const double f = 640.0; /* a 90 deg horizontal field of view */
+    double rot[NF][3];
+    for (int t = 0; t + 1 < NF; t++)
+        for (int k = 0; k < 3; k++)
+            rot[t][k] = mv_rng_range(&g, -0.5, 0.5) * M_PI / 180.0;
+    for (int i = 0; i < NP; i++) {
+        float *u = hu + i * NF, *v = hv + i * NF, *d = hd + i * NF;
+        u[0] = (float)mv_rng_range(&g, 10, w - 10);
+        v[0] = (float)mv_rng_range(&g, 10, h - 10);
+        d[0] = 900;
+        for (int t = 0; t + 1 < NF; t++) {
+            const double x = u[t] - 0.5 * (w - 1), y = v[t] - 0.5 * (h - 1);
+            const double *o = rot[t];
+            const double du = x * y / f * o[0] - (f + x * x / f) * o[1] + y * o[2];
+            const double dv = (f + y * y / f) * o[0] - x * y / f * o[1] - x * o[2];
+            u[t + 1] = (float)(u[t] + du + mv_rng_range(&g, -0.05, 0.05));
+            v[t + 1] = (float)(v[t] + dv + mv_rng_range(&g, -0.05, 0.05));
+            d[t + 1] = d[t];
+        }
+    }
+    cam_motion c;
+    assert_int_equal(cam_motion_init(&c, NP, NF), MV_OK);
+    double worst_affine = 0;
+    for (int persp = 1; persp >= 0; persp--) {
+        c.perspective = persp;
+        cam_motion_fit(&c, hu, hv, hd, NP, NF, w, h);
+        assert_true(c.active);
+        double worst = 0;
+        for (int t = 0; t + 1 < NF; t++) {
+            const double u0 = 1270, v0 = 10, x = u0 - 0.5 * (w - 1), y = v0 - 0.5 * (h - 1);
+            const double *o = rot[t];
+            const double du = x * y / f * o[0] - (f + x * x / f) * o[1] + y * o[2];
+            const double dv = (f + y * y / f) * o[0] - x * y / f * o[1] - x * o[2];
+            double g3[3];
+            cam_motion_predict(&c, t, u0, v0, g3);
+            const double e = hypot(g3[0] - du, g3[1] - dv);
+            worst = e > worst ? e : worst;
+        }
+        if (persp)
+            assert_true(worst < 0.1);
+        else
+            worst_affine = worst;
+    }
+    assert_true(worst_affine > 1.0);
+    cam_motion_destroy(&c);
+}
+
 static void test_compensation_restores_the_ranking_under_a_global_shake(void **state)
 {
     int on_arm[2] = {0, 0}, mrcp_on_arm[2] = {0, 0};
@@ -214,6 +273,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_fit_recovers_the_affine_motion_of_the_static_majority),
+        cmocka_unit_test(test_fit_follows_a_rotating_wide_lens),
         cmocka_unit_test(test_compensation_restores_the_ranking_under_a_global_shake),
         cmocka_unit_test(test_a_still_camera_is_scored_as_tracked),
     };

@@ -199,6 +199,45 @@ static void test_an_evenly_sloping_rod_is_followed_to_its_end(void **state)
     tip_destroy(&tf);
 }
 
+/* A rounded rod (a cylinder of radius 10 px whose front is 810 mm away and
+ * whose axis is at 820 mm, cut flat at its end): the walk's front depth is
+ * the surface the camera sees, its outline depth (tip_info.axis_mm) near
+ * the axis's. */
+static void test_the_outline_gives_a_rounded_parts_axis_depth(void **state)
+{
+    (void)state;
+    tip_finder tf;
+    tip_params p = tip_params_default();
+    assert_int_equal(tip_init(&tf, &p, W, H), MV_OK);
+    const double r = 10.0, axis = 820.0, y0 = 90.0, x0 = 20, x1 = 200;
+    for (int y = 0; y < H; y++)
+        for (int x = 0; x < W; x++) {
+            const double a = fabs(y - y0);
+            const int on = x >= x0 && x <= x1 && a <= r;
+            depth[y * W + x] = (uint16_t)lround(on ? axis - r * sqrt(1.0 - (a / r) * (a / r)) : 1000.0);
+        }
+    float u[15], v[15];
+    for (int i = 0; i < 15; i++) {
+        u[i] = (float)(60 + 3 * i);
+        v[i] = (float)(y0 - 3 + (i % 7));
+    }
+    const double dir[2] = {1, 0};
+    double tip[3];
+    tip_info info;
+    mv_image_u16 d = mv_image_u16_view(depth, W, H, W);
+    /* A step of 6 mm lets the walk reach the outline, where the surface
+     * turns by up to 4.4 mm a pixel. */
+    assert_int_equal(tip_find_info(&tf, &d, u, v, 15, dir, NULL, tip, &info), MV_OK);
+    assert_near(tip[0], x1 - 0.5 * p.band_px, 1.5);
+    assert_true(tip[2] < axis - 0.7 * r); /* the front of the band */
+    /* The outline: the sides at the axis's depth, and the flat end's
+     * column, which is the front's; the median lies within a fifth of the
+     * radius of the axis. */
+    if (!(info.axis_mm > axis - 0.2 * r - 0.5 && info.axis_mm <= axis + 0.5))
+        fail_msg("outline depth %.1f mm, front %.1f, axis %.0f", info.axis_mm, tip[2], axis);
+    tip_destroy(&tf);
+}
+
 static void test_no_depth_or_no_direction_is_no_tip(void **state)
 {
     tip_finder tf;
@@ -231,6 +270,7 @@ int main(void)
         cmocka_unit_test(test_a_region_filling_its_disc_is_walked_again_smaller),
         cmocka_unit_test(test_the_walk_says_when_it_leaked_or_ran_to_its_rim),
         cmocka_unit_test(test_an_evenly_sloping_rod_is_followed_to_its_end),
+        cmocka_unit_test(test_the_outline_gives_a_rounded_parts_axis_depth),
         cmocka_unit_test(test_no_depth_or_no_direction_is_no_tip),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
