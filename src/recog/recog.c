@@ -819,12 +819,14 @@ mv_status recog_run(recog *r, recog_result *out)
      * every fine particle around the best candidates was lost (a dark or
      * textureless part), the rest of the K would be the static scene's,
      * scoring near zero nats. With fewer than 3 left the fine stage has
-     * lost the part and the coarse stage's own ranking is used. */
-    int n_resp = responsive_count(last, n_last < r->p.top_k ? n_last : r->p.top_k, r->p.top_rel);
+     * lost the part and the coarse stage's own ranking is used (MAVRIC's
+     * nats only: Max-motion's scores are path lengths). */
+    const double rel = r->p.method == RECOG_MAVRIC ? r->p.top_rel : 0;
+    int n_resp = responsive_count(last, n_last < r->p.top_k ? n_last : r->p.top_k, rel);
     if (n_resp < 3 && last == r->fine && n_coarse > 0) {
         last = r->coarse;
         n_last = n_coarse;
-        n_resp = responsive_count(last, n_last < r->p.top_k ? n_last : r->p.top_k, r->p.top_rel);
+        n_resp = responsive_count(last, n_last < r->p.top_k ? n_last : r->p.top_k, rel);
         out->top_stage = 1;
     }
     if (n_resp >= 1 && n_resp < n_last)

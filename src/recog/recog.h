@@ -87,7 +87,7 @@ typedef struct {
     double top_rel;            /* the top K keep only particles scoring at least this fraction of the
                                   stage's best; with fewer than 3 such fine particles, the coarse
                                   stage's are used (0.5; the shipped scenes' 15th scores 0.91-0.97 of
-                                  the best; 0: the plain top K) */
+                                  the best; 0: the plain top K; MAVRIC only) */
     double mrcp_trim;          /* top-K particles farther from their median (last frame) than
                                   mrcp_trim times the median such distance (at least 3 px) are
                                   left out of the MRCP (3; 0: the paper's plain mean) */
