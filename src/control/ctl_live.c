@@ -429,11 +429,11 @@ void ctl_live_get(const ctl_live *lm, double S[3], int *n_points)
 
 int ctl_live_seeded(const ctl_live *lm) { return lm && lm->seeded; }
 
-int ctl_live_tip_offset(const ctl_live *lm, double off[3])
+int ctl_live_tip_walked(const ctl_live *lm, double off[3])
 {
     if (!lm || !lm->tip.on)
         return 0;
-    memcpy(off, lm->tip.offset, sizeof lm->tip.offset);
+    memcpy(off, lm->tip.walked, sizeof lm->tip.walked);
     return 1;
 }
 

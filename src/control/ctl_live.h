@@ -66,9 +66,12 @@ mv_status ctl_live_track(ctl_live *lm, const uint8_t *grey, const uint16_t *dept
 void ctl_live_get(const ctl_live *lm, double S[3], int *n_points);
 int ctl_live_seeded(const ctl_live *lm);
 
-/* The tip's offset from the points' S* in use (u px, v px, depth mm);
- * returns 0 (and leaves off alone) when S* is their mean, without a tip. */
-int ctl_live_tip_offset(const ctl_live *lm, double off[3]);
+/* The tip's offset from the points' S* (u px, v px, depth mm) as the walks
+ * ended, before the gate that keeps a leaking walk out of S* (the median of
+ * the last CTL_TIP_HISTORY walks): a tool change shows in it as a jump that
+ * stays, where the offset in use holds on to the old tip. Returns 0 (and
+ * leaves off alone) when S* is the points' mean, without a tip. */
+int ctl_live_tip_walked(const ctl_live *lm, double off[3]);
 
 /* 1: the tip's offset is held as it is until 0 or the next seed. */
 void ctl_live_hold_tip(ctl_live *lm, int hold);

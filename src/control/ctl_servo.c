@@ -250,7 +250,7 @@ static int watch_change(ctl_servo *sr, const double *action, const double *S, co
         pv += c->jac.J[c->d + j] * action[j];
     }
     double off[3];
-    const int tip = ctl_live_tip_offset(sr->live, off);
+    const int tip = ctl_live_tip_walked(sr->live, off);
     return ctl_change_step(&sr->change, hypot(pu, pv), hypot(S[0] - S_prev[0], S[1] - S_prev[1]), tip, off);
 }
 

@@ -34,17 +34,36 @@ void ctl_tip_seed(ctl_tip *t, const mv_image_u16 *depth, const float *u, const f
     if (tip_find(&t->finder, depth, u, v, n, dir, 0, tip, NULL) != MV_OK)
         return;
     for (int k = 0; k < 3; k++)
-        t->offset[k] = t->hist[0][k] = tip[k] - S_points[k];
-    t->n_hist = t->next_hist = 1;
+        t->offset[k] = t->hist[0][k] = t->walked[k] = t->walked_hist[0][k] = tip[k] - S_points[k];
+    t->n_hist = t->next_hist = t->n_walked = t->next_walked = 1;
     t->radius_px = fmin(fmax(1.5 * hypot(t->offset[0], t->offset[1]) + TIP_RADIUS_MARGIN_PX, 2 * TIP_RADIUS_MARGIN_PX),
                         t->finder.p.radius_px);
     memcpy(S, tip, sizeof tip);
     t->on = 1;
 }
 
+/* off: tip - S_points joins the ring hist (n, next), and med becomes the
+ * ring's per-axis median. */
+static void push_median(double hist[][3], int *n, int *next, const double tip[3], const double S_points[3],
+                        double med[3])
+{
+    for (int k = 0; k < 3; k++)
+        hist[*next][k] = tip[k] - S_points[k];
+    *next = (*next + 1) % CTL_TIP_HISTORY;
+    if (*n < CTL_TIP_HISTORY)
+        (*n)++;
+    for (int k = 0; k < 3; k++) {
+        double x[CTL_TIP_HISTORY];
+        for (int j = 0; j < *n; j++)
+            x[j] = hist[j][k];
+        med[k] = mv_median_sort(x, *n);
+    }
+}
+
 /* The walk on this frame's depth along the offset in use: its tip less
  * S_points joins the history, and the offset in use becomes the history's
- * median. Nothing changes when there is no tip. */
+ * median. Nothing changes when there is no tip. The walk as it ended also
+ * joins the ungated history (t->walked). */
 static void walk_offset(ctl_tip *t, const mv_image_u16 *depth, const float *u, const float *v, int n,
                         const double S_points[3], const double *pred, double gate_px)
 {
@@ -53,21 +72,14 @@ static void walk_offset(ctl_tip *t, const mv_image_u16 *depth, const float *u, c
         if (!pred)
             return;
         memcpy(tip, pred, sizeof tip);
-    } else if (pred && hypot(tip[0] - pred[0], tip[1] - pred[1]) > gate_px) {
-        memcpy(tip, pred, sizeof tip); /* the walk ran elsewhere: the carried tip instead */
-        t->rejected++;
+    } else {
+        push_median(t->walked_hist, &t->n_walked, &t->next_walked, tip, S_points, t->walked);
+        if (pred && hypot(tip[0] - pred[0], tip[1] - pred[1]) > gate_px) {
+            memcpy(tip, pred, sizeof tip); /* the walk ran elsewhere: the carried tip instead */
+            t->rejected++;
+        }
     }
-    for (int k = 0; k < 3; k++)
-        t->hist[t->next_hist][k] = tip[k] - S_points[k];
-    t->next_hist = (t->next_hist + 1) % CTL_TIP_HISTORY;
-    if (t->n_hist < CTL_TIP_HISTORY)
-        t->n_hist++;
-    for (int k = 0; k < 3; k++) {
-        double x[CTL_TIP_HISTORY];
-        for (int j = 0; j < t->n_hist; j++)
-            x[j] = t->hist[j][k];
-        t->offset[k] = mv_median_sort(x, t->n_hist);
-    }
+    push_median(t->hist, &t->n_hist, &t->next_hist, tip, S_points, t->offset);
 }
 
 void ctl_tip_place(ctl_tip *t, const mv_image_u16 *depth, const float *u, const float *v, int n,

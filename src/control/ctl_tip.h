@@ -23,6 +23,12 @@ typedef struct {
     int n_hist, next_hist;
     double hist[CTL_TIP_HISTORY][3];
     double offset[3];        /* the median offset in use (u px, v px, depth mm) */
+    /* The same median over the walks as they ended, before any gate
+     * (ctl_tip_place_gated): what a tool change shows in, as a jump that
+     * stays (control/ctl_change.h). Equal to offset when nothing is gated. */
+    double walked_hist[CTL_TIP_HISTORY][3];
+    int n_walked, next_walked;
+    double walked[3];
     double radius_px;        /* the live walk's radius (ctl_tip.c says why) */
     int rejected;            /* walks not taken by ctl_tip_place_gated since the seed */
 } ctl_tip;
