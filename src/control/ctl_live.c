@@ -450,3 +450,8 @@ void ctl_live_lose_point(ctl_live *lm, int i)
         lm->ts.n_alive--;
     }
 }
+
+int ctl_live_alive(const ctl_live *lm, int i)
+{
+    return lm && i >= 0 && i < lm->ts.n && lm->ts.alive[i];
+}

@@ -78,5 +78,8 @@ void ctl_live_hold_tip(ctl_live *lm, int hold);
 
 /* Marks point i as lost (a depth jump, or a test's occlusion). */
 void ctl_live_lose_point(ctl_live *lm, int i);
+/* 1 when point i (in the order ctl_live_seed was given them) is still
+ * tracked; 0 when it was lost or dropped, or i is out of range. */
+int ctl_live_alive(const ctl_live *lm, int i);
 
 #endif

@@ -160,6 +160,11 @@ mv_status ctl_servo_measure(ctl_servo *sr, const ctl_cell *cell, double S[3], in
     return s;
 }
 
+int ctl_servo_point_alive(const ctl_servo *sr, int i)
+{
+    return sr && !sr->fn && ctl_live_alive(sr->live, i);
+}
+
 void ctl_servo_last(const ctl_servo *sr, double S[3], int *n_points)
 {
     if (!sr->fn) {

@@ -90,6 +90,9 @@ void ctl_servo_set_source(ctl_servo *sr, ctl_measure_fn fn, void *ctx);
 mv_status ctl_servo_measure(ctl_servo *sr, const ctl_cell *cell, double S[3], int *n_points);
 /* The last measurement (after seed or measure). */
 void ctl_servo_last(const ctl_servo *sr, double S[3], int *n_points);
+/* MAVRIC's source: 1 when seeded point i is still among those S* is the
+ * mean of (ctl_live_alive); 0 with another source. */
+int ctl_servo_point_alive(const ctl_servo *sr, int i);
 
 /* Servo S* to G (m values) from the current frame, which must have been
  * measured. step_fn (may be NULL) sees every new frame. goal_index only

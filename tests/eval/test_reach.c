@@ -93,13 +93,22 @@ static void test_that_the_return_brings_the_arm_back_within_deadband_and_backlas
     assert_true(n >= tp.servo.min_points);
     assert_int_equal(t->recognitions, 1);
     /* Back at the start pose, the points tracked through exploration and
-     * the return are where recognition saw them on frame 0 (S* is their
-     * mean: tip_extend 0), within the servos' play. */
+     * the return are where recognition saw them on frame 0 (S* is the mean
+     * of those still tracked: tip_extend 0), within the servos' play. The
+     * live points' rigid-motion check may have dropped some: their frame-0
+     * places are left out of the mean too. */
     double u0 = 0, v0 = 0;
-    for (int i = 0; i < t->n_top; i++) {
-        u0 += t->u0[i] / t->n_top;
-        v0 += t->v0[i] / t->n_top;
-    }
+    int alive = 0;
+    for (int i = 0; i < t->n_top; i++)
+        if (ctl_servo_point_alive(t->sr, i)) {
+            u0 += t->u0[i];
+            v0 += t->v0[i];
+            alive++;
+        }
+    assert_int_equal(alive, n);
+    u0 /= alive;
+    v0 /= alive;
+    print_message("back at the start: S* %.2f px from the frame-0 mean of %d points\n", hypot(S[0] - u0, S[1] - v0), alive);
     assert_true(hypot(S[0] - u0, S[1] - v0) < 3.0);
     /* Sequence: the next goal keeps the live points; no recognition. */
     assert_int_equal(ctl_task_carry_on(t, &rig.cell), MV_OK);
