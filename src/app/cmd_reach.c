@@ -26,6 +26,25 @@ static void print_events(const mv_rig *rig, const ctl_task *t)
     printf("]");
 }
 
+/* ,"steps":[...],"ends":[...],"final_err_px":[...] of the goals' results. */
+static void print_outcomes(const ctl_goal_result *res, int n)
+{
+    printf(",\"steps\":[");
+    for (int k = 0; k < n; k++)
+        printf("%s%d", k ? "," : "", res[k].steps);
+    printf("],\"ends\":[");
+    for (int k = 0; k < n; k++) {
+        printf(k ? "," : "");
+        json_string(stdout, ctl_end_str(res[k].end));
+    }
+    printf("],\"final_err_px\":[");
+    for (int k = 0; k < n; k++) {
+        printf(k ? "," : "");
+        json_number(stdout, res[k].err_px);
+    }
+    printf("]");
+}
+
 static void print_json(const mv_rig *rig, const char *method, const ctl_task *t, ctl_between between,
                        const eval_reach_result *r)
 {
@@ -36,25 +55,10 @@ static void print_json(const mv_rig *rig, const char *method, const ctl_task *t,
     json_number(stdout, r->median_error_cm);
     printf(",\"etr\":");
     json_number(stdout, r->etr);
-    printf(",\"errors_cm\":[");
-    for (int k = 0; k < r->n; k++) {
-        printf(k ? "," : "");
-        json_number(stdout, r->error_cm[k]);
-    }
-    printf("],\"steps\":[");
-    for (int k = 0; k < r->n; k++)
-        printf("%s%d", k ? "," : "", r->res[k].steps);
-    printf("],\"ends\":[");
-    for (int k = 0; k < r->n; k++) {
-        printf(k ? "," : "");
-        json_string(stdout, ctl_end_str(r->res[k].end));
-    }
-    printf("],\"final_err_px\":[");
-    for (int k = 0; k < r->n; k++) {
-        printf(k ? "," : "");
-        json_number(stdout, r->res[k].err_px);
-    }
-    printf("],\"recognitions\":%d,\"recog_ee_error_cm\":", t->recognitions);
+    printf(",\"errors_cm\":");
+    json_numbers(stdout, r->error_cm, r->n);
+    print_outcomes(r->res, r->n);
+    printf(",\"recognitions\":%d,\"recog_ee_error_cm\":", t->recognitions);
     json_number(stdout, r->have_recog ? r->recog.ee_error_cm : NAN);
     printf(",\"eta\":%g,\"out\":", t->p.servo.servo.eta);
     json_string(stdout, rig->run_dir);
@@ -62,12 +66,8 @@ static void print_json(const mv_rig *rig, const char *method, const ctl_task *t,
     printf(",\"between\":\"%s\",\"return_steps\":[", ctl_between_str(between));
     for (int k = 0; k < r->n; k++)
         printf("%s%d", k ? "," : "", r->return_steps[k]);
-    printf("],\"start_error_cm\":[");
-    for (int k = 0; k < r->n; k++) {
-        printf(k ? "," : "");
-        json_number(stdout, r->start_error_cm[k]);
-    }
-    printf("]");
+    printf("],\"start_error_cm\":");
+    json_numbers(stdout, r->start_error_cm, r->n);
     if (t->p.servo.detect_change || rig->sc.tool_change_at_step > 0)
         print_events(rig, t);
     printf(",\"ms\":%.1f}\n", r->ms);
@@ -97,30 +97,12 @@ static void print_point_json(const mv_rig *rig, const char *point, const ctl_tas
     json_number(stdout, r->median_error_cm);
     printf(",\"etr\":");
     json_number(stdout, r->etr);
-    printf(",\"errors_cm\":[");
-    for (int k = 0; k < r->n; k++) {
-        printf(k ? "," : "");
-        json_number(stdout, r->error_cm[k]);
-    }
-    printf("],\"goal_dist_cm\":[");
-    for (int k = 0; k < r->n; k++) {
-        printf(k ? "," : "");
-        json_number(stdout, r->goal_dist_cm[k]);
-    }
-    printf("],\"steps\":[");
-    for (int k = 0; k < r->n; k++)
-        printf("%s%d", k ? "," : "", r->res[k].steps);
-    printf("],\"ends\":[");
-    for (int k = 0; k < r->n; k++) {
-        printf(k ? "," : "");
-        json_string(stdout, ctl_end_str(r->res[k].end));
-    }
-    printf("],\"final_err_px\":[");
-    for (int k = 0; k < r->n; k++) {
-        printf(k ? "," : "");
-        json_number(stdout, r->res[k].err_px);
-    }
-    printf("],\"recognitions\":%d,\"eta\":%g,\"between\":\"reset\",\"out\":", t->recognitions,
+    printf(",\"errors_cm\":");
+    json_numbers(stdout, r->error_cm, r->n);
+    printf(",\"goal_dist_cm\":");
+    json_numbers(stdout, r->goal_dist_cm, r->n);
+    print_outcomes(r->res, r->n);
+    printf(",\"recognitions\":%d,\"eta\":%g,\"between\":\"reset\",\"out\":", t->recognitions,
            t->p.servo.servo.eta);
     json_string(stdout, rig->run_dir);
     if (t->p.servo.detect_change || rig->sc.tool_change_at_step > 0)

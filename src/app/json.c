@@ -24,3 +24,14 @@ void json_number(FILE *out, double x)
     else
         fputs("null", out);
 }
+
+void json_numbers(FILE *out, const double *x, int n)
+{
+    fputc('[', out);
+    for (int k = 0; k < n; k++) {
+        if (k)
+            fputc(',', out);
+        json_number(out, x[k]);
+    }
+    fputc(']', out);
+}
