@@ -1,5 +1,7 @@
 #include "app/scenario.h"
 
+#include "common/mv_textline.h"
+
 #include <errno.h>
 #include <ini.h>
 #include <math.h>
@@ -114,41 +116,15 @@ typedef struct {
     mv_scenario *sc;
     int explore_seed_given;
     char why[256];   /* the first error; ini_parse returns its line */
-    FILE *f;
-    int line;        /* physical lines read so far */
-    int binary_line; /* the first line with a byte no text has, or 0 */
-    int read_errno;  /* why reading failed (a directory, an I/O error), or 0 */
+    mv_textline in;  /* the file, read refusing binary bytes; its line count */
     int keys;        /* key = value lines read */
 } load_ctx;
 
 /* inih's line reader (fgets) stops at a NUL byte without a word, so a binary
- * file (a NUL, then garbage) read as an empty, valid scenario: this one reads
- * like fgets but ends the file at the first NUL or control byte (other than
- * tab, CR and LF) and says where, so that it is refused naming file:line. */
-static char *read_text_line(char *str, int num, void *stream)
-{
-    load_ctx *ctx = stream;
-    int n = 0, c = 0;
-    if (ctx->binary_line || num < 2)
-        return NULL;
-    while (n < num - 1 && (c = getc(ctx->f)) != EOF) {
-        if (c < 0x20 && c != '\t' && c != '\r' && c != '\n') {
-            ctx->binary_line = ctx->line + 1;
-            return NULL;
-        }
-        str[n++] = (char)c;
-        if (c == '\n')
-            break;
-    }
-    if (c == EOF && ferror(ctx->f))
-        ctx->read_errno = errno ? errno : EIO;
-    if (n == 0)
-        return NULL;
-    str[n] = '\0';
-    if (c == '\n' || c == EOF)
-        ctx->line++;
-    return str;
-}
+ * file (a NUL, then garbage) read as an empty, valid scenario: this one
+ * (common/mv_textline.h) ends the file at the first NUL or control byte and
+ * says where, so that it is refused naming file:line. */
+static char *read_text_line(char *str, int num, void *stream) { return mv_textline_read(str, num, stream); }
 
 static int parse_doubles(const char *v, double *out, int n, double lo, double hi, char *why, size_t wlen)
 {
@@ -298,22 +274,22 @@ mv_status scenario_load(const char *path, mv_scenario *sc, char *err, int err_le
         snprintf(err, (size_t)err_len, "%s: cannot open: %s", path, strerror(errno));
         return MV_ERR_IO;
     }
-    load_ctx ctx = {.sc = sc, .f = f};
-    int line = ini_parse_stream(read_text_line, &ctx, on_key, &ctx);
+    load_ctx ctx = {.sc = sc, .in = {.f = f}};
+    int line = ini_parse_stream(read_text_line, &ctx.in, on_key, &ctx);
     fclose(f);
-    if (line == 0 && ctx.binary_line) {
+    if (line == 0 && ctx.in.binary_line) {
         snprintf(err, (size_t)err_len, "%s:%d: not a text file (a NUL or control byte): a scenario is an INI text",
-                 path, ctx.binary_line);
+                 path, ctx.in.binary_line);
         return MV_ERR_ARG;
     }
-    if (line == 0 && ctx.read_errno) {
-        snprintf(err, (size_t)err_len, "%s: cannot read: %s", path, strerror(ctx.read_errno));
+    if (line == 0 && ctx.in.read_errno) {
+        snprintf(err, (size_t)err_len, "%s: cannot read: %s", path, strerror(ctx.in.read_errno));
         return MV_ERR_IO;
     }
     /* An empty file (a failed copy, the wrong file) is not "all defaults". */
     if (line == 0 && ctx.keys == 0) {
         snprintf(err, (size_t)err_len, "%s:%d: no key = value in the file: a scenario sets at least one key "
-                 "(scenarios/README.md)", path, ctx.line > 0 ? ctx.line : 1);
+                 "(scenarios/README.md)", path, ctx.in.line > 0 ? ctx.in.line : 1);
         return MV_ERR_ARG;
     }
     if (line == 0 && !ctx.explore_seed_given)
