@@ -15,6 +15,7 @@
 #include <dirent.h>
 
 #include "../drivers/emu_bus.h"
+#include "hil_servos.h"
 #include "cmd_run.h"
 #include "test_telemetry_util.h"
 #include "app/commands.h"
@@ -28,49 +29,13 @@ static const char *const hil_ini = "/tmp/mavric-hil-widowx.ini";
 
 typedef struct {
     sim_world *world;
-    dxl_hw_config hw;
-    double goal_rad[SIM_ARM_JOINTS];
+    hil_servos servos;
     double now_s;
-    unsigned long goals_seen;
 } hil_state;
 
 static hil_state hil;
 /* Watches the bus of the next run (installed after rig_open resets it). */
 static emu_packet_fn hil_packet_fn;
-
-/* The shipped arm description, on the emulated port. */
-static void write_hil_ini(void)
-{
-    FILE *in = fopen("hardware/widowx.ini", "r");
-    FILE *out = fopen(hil_ini, "w");
-    assert_non_null(in);
-    assert_non_null(out);
-    char line[512];
-    while (fgets(line, sizeof line, in))
-        fputs(strncmp(line, "port", 4) == 0 ? "port = /dev/emu0\n" : line, out);
-    fclose(in);
-    fclose(out);
-}
-
-static const dxl_joint_cfg *joint_by_id(int id)
-{
-    for (int i = 0; i < hil.hw.n_joints; i++)
-        if (hil.hw.joints[i].id == id)
-            return &hil.hw.joints[i];
-    return NULL;
-}
-
-/* A goal written to servo `id`: the joint of the same index in the sim arm. */
-static void on_goal(void *ctx, int id, uint32_t goal_tick)
-{
-    (void)ctx;
-    const dxl_joint_cfg *j = joint_by_id(id);
-    int k = (int)(j - hil.hw.joints);
-    if (j && j->control && k < SIM_ARM_JOINTS) {
-        hil.goal_rad[k] = dxl_joint_tick_to_rad(j, goal_tick);
-        hil.goals_seen++;
-    }
-}
 
 static double hil_now(void *ctx) { return ((hil_state *)ctx)->now_s; }
 
@@ -85,24 +50,10 @@ static void hil_sleep(void *ctx, double dt)
     int dof = sim_arm_dof(h->world, 0);
     sim_get_joints(h->world, 0, q);
     for (int k = 0; k < dof; k++)
-        v[k] = (h->goal_rad[k] - q[k]) / dt;
+        v[k] = (h->servos.goal_rad[k] - q[k]) / dt;
     sim_set_velocity(h->world, 0, v);
     sim_step(h->world, dt);
     h->now_s += dt;
-}
-
-/* The emulated bus with every servo of the arm description at pose q. */
-static void emu_arm(const double *q)
-{
-    assert_int_equal(dxl_config_load(hil_ini, &hil.hw, NULL, 0), MV_OK);
-    emu_bus_reset(hil.hw.protocol, hil.hw.bridge == DXL_BRIDGE_ARBOTIX ? EMU_ARBOTIX : EMU_DIRECT);
-    for (int i = 0; i < hil.hw.n_joints; i++) {
-        const dxl_joint_cfg *j = &hil.hw.joints[i];
-        double rad = j->control && i < SIM_ARM_JOINTS ? q[i] : 0.0;
-        if (i < SIM_ARM_JOINTS)
-            hil.goal_rad[i] = rad;
-        emu_bus_add(j->id, j->model->name, (uint32_t)lround(dxl_joint_rad_to_tick(j, rad)));
-    }
 }
 
 /* Overrides the program's no-op: the emulated servos start where the
@@ -114,8 +65,7 @@ void rig_hil_hook(struct sim_world *world, mv_robot_config *rc, mv_camera_config
     hil.now_s = 0;
     double q[SIM_ARM_JOINTS];
     sim_get_joints(world, 0, q);
-    emu_arm(q);
-    emu_bus_on_goal(on_goal, NULL);
+    hil_servos_start(&hil.servos, hil_ini, q);
     emu_bus_on_packet(hil_packet_fn, NULL);
     rc->hardware_ini = hil_ini;
     rc->now_s = hil_now;
@@ -123,43 +73,19 @@ void rig_hil_hook(struct sim_world *world, mv_robot_config *rc, mv_camera_config
     rc->clock_ctx = &hil;
 }
 
-/* Runs a registered command in this process; its stdout goes to `out`. */
-static int run_command(char *out, size_t out_len, int argc, char **argv)
-{
-    const mv_command *c = __start_mv_commands;
-    while (c < __stop_mv_commands && strcmp(c->name, argv[0]))
-        c++;
-    assert_true(c < __stop_mv_commands);
-    char path[] = "/tmp/mavric-hil-out-XXXXXX";
-    int fd = mkstemp(path);
-    fflush(stdout);
-    int saved = dup(1);
-    dup2(fd, 1);
-    int status = c->run(argc, argv);
-    fflush(stdout);
-    dup2(saved, 1);
-    close(saved);
-    lseek(fd, 0, SEEK_SET);
-    ssize_t n = read(fd, out, out_len - 1);
-    out[n > 0 ? n : 0] = '\0';
-    close(fd);
-    unlink(path);
-    return status;
-}
-
 static void test_that_recognize_finds_the_end_effector_through_the_dynamixel_driver(void **state)
 {
-    write_hil_ini();
+    hil_write_widowx_ini(hil_ini);
     char out[16384];
     char *argv[] = {"recognize", "--scenario", "scenarios/default.ini", "--steps", "40", "--hardware",
                     (char *)hil_ini, "--no-log", "--no-pictures", "--out", "/tmp/mavric-hil-recog", "--json"};
-    int status = run_command(out, sizeof out, (int)(sizeof argv / sizeof *argv), argv);
+    int status = hil_run_command(out, sizeof out, NULL, 0, (int)(sizeof argv / sizeof *argv), argv);
     if (status != 0)
         fail_msg("recognize exit %d: %s", status, out);
     /* The driver really moved the arm: every step sent goals on the bus. */
     emu_stats st = emu_bus_stats();
     assert_true(st.sync_writes >= 40 * 5);
-    assert_true(hil.goals_seen > 0);
+    assert_true(hil.servos.goals_seen > 0);
     assert_true(hil.now_s >= 40 * 0.2 - 1e-6);
     /* The MRCP lands on the end-effector region of the arm the driver moved. */
     if (!strstr(out, "\"region_hit\":true"))
@@ -168,12 +94,12 @@ static void test_that_recognize_finds_the_end_effector_through_the_dynamixel_dri
 
 static void test_that_reach_servoes_through_the_dynamixel_driver(void **state)
 {
-    write_hil_ini();
+    hil_write_widowx_ini(hil_ini);
     char out[16384];
     char *argv[] = {"reach", "--scenario", "scenarios/default.ini", "--explore-steps", "40", "--goals", "2",
                     "--max-steps", "80", "--hardware", (char *)hil_ini, "--no-log", "--quiet",
                     "--out", "/tmp/mavric-hil-reach", "--json"};
-    int status = run_command(out, sizeof out, (int)(sizeof argv / sizeof *argv), argv);
+    int status = hil_run_command(out, sizeof out, NULL, 0, (int)(sizeof argv / sizeof *argv), argv);
     if (status != 0)
         fail_msg("reach exit %d: %s", status, out);
     /* Every goal was reached in the image through the driver, and the 3-D
@@ -187,20 +113,20 @@ static void test_that_reach_servoes_through_the_dynamixel_driver(void **state)
 
 static void test_that_servo_check_reports_every_servo_and_a_missing_one(void **state)
 {
-    write_hil_ini();
+    hil_write_widowx_ini(hil_ini);
     double q[SIM_ARM_JOINTS] = {0.1, -0.2, 0.3, 0, 0};
-    emu_arm(q);
+    hil_servos_start(&hil.servos, hil_ini, q);
     char out[16384];
     char *argv[] = {"servo-check", "--hardware", (char *)hil_ini, "--json"};
-    int status = run_command(out, sizeof out, 4, argv);
+    int status = hil_run_command(out, sizeof out, NULL, 0, 4, argv);
     if (status != 0)
         fail_msg("servo-check exit %d: %s", status, out);
-    for (int i = 0; i < hil.hw.n_joints; i++)
-        if (!strstr(out, hil.hw.joints[i].name))
-            fail_msg("no line for %s in: %s", hil.hw.joints[i].name, out);
+    for (int i = 0; i < hil.servos.hw.n_joints; i++)
+        if (!strstr(out, hil.servos.hw.joints[i].name))
+            fail_msg("no line for %s in: %s", hil.servos.hw.joints[i].name, out);
     unsigned long writes_before = emu_bus_stats().sync_writes;
-    emu_bus_servo(hil.hw.joints[2].id)->silent = 1;
-    status = run_command(out, sizeof out, 4, argv);
+    emu_bus_servo(hil.servos.hw.joints[2].id)->silent = 1;
+    status = hil_run_command(out, sizeof out, NULL, 0, 4, argv);
     assert_int_equal(status, 1);
     assert_int_equal(emu_bus_stats().sync_writes, writes_before); /* it moved nothing */
 }
@@ -224,8 +150,8 @@ static void watch_packets(void *ctx, int id, int inst)
     if (inst != DXL_INST_SYNC_WRITE)
         return;
     sync_seen++;
-    if (memcmp(last_goals, hil.goal_rad, sizeof last_goals)) {
-        memcpy(last_goals, hil.goal_rad, sizeof last_goals);
+    if (memcmp(last_goals, hil.servos.goal_rad, sizeof last_goals)) {
+        memcpy(last_goals, hil.servos.goal_rad, sizeof last_goals);
         last_move_at = sync_seen;
     }
     if (sync_seen == INJECT_AT && inject_fn)
@@ -237,7 +163,7 @@ static void inject_checksum(void) { emu_bus_corrupt_replies(-1); }
 static void inject_wrong_id(void) { emu_bus_wrong_id_replies(-1); }
 static void inject_truncated(void) { emu_bus_truncate_replies(-1); }
 /* Protocol 1.0 error byte, bit 5: Overload Error (e-Manual, "Status Packet"). */
-static void inject_overload(void) { emu_bus_servo(hil.hw.joints[1].id)->error = 0x20; }
+static void inject_overload(void) { emu_bus_servo(hil.servos.hw.joints[1].id)->error = 0x20; }
 
 /* Whether the log at `path` reads to its end with a MAVRIC_FAULT from
  * `source` saying `want`, and no MAVRIC_ACTION after the first MAVRIC_FAULT. */
@@ -281,7 +207,7 @@ static void expect_only_the_log(const char *dir)
 
 static void expect_bus_fault(void (*inject)(void), const char *what, const char *want)
 {
-    write_hil_ini();
+    hil_write_widowx_ini(hil_ini);
     char dir[128], log_path[256], url[300];
     tu_tmpdir(dir, sizeof dir, "hil-fault");
     assert_true(dir[0] != '\0');
@@ -297,7 +223,7 @@ static void expect_bus_fault(void (*inject)(void), const char *what, const char 
                     "--out", dir, "--json"};
     int n = (int)(sizeof argv / sizeof *argv);
     hil_packet_fn = watch_packets; /* rig_hil_hook installs it on the bus it resets */
-    int status = run_command(out, sizeof out, n, argv);
+    int status = hil_run_command(out, sizeof out, NULL, 0, n, argv);
     inject_fn = NULL;
     hil_packet_fn = NULL;
     emu_bus_on_packet(NULL, NULL);
@@ -309,7 +235,7 @@ static void expect_bus_fault(void (*inject)(void), const char *what, const char 
     assert_null(strchr(out, '{')); /* no result, not even part of one */
     /* The arm was held: the ticks of one action (step 0.2 s at tick_hz) at most
      * after the fault, then every goal write repeats the last goal. */
-    unsigned long period_ticks = (unsigned long)lround(0.2 * hil.hw.tick_hz);
+    unsigned long period_ticks = (unsigned long)lround(0.2 * hil.servos.hw.tick_hz);
     print_message("%s: fault from goal write %d; the last goal that moved was write %lu; %lu writes in all\n", what,
                   INJECT_AT, last_move_at, sync_seen);
     if (last_move_at > INJECT_AT + period_ticks)

@@ -18,6 +18,8 @@
 
 #include "../drivers/emu_bus.h"
 #include "../drivers/emu_oni.h"
+#include "cmd_run.h"
+#include "hil_servos.h"
 #include "app/commands.h"
 #include "app/rig.h"
 #include "app/scenario.h"
@@ -31,10 +33,9 @@ static const char *const cam_ini = "/tmp/mavric-hil-ni-camera.ini";
 
 typedef struct {
     sim_world *world;
-    dxl_hw_config hw;
-    double goal_rad[SIM_ARM_JOINTS];
+    hil_servos servos;
     double now_s;
-    unsigned long goals_seen, frames_rendered;
+    unsigned long frames_rendered;
     int has_depth;
 } hil_state;
 
@@ -42,16 +43,8 @@ static hil_state hil;
 
 static void write_files(int has_depth)
 {
-    FILE *in = fopen("hardware/widowx.ini", "r");
-    FILE *out = fopen(hil_ini, "w");
-    assert_non_null(in);
-    assert_non_null(out);
-    char line[512];
-    while (fgets(line, sizeof line, in))
-        fputs(strncmp(line, "port", 4) == 0 ? "port = /dev/emu0\n" : line, out);
-    fclose(in);
-    fclose(out);
-    out = fopen(cam_ini, "w");
+    hil_write_widowx_ini(hil_ini);
+    FILE *out = fopen(cam_ini, "w");
     assert_non_null(out);
     fprintf(out, "[camera]\nbackend = openni2\ndevice = emu://oni0\nwidth = 640\nheight = 480\nfps = 30\n"
                  "depth = %s\nlatency_ms = %g\n", has_depth ? "on" : "auto", LATENCY_S * 1e3);
@@ -69,26 +62,7 @@ static void new_world(void)
     assert_int_equal(scenario_load("scenarios/default.ini", &sc, err, sizeof err), MV_OK);
     assert_int_equal(sim_create(&sc.sim, &hil.world), MV_OK);
     hil.now_s = 0;
-    hil.goals_seen = hil.frames_rendered = 0;
-}
-
-static const dxl_joint_cfg *joint_by_id(int id)
-{
-    for (int i = 0; i < hil.hw.n_joints; i++)
-        if (hil.hw.joints[i].id == id)
-            return &hil.hw.joints[i];
-    return NULL;
-}
-
-static void on_goal(void *ctx, int id, uint32_t goal_tick)
-{
-    (void)ctx;
-    const dxl_joint_cfg *j = joint_by_id(id);
-    int k = j ? (int)(j - hil.hw.joints) : -1;
-    if (j && j->control && k < SIM_ARM_JOINTS) {
-        hil.goal_rad[k] = dxl_joint_tick_to_rad(j, goal_tick);
-        hil.goals_seen++;
-    }
+    hil.servos.goals_seen = hil.frames_rendered = 0;
 }
 
 static double hil_now(void *ctx) { return ((hil_state *)ctx)->now_s; }
@@ -110,7 +84,7 @@ static void hil_sleep(void *ctx, double dt)
             int dof = sim_arm_dof(h->world, 0);
             sim_get_joints(h->world, 0, q);
             for (int k = 0; k < dof; k++)
-                v[k] = (h->goal_rad[k] - q[k]) / (end - h->now_s);
+                v[k] = (h->servos.goal_rad[k] - q[k]) / (end - h->now_s);
             sim_set_velocity(h->world, 0, v);
             sim_step(h->world, t - h->now_s);
             h->now_s = t;
@@ -134,19 +108,6 @@ static void render(void *ctx, double capture_s, int index, uint8_t *rgb, uint16_
     h->frames_rendered++;
     if (index % 25 == 24)
         emu_oni_lose_frames(1);
-}
-
-static void emu_arm(const double *q)
-{
-    assert_int_equal(dxl_config_load(hil_ini, &hil.hw, NULL, 0), MV_OK);
-    emu_bus_reset(hil.hw.protocol, hil.hw.bridge == DXL_BRIDGE_ARBOTIX ? EMU_ARBOTIX : EMU_DIRECT);
-    for (int i = 0; i < hil.hw.n_joints; i++) {
-        const dxl_joint_cfg *j = &hil.hw.joints[i];
-        double rad = j->control && i < SIM_ARM_JOINTS ? q[i] : 0.0;
-        if (i < SIM_ARM_JOINTS)
-            hil.goal_rad[i] = rad;
-        emu_bus_add(j->id, j->model->name, (uint32_t)lround(dxl_joint_rad_to_tick(j, rad)));
-    }
 }
 
 static void emu_camera(int refuse_open)
@@ -176,66 +137,13 @@ void rig_hil_hook(struct sim_world *world, mv_robot_config *rc, mv_camera_config
     assert_null(world);
     double q[SIM_ARM_JOINTS];
     sim_get_joints(hil.world, 0, q);
-    emu_arm(q);
-    emu_bus_on_goal(on_goal, NULL);
+    hil_servos_start(&hil.servos, hil_ini, q);
     emu_camera(g_refuse_camera);
     rc->now_s = hil_now;
     rc->sleep_s = hil_sleep;
     rc->clock_ctx = &hil;
     cc->now_s = hil_now;
     cc->clock_ctx = &hil;
-}
-
-/* Runs a registered command in this process; stdout and stderr go to out/err. */
-static int run_command(char *out, size_t out_len, char *err, size_t err_len, int argc, char **argv)
-{
-    const mv_command *c = __start_mv_commands;
-    while (c < __stop_mv_commands && strcmp(c->name, argv[0]))
-        c++;
-    assert_true(c < __stop_mv_commands);
-    char po[] = "/tmp/mavric-hil-ni-out-XXXXXX", pe[] = "/tmp/mavric-hil-ni-err-XXXXXX";
-    int fo = mkstemp(po), fe = mkstemp(pe);
-    fflush(stdout);
-    fflush(stderr);
-    int so = dup(1), se = dup(2);
-    dup2(fo, 1);
-    dup2(fe, 2);
-    int status = c->run(argc, argv);
-    fflush(stdout);
-    fflush(stderr);
-    dup2(so, 1);
-    dup2(se, 2);
-    close(so);
-    close(se);
-    char *bufs[2] = {out, err};
-    size_t lens[2] = {out_len, err_len};
-    int fds[2] = {fo, fe};
-    for (int i = 0; i < 2; i++) {
-        lseek(fds[i], 0, SEEK_SET);
-        ssize_t n = read(fds[i], bufs[i], lens[i] - 1);
-        bufs[i][n > 0 ? n : 0] = '\0';
-        close(fds[i]);
-    }
-    unlink(po);
-    unlink(pe);
-    return status;
-}
-
-static double json_field(const char *json, const char *key)
-{
-    char pat[64];
-    snprintf(pat, sizeof pat, "\"%s\":", key);
-    const char *p = strstr(json, pat);
-    if (!p)
-        fail_msg("no %s in %s", key, json);
-    p += strlen(pat);
-    if (*p == '[') /* the first of a list */
-        p++;
-    char *end;
-    double x = strtod(p, &end);
-    if (end == p)
-        fail_msg("%s is not a number in %s", key, json);
-    return x;
 }
 
 /* The MRCP the command printed, on the last frame, against the labels of
@@ -264,12 +172,12 @@ static void test_that_recognize_runs_on_the_real_cell_with_no_scenario(void **st
     new_world();
     char *argv[] = {"recognize", "--hardware", (char *)hil_ini, "--camera", (char *)cam_ini, "--steps", "40",
                     "--no-log", "--no-pictures", "--out", "/tmp/mavric-hil-ni-recog", "--json"};
-    int status = run_command(g_out, sizeof g_out, g_err, sizeof g_err, (int)(sizeof argv / sizeof *argv), argv);
+    int status = hil_run_command(g_out, sizeof g_out, g_err, sizeof g_err, (int)(sizeof argv / sizeof *argv), argv);
     if (status != 0)
         fail_msg("recognize exit %d: %s\n%s", status, g_out, g_err);
     /* Both drivers really carried the run. */
     assert_true(emu_bus_stats().sync_writes >= 40 * 5);
-    assert_true(hil.goals_seen > 0);
+    assert_true(hil.servos.goals_seen > 0);
     assert_true(hil.frames_rendered >= 40 * 6); /* 0.2 s steps at 30 fps */
     /* The latency made frames stale that were refused, and lost ones were
      * counted; the MRCP still lands on the end-effector. */
@@ -301,7 +209,7 @@ static void test_that_reach_gets_to_a_3d_and_an_image_goal_on_the_real_cell(void
         char *argv[] = {"reach", "--hardware", (char *)hil_ini, "--camera", (char *)cam_ini, "--goal", goal,
                         "--explore-steps", "40", "--max-steps", "100", "--no-log", "--quiet", "--out",
                         "/tmp/mavric-hil-ni-reach", "--json"};
-        int status = run_command(g_out, sizeof g_out, g_err, sizeof g_err, (int)(sizeof argv / sizeof *argv), argv);
+        int status = hil_run_command(g_out, sizeof g_out, g_err, sizeof g_err, (int)(sizeof argv / sizeof *argv), argv);
         if (status != 0)
             fail_msg("reach --goal %s (depth %d) exit %d: %s\n%s", goal, depth, status, g_out, g_err);
         assert_near(json_field(g_out, "etr"), 1.0, 1e-9);
@@ -336,7 +244,7 @@ static void test_that_a_3d_goal_without_depth_is_refused_before_moving(void **st
     fclose(out);
     char *argv[] = {"reach", "--hardware", (char *)hil_ini, "--camera", (char *)cam_ini, "--goal", "320,240,600",
                     "--no-log", "--out", "/tmp/mavric-hil-ni-reach3"};
-    int status = run_command(g_out, sizeof g_out, g_err, sizeof g_err, (int)(sizeof argv / sizeof *argv), argv);
+    int status = hil_run_command(g_out, sizeof g_out, g_err, sizeof g_err, (int)(sizeof argv / sizeof *argv), argv);
     assert_int_equal(status, 2);
     if (!strstr(g_err, "3-D goal and the camera gives no depth"))
         fail_msg("%s", g_err);
@@ -345,7 +253,7 @@ static void test_that_a_3d_goal_without_depth_is_refused_before_moving(void **st
     double q[SIM_ARM_JOINTS];
     sim_get_joints(hil.world, 0, q);
     for (int k = 0; k < sim_arm_dof(hil.world, 0); k++)
-        assert_near(q[k], hil.goal_rad[k], 1e-3); /* held: 0.06 degrees */
+        assert_near(q[k], hil.servos.goal_rad[k], 1e-3); /* held: 0.06 degrees */
 }
 
 static void test_that_a_missing_port_or_camera_is_exit_2_naming_it(void **state)
@@ -363,21 +271,21 @@ static void test_that_a_missing_port_or_camera_is_exit_2_naming_it(void **state)
     fclose(in);
     fclose(out);
     argv[2] = moved;
-    int status = run_command(g_out, sizeof g_out, g_err, sizeof g_err, (int)(sizeof argv / sizeof *argv), argv);
+    int status = hil_run_command(g_out, sizeof g_out, g_err, sizeof g_err, (int)(sizeof argv / sizeof *argv), argv);
     assert_int_equal(status, 2);
     if (!strstr(g_err, "/dev/ttyUSB7"))
         fail_msg("the message does not name the port: %s", g_err);
     /* No scenario and simulator flags: refused, naming them. */
     char *sc[] = {"recognize", "--scenario", "scenarios/default.ini", "--hardware", (char *)hil_ini, "--no-log"};
-    assert_int_equal(run_command(g_out, sizeof g_out, g_err, sizeof g_err, 6, sc), 2);
+    assert_int_equal(hil_run_command(g_out, sizeof g_out, g_err, sizeof g_err, 6, sc), 2);
     assert_non_null(strstr(g_err, "--scenario describes a simulated cell"));
     char *goals[] = {"reach", "--hardware", (char *)hil_ini, "--camera", (char *)cam_ini, "--goals", "3", "--no-log"};
-    assert_int_equal(run_command(g_out, sizeof g_out, g_err, sizeof g_err, 8, goals), 2);
+    assert_int_equal(hil_run_command(g_out, sizeof g_out, g_err, sizeof g_err, 8, goals), 2);
     assert_non_null(strstr(g_err, "--goals needs the simulator"));
     /* camera-check on a device that is not plugged in. */
     g_refuse_camera = 1;
     char *cc[] = {"camera-check", "--camera", (char *)cam_ini, "--out", "/tmp/mavric-hil-ni-cc"};
-    status = run_command(g_out, sizeof g_out, g_err, sizeof g_err, 5, cc);
+    status = hil_run_command(g_out, sizeof g_out, g_err, sizeof g_err, 5, cc);
     g_refuse_camera = 0;
     assert_int_equal(status, 2);
     if (!strstr(g_err, "emu://oni0"))
@@ -390,7 +298,7 @@ static void test_that_camera_check_reports_rate_depth_and_latency(void **state)
     new_world();
     char *argv[] = {"camera-check", "--camera", (char *)cam_ini, "--hardware", (char *)hil_ini, "--frames", "50",
                     "--out", "/tmp/mavric-hil-ni-cc", "--json"};
-    int status = run_command(g_out, sizeof g_out, g_err, sizeof g_err, (int)(sizeof argv / sizeof *argv), argv);
+    int status = hil_run_command(g_out, sizeof g_out, g_err, sizeof g_err, (int)(sizeof argv / sizeof *argv), argv);
     if (status != 0)
         fail_msg("camera-check exit %d: %s\n%s", status, g_out, g_err);
     /* 30 fps from the capture stamps, lost frames included in the count. */
@@ -416,9 +324,9 @@ static void test_that_servo_check_offers_reboot_only_where_it_exists(void **stat
     write_files(1);
     new_world();
     double q[SIM_ARM_JOINTS] = {0};
-    emu_arm(q);
+    hil_servos_start(&hil.servos, hil_ini, q);
     char *argv[] = {"servo-check", "--hardware", (char *)hil_ini, "--reboot", "3"};
-    int status = run_command(g_out, sizeof g_out, g_err, sizeof g_err, 5, argv);
+    int status = hil_run_command(g_out, sizeof g_out, g_err, sizeof g_err, 5, argv);
     /* The WidowX is protocol 1.0 behind an ArbotiX-M: no REBOOT there. */
     assert_int_equal(status, 2);
     assert_non_null(strstr(g_err, "REBOOT is a protocol 2.0 instruction"));

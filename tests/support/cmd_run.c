@@ -44,5 +44,12 @@ double json_field(const char *json, const char *key)
     const char *p = strstr(json, pat);
     if (!p)
         fail_msg("no \"%s\" in %.300s", key, json);
-    return strtod(p + strlen(pat), NULL);
+    p += strlen(pat);
+    if (*p == '[') /* the first of a list */
+        p++;
+    char *end;
+    double x = strtod(p, &end);
+    if (end == p)
+        fail_msg("\"%s\" is not a number in %.300s", key, json);
+    return x;
 }

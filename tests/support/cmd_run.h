@@ -11,7 +11,8 @@ typedef struct {
 /* Runs "$MAVRIC_BIN <args>" (MAVRIC_BIN defaults to build/mavric) through
  * the shell; args must be shell-safe. */
 void cmd_run(cmd_result *r, const char *args);
-/* The number after "key": in a one-line JSON object; fails the test when absent. */
+/* The number after "key": in a one-line JSON object (the first, if it is a
+ * list); fails the test when absent or not a number. */
 double json_field(const char *json, const char *key);
 /* The binary's path. */
 const char *cmd_bin(void);
