@@ -9,15 +9,12 @@
  * for a run interrupted by SIGINT (exit 130). */
 #include "mv_test.h"
 
-#include <arpa/inet.h>
 #include <dirent.h>
-#include <netinet/in.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/resource.h>
-#include <sys/socket.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -149,23 +146,11 @@ static void test_that_a_log_past_the_file_size_limit_stops_the_arm_and_ends_whol
     expect_no_temporaries(r.run);
 }
 
-/* A loopback port nobody listens on: bound, then closed. */
-static int closed_loopback_port(void)
-{
-    int fd = socket(AF_INET, SOCK_STREAM, 0);
-    struct sockaddr_in a = {.sin_family = AF_INET, .sin_addr.s_addr = htonl(INADDR_LOOPBACK)};
-    socklen_t len = sizeof a;
-    assert_int_equal(bind(fd, (struct sockaddr *)&a, sizeof a), 0);
-    assert_int_equal(getsockname(fd, (struct sockaddr *)&a, &len), 0);
-    close(fd);
-    return ntohs(a.sin_port);
-}
-
 /* LCM's TCP provider with no server: every publish is refused. */
 static void test_that_an_lcm_sink_that_refuses_every_message_stops_the_arm(void **state)
 {
     char args[400];
-    snprintf(args, sizeof args, REACH " --lcm-url tcpq://127.0.0.1:%d", closed_loopback_port());
+    snprintf(args, sizeof args, REACH " --lcm-url tcpq://127.0.0.1:%d", tu_closed_loopback_port());
     run r;
     mavric(&r, "refused", 0, args);
     assert_int_equal(r.status, 1);

@@ -7,9 +7,6 @@
 
 #include <lcm/lcm.h>
 #include <math.h>
-#include <arpa/inet.h>
-#include <netinet/in.h>
-#include <sys/socket.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -294,25 +291,13 @@ static void test_that_a_full_disk_neither_stops_nor_slows_a_control_loop(void **
     assert_true(total < 1.0 * 1.1);
 }
 
-/* A loopback port nobody listens on: bound, then closed. */
-static int closed_loopback_port(void)
-{
-    int fd = socket(AF_INET, SOCK_STREAM, 0);
-    struct sockaddr_in a = {.sin_family = AF_INET, .sin_addr.s_addr = htonl(INADDR_LOOPBACK)};
-    socklen_t len = sizeof a;
-    assert_int_equal(bind(fd, (struct sockaddr *)&a, sizeof a), 0);
-    assert_int_equal(getsockname(fd, (struct sockaddr *)&a, &len), 0);
-    close(fd);
-    return ntohs(a.sin_port);
-}
-
 /* An unreachable LCM URL: LCM's TCP provider on a loopback port with no
  * server. Every publish is refused; the loop keeps its rate because the
  * publisher thread, not the loop, meets the sink; the losses are counted. */
 static void test_that_an_unreachable_lcm_url_neither_stops_nor_slows_a_control_loop(void **state)
 {
     char url[64];
-    snprintf(url, sizeof url, "tcpq://127.0.0.1:%d", closed_loopback_port());
+    snprintf(url, sizeof url, "tcpq://127.0.0.1:%d", tu_closed_loopback_port());
     mv_telemetry *t;
     assert_int_equal(telemetry_open(url, &t), MV_OK);
     double p90, total;

@@ -4,9 +4,12 @@
 #ifndef MV_TEST_TELEMETRY_UTIL_H
 #define MV_TEST_TELEMETRY_UTIL_H
 
+#include <arpa/inet.h>
+#include <netinet/in.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/socket.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -94,6 +97,18 @@ static inline int tu_file_has(const char *path, const char *needle)
     int ok = s && strstr(s, needle) != NULL;
     free(s);
     return ok;
+}
+
+/* A loopback TCP port nobody listens on: bound, then closed. */
+static inline int tu_closed_loopback_port(void)
+{
+    int fd = socket(AF_INET, SOCK_STREAM, 0);
+    struct sockaddr_in a = {.sin_family = AF_INET, .sin_addr.s_addr = htonl(INADDR_LOOPBACK)};
+    socklen_t len = sizeof a;
+    assert_int_equal(bind(fd, (struct sockaddr *)&a, sizeof a), 0);
+    assert_int_equal(getsockname(fd, (struct sockaddr *)&a, &len), 0);
+    close(fd);
+    return ntohs(a.sin_port);
 }
 
 #endif
