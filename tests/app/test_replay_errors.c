@@ -137,23 +137,43 @@ static void test_that_a_log_of_other_message_types_is_refused_by_fingerprint(voi
     expect_refused(variant("foreign.lcm", foreign_action), "on MAVRIC_ACTION", "another version of the message types");
 }
 
+/* Writes `path`: the run info `ri` first (when given), then the events of
+ * the good log that `keep` keeps. */
+typedef int (*keep_fn)(const lcm_eventlog_event_t *e, void *ctx);
+static void rewrite_good_log(const char *path, const mavric_run_info_t *ri, keep_fn keep, void *ctx)
+{
+    lcm_eventlog_t *in = lcm_eventlog_create(good, "r"), *out = lcm_eventlog_create(path, "w");
+    assert_non_null(in);
+    assert_non_null(out);
+    if (ri) {
+        int size = mavric_run_info_t_encoded_size(ri);
+        char *buf = malloc((size_t)size);
+        assert_true(mavric_run_info_t_encode(buf, 0, size, ri) == size);
+        lcm_eventlog_event_t e = {.timestamp = 1, .channellen = 15, .datalen = size, .channel = "MAVRIC_RUN_INFO",
+                                  .data = buf};
+        assert_int_equal(lcm_eventlog_write_event(out, &e), 0);
+        free(buf);
+    }
+    lcm_eventlog_event_t *e;
+    while ((e = lcm_eventlog_read_next_event(in))) {
+        if (keep(e, ctx))
+            assert_int_equal(lcm_eventlog_write_event(out, e), 0);
+        lcm_eventlog_free_event(e);
+    }
+    lcm_eventlog_destroy(in);
+    lcm_eventlog_destroy(out);
+}
+
+/* Keeps the events not on channel ctx. */
+static int other_channels(const lcm_eventlog_event_t *e, void *ctx) { return strcmp(e->channel, ctx) != 0; }
+
 static void test_that_a_log_without_frames_or_actions_says_what_is_missing(void **state)
 {
     expect_refused(noframes, "record the run with --log-frames", NULL);
     /* the good log without its MAVRIC_ACTION events */
     char path[300], err[400];
     snprintf(path, sizeof path, "%s/noactions.lcm", dir);
-    lcm_eventlog_t *in = lcm_eventlog_create(good, "r"), *out = lcm_eventlog_create(path, "w");
-    assert_non_null(in);
-    assert_non_null(out);
-    lcm_eventlog_event_t *e;
-    while ((e = lcm_eventlog_read_next_event(in))) {
-        if (strcmp(e->channel, "MAVRIC_ACTION") != 0)
-            assert_int_equal(lcm_eventlog_write_event(out, e), 0);
-        lcm_eventlog_free_event(e);
-    }
-    lcm_eventlog_destroy(in);
-    lcm_eventlog_destroy(out);
+    rewrite_good_log(path, NULL, other_channels, "MAVRIC_ACTION");
     snprintf(err, sizeof err, "%s: has no MAVRIC_ACTION", path);
     expect_refused(path, err, NULL);
 }
@@ -168,6 +188,15 @@ static void test_that_impossible_lengths_inside_a_message_are_refused(void **sta
     expect_refused(variant("longstr.lcm", long_string), "the phase_t message does not decode (corrupt)", NULL);
 }
 
+/* Keeps the events up to the third frame, without its action or any phase. */
+static int first_three_frames(const lcm_eventlog_event_t *e, void *ctx)
+{
+    int *greys = ctx;
+    *greys += !strcmp(e->channel, "MAVRIC_GREY");
+    return *greys <= 3 && strcmp(e->channel, "MAVRIC_PHASE") != 0 &&
+           !(*greys == 3 && !strcmp(e->channel, "MAVRIC_ACTION"));
+}
+
 /* A run info announcing 6 steps, then only the first 3 frames of them. */
 static void test_that_an_exploration_cut_short_is_refused(void **state)
 {
@@ -177,24 +206,8 @@ static void test_that_an_exploration_cut_short_is_refused(void **state)
     mavric_run_info_t info = {.command = "render", .argc = 2, .argv = argv, .scenario_path = "scenarios/default.ini",
                               .scenario_ini = "", .seed = 1, .width = 640, .height = 480, .dof = 5,
                               .explore_steps = 6, .explore_step_s = 0.2, .log_frames = 1};
-    int size = mavric_run_info_t_encoded_size(&info);
-    char *buf = malloc((size_t)size);
-    assert_true(mavric_run_info_t_encode(buf, 0, size, &info) == size);
-    lcm_eventlog_t *in = lcm_eventlog_create(good, "r"), *out = lcm_eventlog_create(path, "w");
-    lcm_eventlog_event_t ri = {.timestamp = 1, .channellen = 15, .datalen = size, .channel = "MAVRIC_RUN_INFO",
-                               .data = buf};
-    assert_int_equal(lcm_eventlog_write_event(out, &ri), 0);
-    lcm_eventlog_event_t *e;
     int greys = 0;
-    while ((e = lcm_eventlog_read_next_event(in))) {
-        greys += !strcmp(e->channel, "MAVRIC_GREY");
-        if (greys <= 3 && strcmp(e->channel, "MAVRIC_PHASE") != 0 && !(greys == 3 && !strcmp(e->channel, "MAVRIC_ACTION")))
-            assert_int_equal(lcm_eventlog_write_event(out, e), 0);
-        lcm_eventlog_free_event(e);
-    }
-    lcm_eventlog_destroy(in);
-    lcm_eventlog_destroy(out);
-    free(buf);
+    rewrite_good_log(path, &info, first_three_frames, &greys);
     expect_refused(path, "has 3 of the 7 exploration frames its run info announces", "cut short");
 }
 
@@ -223,22 +236,7 @@ static void refuse_recorded_value(const char *name, const char *value)
                               .scenario_path = "scenarios/default.ini", .scenario_ini = "", .seed = 1, .width = 640,
                               .height = 480, .dof = 5, .explore_steps = 6, .explore_step_s = 0.2, .log_frames = 1,
                               .nparams = n, .param_names = names, .param_values = values};
-    int size = mavric_run_info_t_encoded_size(&info);
-    char *buf = malloc((size_t)size);
-    assert_true(mavric_run_info_t_encode(buf, 0, size, &info) == size);
-    lcm_eventlog_t *in = lcm_eventlog_create(good, "r"), *out = lcm_eventlog_create(path, "w");
-    lcm_eventlog_event_t ri = {.timestamp = 1, .channellen = 15, .datalen = size, .channel = "MAVRIC_RUN_INFO",
-                               .data = buf};
-    assert_int_equal(lcm_eventlog_write_event(out, &ri), 0);
-    lcm_eventlog_event_t *e;
-    while ((e = lcm_eventlog_read_next_event(in))) {
-        if (strcmp(e->channel, "MAVRIC_RUN_INFO") != 0)
-            assert_int_equal(lcm_eventlog_write_event(out, e), 0);
-        lcm_eventlog_free_event(e);
-    }
-    lcm_eventlog_destroy(in);
-    lcm_eventlog_destroy(out);
-    free(buf);
+    rewrite_good_log(path, &info, other_channels, "MAVRIC_RUN_INFO");
     char needle[120];
     snprintf(needle, sizeof needle, "recorded parameter %s = '%s' is not a finite number", name, value);
     expect_refused(path, needle, path);
