@@ -73,15 +73,28 @@ static void print_json(const mv_rig *rig, const char *method, const ctl_task *t,
     printf(",\"ms\":%.1f}\n", r->ms);
 }
 
+/* The 3-D error needs the goal's place in the world, which a goal given
+ * with --goal/--goals-from does not have: those rows say "-" there, and
+ * the summary gives the image error instead. */
 static void print_table(const char *method, const eval_reach_result *r)
 {
-    printf("goal  az_deg  el_deg   goal_u   goal_v  goal_mm  steps  end            error_cm\n");
-    for (int k = 0; k < r->n; k++)
-        printf("%4d  %6.0f  %6.0f  %7.1f  %7.1f  %7.1f  %5d  %-13s  %8.2f\n", k, r->goal[k].az_deg,
-               r->goal[k].el_deg, r->goal[k].cam[0], r->goal[k].cam[1], r->goal[k].cam[2], r->res[k].steps,
-               ctl_end_str(r->res[k].end), r->error_cm[k]);
-    printf("%s: median error %.2f cm, ETR %.2f (%d goals)\n", method, r->median_error_cm,
-           r->etr, r->n);
+    double px[EVAL_MAX_GOALS];
+    printf("goal  az_deg  el_deg   goal_u   goal_v  goal_mm  steps  end            error_cm  err_px\n");
+    for (int k = 0; k < r->n; k++) {
+        printf("%4d  %6.0f  %6.0f  %7.1f  %7.1f  %7.1f  %5d  %-13s", k, r->goal[k].az_deg, r->goal[k].el_deg,
+               r->goal[k].cam[0], r->goal[k].cam[1], r->goal[k].cam[2], r->res[k].steps, ctl_end_str(r->res[k].end));
+        if (isfinite(r->error_cm[k]))
+            printf("  %8.2f", r->error_cm[k]);
+        else
+            printf("  %8s", "-");
+        printf("  %6.1f\n", r->res[k].err_px);
+        px[k] = r->res[k].err_px;
+    }
+    if (isfinite(r->median_error_cm))
+        printf("%s: median error %.2f cm, ETR %.2f (%d goals)\n", method, r->median_error_cm, r->etr, r->n);
+    else
+        printf("%s: median image error %.1f px, ETR %.2f (%d goals)\n", method, eval_median(px, r->n), r->etr,
+               r->n);
 }
 
 /* --point link:N or U,V: the goals are poses the point reached in the

@@ -122,9 +122,12 @@ mv_status eval_reach(ctl_task *t, ctl_cell *cell, eval_world *w, const eval_reac
         sim_point ee;
         if (w->sim && !o->has_goal && eval_world_ee(w, &ee) == MV_OK)
             r->error_cm[k] = dist_cm(ee.world, g->world);
-        if (t->p.progress)
+        if (t->p.progress && isfinite(r->error_cm[k]))
             fprintf(stderr, "reach: goal %d/%d: %s after %d steps, error %.2f cm\n", k + 1, r->n,
                     ctl_end_str(r->res[k].end), r->res[k].steps, r->error_cm[k]);
+        else if (t->p.progress) /* a given goal: where it is in the world is not known */
+            fprintf(stderr, "reach: goal %d/%d: %s after %d steps, %.1f px from it in the image\n", k + 1, r->n,
+                    ctl_end_str(r->res[k].end), r->res[k].steps, r->res[k].err_px);
     }
     int early = 0;
     for (int k = 0; k < r->n; k++)

@@ -31,6 +31,20 @@ static void test_that_a_goal_outside_the_workspace_ends_with_the_robot_stopped(v
     assert_non_null(strstr(r.err, "robot stopped"));
 }
 
+/* An image goal has no place in the world to measure a 3-D error against:
+ * the report gives the image error, never "nan cm". */
+static void test_that_an_image_goal_is_reported_in_pixels(void **state)
+{
+    cmd_result r;
+    cmd_run(&r, "reach --scenario scenarios/default.ini --method oracle --goal 300,250 --no-log "
+                "--out /tmp/mavric-test-reach-px");
+    assert_int_equal(r.status, 0);
+    if (!strstr(r.out, "median image error") || !strstr(r.err, "px from it in the image"))
+        fail_msg("no image error in: %s%s", r.out, r.err);
+    if (strstr(r.out, "nan") || strstr(r.err, "nan"))
+        fail_msg("a nan in the report: %s%s", r.out, r.err);
+}
+
 static void test_that_bad_reach_flags_name_the_flag(void **state)
 {
     cmd_result r;
@@ -85,6 +99,7 @@ int main(void)
         cmocka_unit_test(test_that_a_goal_outside_the_image_is_refused_before_moving),
         cmocka_unit_test(test_that_accepted_goals_come_from_mavric_goal_and_only_with_the_flag),
         cmocka_unit_test(test_that_a_goal_outside_the_workspace_ends_with_the_robot_stopped),
+        cmocka_unit_test(test_that_an_image_goal_is_reported_in_pixels),
         cmocka_unit_test(test_that_bad_reach_flags_name_the_flag),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
