@@ -92,15 +92,20 @@
     V(void, glUseProgram, (GLuint program), (program)) \
     V(void, glVertex3d, (GLdouble x, GLdouble y, GLdouble z), (x, y, z)) \
     V(void, glBindFramebuffer, (GLenum target, GLuint framebuffer), (target, framebuffer)) \
+    V(void, glBlitFramebuffer, (GLint srcX0, GLint srcY0, GLint srcX1, GLint srcY1, GLint dstX0, GLint dstY0, GLint dstX1, GLint dstY1, GLbitfield mask, GLenum filter), (srcX0, srcY0, srcX1, srcY1, dstX0, dstY0, dstX1, dstY1, mask, filter)) \
     V(void, glBindRenderbuffer, (GLenum target, GLuint renderbuffer), (target, renderbuffer)) \
     R(GLenum, glCheckFramebufferStatus, (GLenum target), (target)) \
     V(void, glDeleteFramebuffers, (GLsizei n, const GLuint *framebuffers), (n, framebuffers)) \
     V(void, glDeleteRenderbuffers, (GLsizei n, const GLuint *renderbuffers), (n, renderbuffers)) \
     V(void, glDepthRange, (GLclampd near_val, GLclampd far_val), (near_val, far_val)) \
+    V(void, glDrawBuffer, (GLenum mode), (mode)) \
     V(void, glFramebufferRenderbuffer, (GLenum target, GLenum attachment, GLenum renderbuffertarget, GLuint renderbuffer), (target, attachment, renderbuffertarget, renderbuffer)) \
+    V(void, glFramebufferTexture2D, (GLenum target, GLenum attachment, GLenum textarget, GLuint texture, GLint level), (target, attachment, textarget, texture, level)) \
     V(void, glFrontFace, (GLenum mode), (mode)) \
     V(void, glGenFramebuffers, (GLsizei n, GLuint *framebuffers), (n, framebuffers)) \
     V(void, glGenRenderbuffers, (GLsizei n, GLuint *renderbuffers), (n, renderbuffers)) \
+    V(void, glGetIntegerv, (GLenum pname, GLint *params), (pname, params)) \
+    V(void, glReadBuffer, (GLenum mode), (mode)) \
     V(void, glReadPixels, (GLint x, GLint y, GLsizei width, GLsizei height, GLenum format, GLenum type, GLvoid *pixels), (x, y, width, height, format, type, pixels)) \
     V(void, glRenderbufferStorage, (GLenum target, GLenum internalformat, GLsizei width, GLsizei height), (target, internalformat, width, height)) \
     V(void, glViewport, (GLint x, GLint y, GLsizei width, GLsizei height), (x, y, width, height))

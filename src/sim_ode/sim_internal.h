@@ -194,9 +194,11 @@ struct sim_world {
     GLuint tex[SIM_TEX_ALL];
     /* look = real or shadows (sim_shade.c) */
     GLuint prog, shadow_tex;
-    GLuint prog_foot;               /* the same vertex shader, alpha only: the footprint pass */
     int shadow_size;
     int shadow_done;                /* this frame's shadow map is drawn (one per frame, not per blur render) */
+    GLuint shadow_fbo, static_fbo;  /* draw into shadow_tex; hold the static scene's part of it (0: none) */
+    GLuint static_tex;
+    int static_drawn;               /* static_fbo holds the static scene's shadow depth */
     double light_view[16];          /* world -> light clip, column-major, with the [0, 1] bias */
     /* depth artefacts (sim_depthfx.c), when the profile asks for any */
     int depth_fx;
@@ -213,15 +215,14 @@ struct sim_world {
     uint64_t drop_seed;
     sim_pose *hist;                 /* SIM_HIST_LEN x SIM_MAX_ARMS x SIM_ARM_JOINTS body poses */
     const sim_pose *view[SIM_MAX_ARMS]; /* bodies to draw (NULL: ODE's, now) */
-    /* sim_render_draw's footprint pass (sim_timing.c): when set, only the
-     * pixels the arms cover at view[] or at foot_view[] are drawn; the rest
-     * keep alpha 255 (no label has it) and the colour pass skips them. */
-    int footprint;
-    const sim_pose *foot_view[SIM_MAX_ARMS];
+    int draw_only;                  /* sim_render_draw draws SIM_DRAW_ARMS or SIM_DRAW_STATIC alone (0: both) */
     long long frame_step;           /* the physics step the last frame's middle shows */
     uint16_t *acc;                  /* W*H*4 sums (rgba) of the renders a row integrates */
     GLuint blur_fbo, blur_rb[2];    /* the renders other than the middle one go here (0: to the window) */
     uint8_t *blur_rgba;             /* their box, read back: rows bottom first, box width * 4 bytes each */
+    uint32_t *blur_z;               /* and its depth (24 bits, then 8 of stencil) */
+    uint8_t *stat_rgba;             /* the box with the static scene alone */
+    uint32_t *stat_z;
     float *vig;                     /* W gain per pixel, W*H */
 };
 
@@ -262,7 +263,9 @@ mv_status sim_timing_init(sim_world *w);
 void sim_timing_destroy(sim_world *w);
 void sim_timing_record(sim_world *w);  /* after each physics step */
 mv_status sim_timing_frame(sim_world *w, sim_frame *f); /* the timed or composed frame */
-/* sim_render.c: draw the scene into the GL buffers, arms from w->view. */
+/* sim_render.c: draw the scene into the GL buffers, arms from w->view;
+ * only the arms or only the static scene when w->draw_only says so. */
+enum { SIM_DRAW_ARMS = 1, SIM_DRAW_STATIC = 2 };
 void sim_render_draw(sim_world *w);
 
 #endif

@@ -161,40 +161,10 @@ static void draw_arms(sim_world *w)
     }
 }
 
-/* The footprint pass (with the shader only: sim_timing.c asks for it when
- * w->prog_foot exists): depth 0 (nothing passes) and alpha 255 everywhere,
- * then depth 1 (as cleared) and the label's alpha wherever an arm's front
- * faces fall at either pose. The arms are drawn with the program and the
- * matrices of the colour pass, so they cover the very pixels they cover
- * there; only the window depth differs (glDepthRange). The colour pass then
- * shades the footprint as it would a cleared frame, and no fragment outside
- * it gets past the early depth test. */
-static void footprint_pass(sim_world *w)
-{
-    glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_TRUE);
-    glDepthFunc(GL_ALWAYS);
-    glDepthRange(1.0, 1.0);
-    glUseProgram(w->prog_foot);
-    draw_arms(w);
-    const sim_pose *now[SIM_MAX_ARMS];
-    memcpy(now, w->view, sizeof now);
-    memcpy(w->view, w->foot_view, sizeof now);
-    draw_arms(w);
-    memcpy(w->view, now, sizeof now);
-    glUseProgram(w->prog);
-    glDepthRange(0.0, 1.0);
-    glDepthFunc(GL_LESS);
-    glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
-}
-
 void sim_render_draw(sim_world *w)
 {
     if (w->prog)
         sim_shade_begin(w);
-    if (w->footprint) {
-        glClearColor(0, 0, 0, 1);
-        glClearDepth(0.0);
-    }
     glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
     sim_pose id;
     sim_pose_identity(&id);
@@ -202,17 +172,13 @@ void sim_render_draw(sim_world *w)
     /* Directional light fixed in the world: w = 0, transformed by the view. */
     const float light[4] = {(float)w->p.light_dir[0], (float)w->p.light_dir[1], (float)w->p.light_dir[2], 0};
     glLightfv(GL_LIGHT0, GL_POSITION, light);
-    if (w->footprint) {
-        glClearColor(0, 0, 0, 0);
-        glClearDepth(1.0);
-        footprint_pass(w);
-    }
     /* Front to back, roughly: the arms and clutter hide parts of the table,
      * and a fragment behind what is already drawn fails the depth test before
      * it is textured. */
-    draw_arms(w);
+    if (w->draw_only != SIM_DRAW_STATIC)
+        draw_arms(w);
     load(&w->cam.pose, &id);
-    for (int i = w->n_static - 1; i >= 0; i--) /* the table, stat[0], last */
+    for (int i = w->n_static - 1; i >= 0 && w->draw_only != SIM_DRAW_ARMS; i--) /* the table, stat[0], last */
         glCallList(w->stat[i].list);
     if (w->prog)
         sim_shade_end(w);

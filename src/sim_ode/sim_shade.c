@@ -8,7 +8,8 @@
  * stays in alpha: the fragment's alpha is the vertex colour's. Without
  * these options nothing here runs and the fixed pipeline draws as before.
  * The shadow map is drawn once a frame, at the first of the renders its
- * exposure integrates, and reused by the others. */
+ * exposure integrates, and reused by the others; its static part (table,
+ * clutter, wall) once for the world (see shadow_depth). */
 #define GL_GLEXT_PROTOTYPES 1
 #include "sim_ode/sim_internal.h"
 
@@ -57,12 +58,6 @@ static const char *FS =
     "  gl_FragColor = vec4(min(c, vec3(1.0)), gl_Color.a);\n"
     "}\n";
 
-/* The footprint pass (sim_render.c): the colour pass's vertex shader, so
- * that it covers the same pixels, and only the label's alpha. */
-static const char *FS_FOOT =
-    "#version 120\n"
-    "void main() { gl_FragColor = vec4(0.0, 0.0, 0.0, gl_Color.a); }\n";
-
 static mv_status compile(GLenum kind, const char *src, GLuint *out)
 {
     GLuint s = glCreateShader(kind);
@@ -78,6 +73,48 @@ static mv_status compile(GLenum kind, const char *src, GLuint *out)
     }
     *out = s;
     return MV_OK;
+}
+
+/* A depth-only framebuffer on texture tex; 0 if this Mesa cannot make one. */
+static GLuint depth_target(GLuint tex)
+{
+    GLuint fb;
+    glGenFramebuffers(1, &fb);
+    glBindFramebuffer(GL_FRAMEBUFFER, fb);
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_TEXTURE_2D, tex, 0);
+    glDrawBuffer(GL_NONE);
+    glReadBuffer(GL_NONE);
+    GLenum st = glCheckFramebufferStatus(GL_FRAMEBUFFER);
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    if (st != GL_FRAMEBUFFER_COMPLETE) {
+        glDeleteFramebuffers(1, &fb);
+        return 0;
+    }
+    return fb;
+}
+
+/* The shadow pass draws straight into the shadow map (no copy from the
+ * window), and a second texture of the same format keeps the static
+ * scene's part of it. Without framebuffer objects the pass draws
+ * everything in the window and copies its depth, as before. */
+static void shadow_targets(sim_world *w)
+{
+    const int S = w->shadow_size;
+    glGenTextures(1, &w->static_tex);
+    glBindTexture(GL_TEXTURE_2D, w->static_tex);
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_DEPTH_COMPONENT24, S, S, 0, GL_DEPTH_COMPONENT, GL_UNSIGNED_INT, NULL);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    glBindTexture(GL_TEXTURE_2D, 0);
+    w->shadow_fbo = depth_target(w->shadow_tex);
+    w->static_fbo = w->shadow_fbo ? depth_target(w->static_tex) : 0;
+    if (!w->static_fbo) {
+        if (w->shadow_fbo)
+            glDeleteFramebuffers(1, &w->shadow_fbo);
+        w->shadow_fbo = 0;
+    }
+    while (glGetError() != GL_NO_ERROR) /* a failed attempt is not an error of the set-up */
+        ;
 }
 
 mv_status sim_shade_init(sim_world *w)
@@ -98,20 +135,6 @@ mv_status sim_shade_init(sim_world *w)
     glGetProgramiv(w->prog, GL_LINK_STATUS, &ok);
     if (!ok)
         return MV_FAIL(MV_ERR_DEVICE, "shader link failed");
-    GLuint vs2, fs2;
-    if ((st = compile(GL_VERTEX_SHADER, VS, &vs2)) != MV_OK)
-        return st;
-    if ((st = compile(GL_FRAGMENT_SHADER, FS_FOOT, &fs2)) != MV_OK)
-        return st;
-    w->prog_foot = glCreateProgram();
-    glAttachShader(w->prog_foot, vs2);
-    glAttachShader(w->prog_foot, fs2);
-    glLinkProgram(w->prog_foot);
-    glDeleteShader(vs2);
-    glDeleteShader(fs2);
-    glGetProgramiv(w->prog_foot, GL_LINK_STATUS, &ok);
-    if (!ok)
-        return MV_FAIL(MV_ERR_DEVICE, "shader link failed (footprint)");
     glUseProgram(w->prog);
     glUniform1i(glGetUniformLocation(w->prog, "u_tex"), 0);
     glUniform1i(glGetUniformLocation(w->prog, "u_map"), 1);
@@ -136,6 +159,7 @@ mv_status sim_shade_init(sim_world *w)
         glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_COMPARE_MODE, GL_COMPARE_R_TO_TEXTURE);
         glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_COMPARE_FUNC, GL_LEQUAL);
         glActiveTexture(GL_TEXTURE0);
+        shadow_targets(w);
     }
     return glGetError() == GL_NO_ERROR ? MV_OK : MV_FAIL(MV_ERR_DEVICE, "GL error setting up the shader");
 }
@@ -144,12 +168,16 @@ void sim_shade_destroy(sim_world *w)
 {
     if (w->prog)
         glDeleteProgram(w->prog);
-    if (w->prog_foot)
-        glDeleteProgram(w->prog_foot);
-    w->prog_foot = 0;
+    if (w->shadow_fbo)
+        glDeleteFramebuffers(1, &w->shadow_fbo);
+    if (w->static_fbo)
+        glDeleteFramebuffers(1, &w->static_fbo);
+    if (w->static_tex)
+        glDeleteTextures(1, &w->static_tex);
     if (w->shadow_tex)
         glDeleteTextures(1, &w->shadow_tex);
-    w->prog = w->shadow_tex = 0;
+    w->prog = w->shadow_tex = w->shadow_fbo = w->static_fbo = w->static_tex = 0;
+    w->static_drawn = 0;
 }
 
 /* World -> light frame (x, y across, z along the light's travel). */
@@ -189,11 +217,11 @@ static void load(const sim_pose *view, const sim_pose *model)
     glLoadMatrixd(m);
 }
 
-static void draw_from(sim_world *w, const sim_pose *view)
+static void draw_from(sim_world *w, const sim_pose *view, int arms, int statics)
 {
     sim_pose id;
     sim_pose_identity(&id);
-    for (int a = 0; a < SIM_MAX_ARMS; a++) {
+    for (int a = 0; a < SIM_MAX_ARMS && arms; a++) {
         const sim_arm *arm = &w->arm[a];
         if (!arm->enabled)
             continue;
@@ -206,9 +234,47 @@ static void draw_from(sim_world *w, const sim_pose *view)
             glCallList(arm->list[part]);
         }
     }
+    if (!statics)
+        return;
     load(view, &id);
     for (int i = w->n_static - 1; i >= 0; i--)
         glCallList(w->stat[i].list);
+}
+
+/* The shadow pass's depth, in the light's view (viewport, projection and
+ * state set). The light, the table, the clutter and the wall never move,
+ * so their part of the map is drawn once, into static_tex; each frame
+ * copies it into the map (a blit between textures of one format and size,
+ * byte for byte) and draws only the arms over it. Depth-only with
+ * GL_LESS, each texel ends with the least depth of the fragments that fall
+ * on it, whatever their order, so the map is the one the whole scene drawn
+ * at once gives. */
+static void shadow_depth(sim_world *w, const sim_pose *lp)
+{
+    const int S = w->shadow_size;
+    if (!w->shadow_fbo) {
+        glClear(GL_DEPTH_BUFFER_BIT);
+        draw_from(w, lp, 1, 1);
+        glActiveTexture(GL_TEXTURE1);
+        glBindTexture(GL_TEXTURE_2D, w->shadow_tex);
+        glCopyTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, 0, 0, S, S);
+        glActiveTexture(GL_TEXTURE0);
+        return;
+    }
+    GLint prev = 0;
+    glGetIntegerv(GL_FRAMEBUFFER_BINDING, &prev);
+    if (!w->static_drawn) {
+        glBindFramebuffer(GL_FRAMEBUFFER, w->static_fbo);
+        glClear(GL_DEPTH_BUFFER_BIT);
+        draw_from(w, lp, 0, 1);
+        w->static_drawn = 1;
+    }
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, w->static_fbo);
+    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, w->shadow_fbo);
+    glBlitFramebuffer(0, 0, S, S, 0, 0, S, S, GL_DEPTH_BUFFER_BIT, GL_NEAREST);
+    glBindFramebuffer(GL_FRAMEBUFFER, w->shadow_fbo);
+    draw_from(w, lp, 1, 0);
+    glBindFramebuffer(GL_FRAMEBUFFER, (GLuint)prev);
 }
 
 void sim_shade_begin(sim_world *w)
@@ -245,12 +311,7 @@ void sim_shade_begin(sim_world *w)
         glDisable(GL_TEXTURE_2D);
         glEnable(GL_POLYGON_OFFSET_FILL);
         glPolygonOffset(2.0f, 8.0f);
-        glClear(GL_DEPTH_BUFFER_BIT);
-        draw_from(w, &lp);
-        glActiveTexture(GL_TEXTURE1);
-        glBindTexture(GL_TEXTURE_2D, w->shadow_tex);
-        glCopyTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, 0, 0, S, S);
-        glActiveTexture(GL_TEXTURE0);
+        shadow_depth(w, &lp);
         glDisable(GL_POLYGON_OFFSET_FILL);
         glEnable(GL_TEXTURE_2D);
         glEnable(GL_LIGHTING);

@@ -94,7 +94,10 @@ mv_status sim_timing_init(sim_world *w)
          * glFinish). Without a complete one they draw into the window. */
         if (blur_count(c) > 1) {
             w->blur_rgba = malloc(4 * n);
-            if (!w->blur_rgba)
+            w->stat_rgba = malloc(4 * n);
+            w->blur_z = malloc(n * sizeof w->blur_z[0]);
+            w->stat_z = malloc(n * sizeof w->stat_z[0]);
+            if (!w->blur_rgba || !w->stat_rgba || !w->blur_z || !w->stat_z)
                 return MV_FAIL(MV_ERR_NOMEM, "no memory for the exposure buffers");
             glGenFramebuffers(1, &w->blur_fbo);
             glGenRenderbuffers(2, w->blur_rb);
@@ -105,7 +108,7 @@ mv_status sim_timing_init(sim_world *w)
             glBindRenderbuffer(GL_RENDERBUFFER, 0);
             glBindFramebuffer(GL_FRAMEBUFFER, w->blur_fbo);
             glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, w->blur_rb[0]);
-            glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, w->blur_rb[1]);
+            glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_STENCIL_ATTACHMENT, GL_RENDERBUFFER, w->blur_rb[1]);
             GLenum st = glCheckFramebufferStatus(GL_FRAMEBUFFER);
             glBindFramebuffer(GL_FRAMEBUFFER, 0);
             if (st != GL_FRAMEBUFFER_COMPLETE || glGetError() != GL_NO_ERROR) {
@@ -148,7 +151,11 @@ void sim_timing_destroy(sim_world *w)
     free(w->acc);
     free(w->vig);
     free(w->blur_rgba); /* the framebuffer went with the GL context */
-    w->blur_rgba = NULL;
+    free(w->stat_rgba);
+    free(w->blur_z);
+    free(w->stat_z);
+    w->blur_rgba = w->stat_rgba = NULL;
+    w->blur_z = w->stat_z = NULL;
     w->blur_fbo = w->blur_rb[0] = w->blur_rb[1] = 0;
     free(w->fx_z);
     free(w->fx_mask);
@@ -227,35 +234,44 @@ static void span(uint16_t *acc, const uint8_t *rgba, int x0, int x1, int wgt, in
             acc[i] += (uint16_t)(wgt * rgba[i]);
 }
 
-/* acc += (fb's alpha is 255 ? mid : fb) over n rgba pixels: fb is a render
- * drawn with the footprint pass (255: outside the footprint, where the
- * render is the middle one). */
+/* acc += one render's pixels over n pixels, from the arms drawn alone (arm,
+ * its depth az) and the static scene drawn alone (st, sz): the static
+ * scene's pixel where it is nearer, else the arms' (their clear colour where
+ * neither drew). That is the pixel the whole scene drawn at once gives: the
+ * arms are drawn first there and a static fragment replaces them only if
+ * it passes GL_LESS, and among the static fragments the one kept is the
+ * first of the least depth either way. Depth is in the top 24 bits. */
 #ifdef TM_X86
-AVX2 static int pick_avx2(uint16_t *acc, const uint8_t *fb, const uint8_t *mid, int n)
+AVX2 static int merge_avx2(uint16_t *acc, const uint8_t *arm, const uint32_t *az, const uint8_t *st,
+                           const uint32_t *sz, int n)
 {
-    const __m128i a_mask = _mm_set1_epi32((int)0xff000000u);
     int x = 0;
-    for (; x + 4 <= n; x += 4) {
-        __m128i f = _mm_loadu_si128((const __m128i *)(fb + 4 * x));
-        __m128i m = _mm_loadu_si128((const __m128i *)(mid + 4 * x));
-        __m128i out = _mm_cmpeq_epi32(_mm_and_si128(f, a_mask), a_mask);
-        __m128i v = _mm_blendv_epi8(f, m, out);
-        __m256i sum = _mm256_add_epi16(_mm256_cvtepu8_epi16(v), _mm256_loadu_si256((const __m256i *)(acc + 4 * x)));
-        _mm256_storeu_si256((__m256i *)(acc + 4 * x), sum);
+    for (; x + 8 <= n; x += 8) {
+        __m256i za = _mm256_srli_epi32(_mm256_loadu_si256((const __m256i *)(az + x)), 8);
+        __m256i zs = _mm256_srli_epi32(_mm256_loadu_si256((const __m256i *)(sz + x)), 8);
+        __m256i nearer = _mm256_cmpgt_epi32(za, zs); /* both below 2^24: signed compare is exact */
+        __m256i v = _mm256_blendv_epi8(_mm256_loadu_si256((const __m256i *)(arm + 4 * x)),
+                                       _mm256_loadu_si256((const __m256i *)(st + 4 * x)), nearer);
+        __m256i lo = _mm256_cvtepu8_epi16(_mm256_castsi256_si128(v)),
+                hi = _mm256_cvtepu8_epi16(_mm256_extracti128_si256(v, 1));
+        uint16_t *a = acc + 4 * x;
+        _mm256_storeu_si256((__m256i *)a, _mm256_add_epi16(lo, _mm256_loadu_si256((const __m256i *)a)));
+        _mm256_storeu_si256((__m256i *)(a + 16), _mm256_add_epi16(hi, _mm256_loadu_si256((const __m256i *)(a + 16))));
     }
     return x;
 }
 #endif
 
-static void span_pick(uint16_t *acc, const uint8_t *fb, const uint8_t *mid, int n, int simd)
+static void span_merge(uint16_t *acc, const uint8_t *arm, const uint32_t *az, const uint8_t *st, const uint32_t *sz,
+                       int n, int simd)
 {
     int x = 0;
 #ifdef TM_X86
     if (simd)
-        x = pick_avx2(acc, fb, mid, n);
+        x = merge_avx2(acc, arm, az, st, sz, n);
 #endif
     for (; x < n; x++) {
-        const uint8_t *q = fb[4 * x + 3] == 255 ? mid + 4 * x : fb + 4 * x;
+        const uint8_t *q = sz[x] >> 8 < az[x] >> 8 ? st + 4 * x : arm + 4 * x;
         for (int ch = 0; ch < 4; ch++)
             acc[4 * x + ch] += q[ch];
     }
@@ -445,13 +461,22 @@ static void exposure_in_window(sim_world *w, int S, int mid, const long long *st
     }
 }
 
-/* The same sums with the middle render drawn first, in the window, and
- * each other one into the exposure framebuffer: flipped like the window
- * (bit-equal pixels), inside the box, and only where an arm is at its pose
- * or at the middle one's (the footprint pass, sim_render.c); elsewhere in
- * the box it is the middle render, pixel for pixel, since nothing else
- * moves and every render reads the same shadow map. The shadow map is
- * drawn first, at the first render's poses, as the in-window order does. */
+/* One render's box from the exposure framebuffer: colour and depth. */
+static void read_box(const int box[4], uint8_t *rgba, uint32_t *z)
+{
+    const int bw = box[2] - box[0], bh = box[3] - box[1];
+    glReadPixels(box[0], box[1], bw, bh, GL_RGBA, GL_UNSIGNED_BYTE, rgba);
+    glReadPixels(box[0], box[1], bw, bh, GL_DEPTH_STENCIL, GL_UNSIGNED_INT_24_8, z);
+}
+
+/* The same sums with the middle render drawn first, in the window, and the
+ * others in the box only, in the exposure framebuffer (flipped like the
+ * window: bit-equal pixels). Outside the box every render is the middle
+ * one, since nothing else moves and every render reads the same shadow
+ * map. Inside it the static scene is the same in every render, so it is
+ * drawn once, alone, and each other render draws only the arms; the two
+ * are merged pixel by pixel by depth (span_merge). The shadow map is drawn
+ * first, at the first render's poses, as the in-window order does. */
 static void exposure_offscreen(sim_world *w, int S, int mid, const long long *step, const uint8_t *rows,
                                const int box[4])
 {
@@ -478,26 +503,28 @@ static void exposure_offscreen(sim_world *w, int S, int mid, const long long *st
     }
     if (bw <= 0 || bh <= 0)
         return;
-    const sim_pose *mid_view[SIM_MAX_ARMS];
-    memcpy(mid_view, w->view, sizeof mid_view);
+    glEnable(GL_SCISSOR_TEST);
+    glScissor(box[0], box[1], bw, bh); /* the framebuffer's rows, drawn flipped, run top down */
+    flipped_begin(w);
+    w->draw_only = SIM_DRAW_STATIC;
+    sim_render_draw(w);
+    read_box(box, w->stat_rgba, w->stat_z);
+    w->draw_only = SIM_DRAW_ARMS;
     for (int i = 0; i < S; i++) {
         if (i == mid)
             continue;
         set_views(w, step[i]);
-        memcpy(w->foot_view, mid_view, sizeof mid_view);
-        w->footprint = w->prog_foot != 0; /* without, the whole box is drawn */
-        glEnable(GL_SCISSOR_TEST);
-        glScissor(box[0], box[1], bw, bh); /* the framebuffer's rows, drawn flipped, run top down */
-        flipped_begin(w);
         sim_render_draw(w);
-        glReadPixels(box[0], box[1], bw, bh, GL_RGBA, GL_UNSIGNED_BYTE, w->blur_rgba);
-        flipped_end(w);
-        w->footprint = 0;
+        read_box(box, w->blur_rgba, w->blur_z);
         for (int y = box[1]; y < box[3]; y++)
-            if (rows[y] >> i & 1)
-                span_pick(w->acc + 4 * ((size_t)W * y + box[0]), w->blur_rgba + 4 * (size_t)bw * (y - box[1]),
-                          w->rgba + 4 * ((size_t)W * y + box[0]), bw, w->simd);
+            if (rows[y] >> i & 1) {
+                size_t r = (size_t)bw * (size_t)(y - box[1]);
+                span_merge(w->acc + 4 * ((size_t)W * y + box[0]), w->blur_rgba + 4 * r, w->blur_z + r,
+                           w->stat_rgba + 4 * r, w->stat_z + r, bw, w->simd);
+            }
     }
+    w->draw_only = 0;
+    flipped_end(w);
     glDisable(GL_SCISSOR_TEST);
 }
 
