@@ -37,51 +37,6 @@ static inline uint64_t mix_next(uint64_t *s)
 
 static inline double uniform(uint64_t *s) { return (double)(mix_next(s) >> 11) * 0x1.0p-53; }
 
-/* Near runs narrower than min_w between two farther sides, along a line of
- * n pixels at stride `step`, lose their depth. */
-static void thin_runs(const float *z, uint8_t *m, int n, size_t step, int min_w)
-{
-    int start = -1;
-    for (int i = 1; i < n; i++) {
-        float a = z[(size_t)(i - 1) * step], b = z[(size_t)i * step];
-        int rise_to_near = b > 0 && (a == 0 || a - b > STEP_MM);
-        int fall_to_far = start >= 0 && a > 0 && (b == 0 || b - a > STEP_MM);
-        if (fall_to_far) {
-            if (i - start < min_w)
-                for (int k = start; k < i; k++)
-                    m[(size_t)k * step] |= NO_DEPTH;
-            start = -1;
-        }
-        if (rise_to_near)
-            start = i;
-    }
-}
-
-/* The same down the columns of a W x H image, a row at a time (what
- * thin_runs does along each column, with each column's run start kept in
- * start[]: the rows stay in cache). */
-static void thin_runs_columns(const float *z, uint8_t *m, int W, int H, int min_w)
-{
-    int start[MV_MAX_WIDTH];
-    for (int x = 0; x < W; x++)
-        start[x] = -1;
-    for (int i = 1; i < H; i++) {
-        const float *za = z + (size_t)(i - 1) * W, *zb = za + W;
-        for (int x = 0; x < W; x++) {
-            float a = za[x], b = zb[x];
-            int rise_to_near = b > 0 && (a == 0 || a - b > STEP_MM);
-            if (start[x] >= 0 && a > 0 && (b == 0 || b - a > STEP_MM)) {
-                if (i - start[x] < min_w)
-                    for (int k = start[x]; k < i; k++)
-                        m[(size_t)k * W + x] |= NO_DEPTH;
-                start[x] = -1;
-            }
-            if (rise_to_near)
-                start[x] = i;
-        }
-    }
-}
-
 /* A row of z-buffer words (bottom-first row zrow) into camera z in mm,
  * 0 where nothing is seen: z = A / (B - raw). Returns the pixels done; the
  * caller does the rest the portable way (same IEEE operations, same bytes). */
@@ -126,7 +81,121 @@ AVX2 static int noise_row_avx2(const float *z, const uint8_t *m, const float *dn
     }
     return x;
 }
+
+/* Which of the 8 pixels from a (with b the next ones along the line) may
+ * start or end a run: a bit set wherever a - b or b - a exceeds STEP_MM
+ * with the nearer side seen, or one side is 0 and the other not. Where a
+ * bit is clear the scalar tests (edge band, thin runs) do nothing. */
+AVX2 static inline int steps8(const float *a, const float *b)
+{
+    const __m256 zero = _mm256_setzero_ps(), st = _mm256_set1_ps(STEP_MM);
+    __m256 va = _mm256_loadu_ps(a), vb = _mm256_loadu_ps(b);
+    __m256 pa = _mm256_cmp_ps(va, zero, _CMP_GT_OQ), pb = _mm256_cmp_ps(vb, zero, _CMP_GT_OQ);
+    __m256 big = _mm256_or_ps(_mm256_cmp_ps(_mm256_sub_ps(va, vb), st, _CMP_GT_OQ),
+                              _mm256_cmp_ps(_mm256_sub_ps(vb, va), st, _CMP_GT_OQ));
+    __m256 c = _mm256_or_ps(_mm256_and_ps(big, _mm256_or_ps(pa, pb)), _mm256_xor_ps(pa, pb));
+    return _mm256_movemask_ps(c);
+}
+
+/* Flying-pixel candidates among 8 pixels at z: z > 0 and the farther of
+ * the right and lower neighbours more than STEP_MM behind. */
+AVX2 static inline int flying8(const float *z, int W)
+{
+    const __m256 zero = _mm256_setzero_ps(), st = _mm256_set1_ps(STEP_MM);
+    __m256 v = _mm256_loadu_ps(z);
+    __m256 far = _mm256_max_ps(_mm256_loadu_ps(z + 1), _mm256_loadu_ps(z + W));
+    __m256 c = _mm256_and_ps(_mm256_cmp_ps(v, zero, _CMP_GT_OQ),
+                             _mm256_cmp_ps(_mm256_sub_ps(far, v), st, _CMP_GT_OQ));
+    return _mm256_movemask_ps(c);
+}
+
+/* Dark or specular among 8 rgba pixels: grey <= DARK_GREY or >= SPECULAR_GREY. */
+AVX2 static inline int dark8(const uint8_t *q)
+{
+    __m256i v = _mm256_loadu_si256((const __m256i *)q), ff = _mm256_set1_epi32(0xff);
+    __m256i r = _mm256_and_si256(v, ff), g = _mm256_and_si256(_mm256_srli_epi32(v, 8), ff),
+            b = _mm256_and_si256(_mm256_srli_epi32(v, 16), ff);
+    __m256i grey = _mm256_add_epi32(_mm256_add_epi32(_mm256_mullo_epi32(r, _mm256_set1_epi32(77)),
+                                                     _mm256_mullo_epi32(g, _mm256_set1_epi32(150))),
+                                    _mm256_add_epi32(_mm256_mullo_epi32(b, _mm256_set1_epi32(29)),
+                                                     _mm256_set1_epi32(128)));
+    grey = _mm256_srli_epi32(grey, 8);
+    __m256i c = _mm256_or_si256(_mm256_cmpgt_epi32(_mm256_set1_epi32(DARK_GREY + 1), grey),
+                                _mm256_cmpgt_epi32(grey, _mm256_set1_epi32(SPECULAR_GREY - 1)));
+    return _mm256_movemask_ps(_mm256_castsi256_ps(c));
+}
 #endif
+
+/* The first pixel at or after x (below n) the scalar test must look at:
+ * 8 at a time with the vector test `kind` where it is there. */
+enum { CAND_STEP, CAND_FLYING, CAND_DARK };
+static inline int next_candidate(int kind, int simd, const float *z, const float *znext, const uint8_t *rgba,
+                                 int W, int x, int n)
+{
+#ifdef FX_X86
+    if (simd)
+        while (x + 8 <= n) {
+            int bits = kind == CAND_STEP     ? steps8(z + x, znext + x)
+                       : kind == CAND_FLYING ? flying8(z + x, W)
+                                             : dark8(rgba + 4 * (size_t)x);
+            if (bits)
+                return x + __builtin_ctz((unsigned)bits);
+            x += 8;
+        }
+#endif
+    return x;
+}
+
+/* Near runs narrower than min_w between two farther sides, along a row of
+ * n pixels, lose their depth. */
+static void thin_runs(const float *z, uint8_t *m, int n, int min_w, int simd)
+{
+    int start = -1;
+    for (int i = 1; i < n; i++) {
+        i = 1 + next_candidate(CAND_STEP, simd, z, z + 1, NULL, 0, i - 1, n - 1); /* pairs (i - 1, i) */
+        if (i >= n)
+            break;
+        float a = z[i - 1], b = z[i];
+        int rise_to_near = b > 0 && (a == 0 || a - b > STEP_MM);
+        int fall_to_far = start >= 0 && a > 0 && (b == 0 || b - a > STEP_MM);
+        if (fall_to_far) {
+            if (i - start < min_w)
+                for (int k = start; k < i; k++)
+                    m[k] |= NO_DEPTH;
+            start = -1;
+        }
+        if (rise_to_near)
+            start = i;
+    }
+}
+
+/* The same down the columns of a W x H image, a row at a time (what
+ * thin_runs does along each column, with each column's run start kept in
+ * start[]: the rows stay in cache). */
+static void thin_runs_columns(const float *z, uint8_t *m, int W, int H, int min_w, int simd)
+{
+    int start[MV_MAX_WIDTH];
+    for (int x = 0; x < W; x++)
+        start[x] = -1;
+    for (int i = 1; i < H; i++) {
+        const float *za = z + (size_t)(i - 1) * W, *zb = za + W;
+        for (int x = 0; x < W; x++) {
+            x = next_candidate(CAND_STEP, simd, za, zb, NULL, 0, x, W);
+            if (x >= W)
+                break;
+            float a = za[x], b = zb[x];
+            int rise_to_near = b > 0 && (a == 0 || a - b > STEP_MM);
+            if (start[x] >= 0 && a > 0 && (b == 0 || b - a > STEP_MM)) {
+                if (i - start[x] < min_w)
+                    for (int k = start[x]; k < i; k++)
+                        m[(size_t)k * W + x] |= NO_DEPTH;
+                start[x] = -1;
+            }
+            if (rise_to_near)
+                start[x] = i;
+        }
+    }
+}
 
 void sim_depth_artefacts(sim_world *w, sim_frame *fr, uint64_t seed)
 {
@@ -160,6 +229,9 @@ void sim_depth_artefacts(sim_world *w, sim_frame *fr, uint64_t seed)
         const float *zr = z + (size_t)y * W;
         uint8_t *mr = m + (size_t)y * W;
         for (int x = 0; x + 1 < W; x++) {
+            x = next_candidate(CAND_STEP, w->simd, zr, zr + 1, NULL, 0, x, W - 1);
+            if (x + 1 >= W)
+                break;
             if (edge > 0 && zr[x] > 0 && zr[x + 1] - zr[x] > STEP_MM)
                 for (int k = x + 1; k <= x + edge && k < W && zr[k] - zr[x] > STEP_MM; k++)
                     mr[k] |= NO_DEPTH;
@@ -171,14 +243,17 @@ void sim_depth_artefacts(sim_world *w, sim_frame *fr, uint64_t seed)
     int min_w = (int)ceil(c->depth_min_width_px);
     if (min_w > 1) {
         for (int y = 0; y < H; y++)
-            thin_runs(z + (size_t)y * W, m + (size_t)y * W, W, 1, min_w);
-        thin_runs_columns(z, m, W, H, min_w);
+            thin_runs(z + (size_t)y * W, m + (size_t)y * W, W, min_w, w->simd);
+        thin_runs_columns(z, m, W, H, min_w, w->simd);
     }
     /* Flying pixels: the near side of a step to the right or below takes a
      * depth between the two sides. */
     if (c->depth_flying > 0)
         for (int y = 0; y + 1 < H; y++)
             for (int x = 0; x + 1 < W; x++) {
+                x = next_candidate(CAND_FLYING, w->simd, z + (size_t)y * W, NULL, NULL, W, x, W - 1);
+                if (x + 1 >= W)
+                    break;
                 size_t i = (size_t)y * W + x;
                 float far = z[i + 1] > z[i + W] ? z[i + 1] : z[i + W];
                 if (z[i] > 0 && far - z[i] > STEP_MM && uniform(&s) < c->depth_flying) {
@@ -189,6 +264,9 @@ void sim_depth_artefacts(sim_world *w, sim_frame *fr, uint64_t seed)
     /* Dark or specular surfaces (seen in the colour the frame shows). */
     if (c->depth_dark_loss > 0)
         for (size_t i = 0; i < (size_t)W * H; i++) {
+            i = (size_t)next_candidate(CAND_DARK, w->simd, NULL, NULL, w->rgba, 0, (int)i, W * H);
+            if (i >= (size_t)W * H)
+                break;
             const uint8_t *q = w->rgba + 4 * i;
             int grey = (77 * q[0] + 150 * q[1] + 29 * q[2] + 128) >> 8;
             if ((grey <= DARK_GREY || grey >= SPECULAR_GREY) && uniform(&s) < c->depth_dark_loss)

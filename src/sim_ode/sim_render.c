@@ -182,7 +182,11 @@ void sim_render_draw(sim_world *w)
         glCallList(w->stat[i].list);
     if (w->prog)
         sim_shade_end(w);
-    glFinish();
+    /* A part drawn alone goes to the exposure framebuffer and is read back
+     * with glReadPixels, which waits for it; a glFinish there would also
+     * have OSMesa copy the whole window's colour out again. */
+    if (!w->draw_only)
+        glFinish();
 }
 
 mv_status sim_render(sim_world *w, sim_frame *f)

@@ -6,6 +6,7 @@
 
 #include <math.h>
 
+#include "sim_ode/sim_internal.h" /* w->simd, to take the portable kernels */
 #include "sim_test_util.h"
 
 static void timed(sim_params *p, double fps)
@@ -236,6 +237,42 @@ static void test_a_still_scene_is_not_blurred(void **state)
     }
 }
 
+static void test_the_vector_kernels_give_the_portable_bytes(void **state)
+{
+    /* The real camera's frame (the exposure's sums and merges, the depth
+     * artefacts, the pixel kernels) with the arm moving: the same bytes
+     * whether the vector kernels run or the portable ones, which are what
+     * a CPU without them (arm64) takes. Nothing to compare without AVX2. */
+    sim_params p;
+    sim_test_params(&p, 2);
+    p.camera.profile = SIM_CAM_SR300;
+    p.look = SIM_LOOK_REAL;
+    p.shadows = 1;
+    p.camera.depth_dark_loss = 0.5; /* many candidates for the vector pre-tests */
+    p.camera.depth_flying = 0.5;
+    sim_fixture f[2];
+    for (int k = 0; k < 2; k++) {
+        assert_int_equal(sim_fixture_open(&f[k], &p), 0);
+        f[k].w->simd = k == 0 && f[k].w->simd;
+    }
+    if (!f[0].w->simd)
+        print_message("no vector kernels here: both worlds are portable\n");
+    const double v[SIM_ARM_JOINTS] = {0.8, -0.6, 0.7, 0.9, 0.5};
+    size_t n = (size_t)f[0].width * f[0].height;
+    for (int i = 0; i < 4; i++)
+        for (int k = 0; k < 2; k++) {
+            assert_int_equal(sim_set_velocity(f[k].w, 0, v), MV_OK);
+            assert_int_equal(sim_render(f[k].w, &f[k].f), MV_OK);
+            if (k == 1) {
+                assert_memory_equal(f[0].f.rgb, f[1].f.rgb, 3 * n);
+                assert_memory_equal(f[0].f.depth_mm, f[1].f.depth_mm, 2 * n);
+                assert_memory_equal(f[0].f.label, f[1].f.label, n);
+            }
+        }
+    sim_fixture_close(&f[0]);
+    sim_fixture_close(&f[1]);
+}
+
 static double frame_mean(const sim_fixture *f)
 {
     double m = 0;
@@ -352,6 +389,7 @@ int main(void)
         cmocka_unit_test(test_exposure_blurs_a_moving_edge_by_speed_times_exposure),
         cmocka_unit_test(test_rolling_shutter_shows_lower_rows_later),
         cmocka_unit_test(test_a_still_scene_is_not_blurred),
+        cmocka_unit_test(test_the_vector_kernels_give_the_portable_bytes),
         cmocka_unit_test(test_flicker_changes_the_frame_mean),
         cmocka_unit_test(test_vignetting_darkens_the_corners),
         cmocka_unit_test(test_drops_are_counted),
