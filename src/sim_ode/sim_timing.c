@@ -278,11 +278,14 @@ static void span_merge(uint16_t *acc, const uint8_t *arm, const uint32_t *az, co
 }
 
 /* A row of the frame from its sums: rgb = clamp(acc * g * vig + 0.5, 0, 255)
- * truncated, alpha (the label) left as it is. The vector code does the same
- * IEEE operations in the same order, so the bytes are the same. */
+ * truncated, alpha (the label) left as it is; with cnt > 0 the sums are
+ * cnt times the row's own pixels (where every render is the middle one),
+ * taken from q without being stored. The vector code does the same IEEE
+ * operations in the same order, so the bytes are the same. */
 #ifdef TM_X86
-AVX2 static int compose_avx2(uint8_t *q, const uint16_t *acc, const float *vig, float g, int n)
+AVX2 static int compose_avx2(uint8_t *q, const uint16_t *acc, int cnt, const float *vig, float g, int n)
 {
+    const __m256i vcnt = _mm256_set1_epi32(cnt);
     const __m256 vg = _mm256_set1_ps(g), half = _mm256_set1_ps(0.5f), lo = _mm256_setzero_ps(),
                  hi = _mm256_set1_ps(255.0f);
     const __m256i alpha = _mm256_set1_epi32((int)0xff000000u), order = _mm256_setr_epi32(0, 4, 1, 5, 2, 6, 3, 7);
@@ -294,7 +297,9 @@ AVX2 static int compose_avx2(uint8_t *q, const uint16_t *acc, const float *vig, 
         __m256 gx = _mm256_mul_ps(vg, _mm256_loadu_ps(vig + x));
         __m256i m[4];
         for (int k = 0; k < 4; k++) { /* pixels x + 2k, x + 2k + 1 */
-            __m256 a = _mm256_cvtepi32_ps(_mm256_cvtepu16_epi32(_mm_loadu_si128((const __m128i *)(acc + 4 * x + 8 * k))));
+            __m256i sum = cnt ? _mm256_mullo_epi32(_mm256_cvtepu8_epi32(_mm_loadl_epi64((const __m128i *)(q + 4 * x + 8 * k))), vcnt)
+                              : _mm256_cvtepu16_epi32(_mm_loadu_si128((const __m128i *)(acc + 4 * x + 8 * k)));
+            __m256 a = _mm256_cvtepi32_ps(sum);
             __m256 v = _mm256_add_ps(_mm256_mul_ps(a, _mm256_permutevar8x32_ps(gx, pair[k])), half);
             m[k] = _mm256_cvttps_epi32(_mm256_min_ps(_mm256_max_ps(v, lo), hi));
         }
@@ -307,17 +312,23 @@ AVX2 static int compose_avx2(uint8_t *q, const uint16_t *acc, const float *vig, 
 }
 #endif
 
-static void compose_row(uint8_t *q, const uint16_t *acc, const float *vig, float g, int n, int simd)
+static void compose_span(uint8_t *q, const uint16_t *acc, int cnt, const float *vig, float g, int x0, int x1,
+                         int simd)
 {
-    int x = 0;
+    if (x1 <= x0)
+        return;
+    q += 4 * (size_t)x0;
+    acc += 4 * (size_t)x0;
+    vig += x0;
+    int x = 0, n = x1 - x0;
 #ifdef TM_X86
     if (simd)
-        x = compose_avx2(q, acc, vig, g, n);
+        x = compose_avx2(q, acc, cnt, vig, g, n);
 #endif
     for (; x < n; x++) {
         float gx = g * vig[x];
         for (int ch = 0; ch < 3; ch++) {
-            float v = (float)acc[4 * x + ch] * gx + 0.5f;
+            float v = (float)(cnt ? cnt * q[4 * x + ch] : acc[4 * x + ch]) * gx + 0.5f;
             q[4 * x + ch] = (uint8_t)(v > 255.0f ? 255 : v < 0.0f ? 0 : (int)v);
         }
     }
@@ -419,9 +430,12 @@ static void set_views(sim_world *w, long long step)
  * depth and labels stay): the sums of each row's renders into w->acc, the
  * others drawn inside the box only. */
 static void exposure_in_window(sim_world *w, int S, int mid, const long long *step, const uint8_t *rows,
-                               const int box[4])
+                               const int box[4], int sums[4])
 {
     const int W = w->p.camera.width, H = w->p.camera.height;
+    sums[0] = sums[1] = 0; /* every pixel's sum is in w->acc */
+    sums[2] = W;
+    sums[3] = H;
     if (!w->compose) { /* one render, taken as it is */
         set_views(w, step[mid]);
         glDisable(GL_SCISSOR_TEST);
@@ -478,9 +492,9 @@ static void read_box(const int box[4], uint8_t *rgba, uint32_t *z)
  * are merged pixel by pixel by depth (span_merge). The shadow map is drawn
  * first, at the first render's poses, as the in-window order does. */
 static void exposure_offscreen(sim_world *w, int S, int mid, const long long *step, const uint8_t *rows,
-                               const int box[4])
+                               const int box[4], int sums[4])
 {
-    const int W = w->p.camera.width, H = w->p.camera.height, bw = box[2] - box[0], bh = box[3] - box[1];
+    const int W = w->p.camera.width, bw = box[2] - box[0], bh = box[3] - box[1];
     if (w->prog && w->p.shadows) {
         set_views(w, step[0]);
         sim_shade_begin(w);
@@ -489,20 +503,15 @@ static void exposure_offscreen(sim_world *w, int S, int mid, const long long *st
     set_views(w, step[mid]);
     glDisable(GL_SCISSOR_TEST);
     sim_render_draw(w);
-    for (int y = 0; y < H; y++) {
-        const uint8_t *q = w->rgba + 4 * (size_t)W * y;
-        uint16_t *acc = w->acc + 4 * (size_t)W * y;
-        int cnt = __builtin_popcount(rows[y]);
-        if (y < box[1] || y >= box[3]) {
-            span(acc, q, 0, W, cnt, 1, w->simd);
-        } else {
-            span(acc, q, 0, box[0], cnt, 1, w->simd);
-            span(acc, q, box[0], box[2], rows[y] >> mid & 1, 1, w->simd);
-            span(acc, q, box[2], W, cnt, 1, w->simd);
-        }
-    }
+    /* Outside the box the sums are the middle render times the row's count:
+     * the composition takes them from the frame (sums[] is where w->acc
+     * holds them). */
+    for (int i = 0; i < 4; i++)
+        sums[i] = bw > 0 && bh > 0 ? box[i] : 0;
     if (bw <= 0 || bh <= 0)
         return;
+    for (int y = box[1]; y < box[3]; y++)
+        span(w->acc + 4 * (size_t)W * y, w->rgba + 4 * (size_t)W * y, box[0], box[2], rows[y] >> mid & 1, 1, w->simd);
     glEnable(GL_SCISSOR_TEST);
     glScissor(box[0], box[1], bw, bh); /* the framebuffer's rows, drawn flipped, run top down */
     flipped_begin(w);
@@ -572,10 +581,11 @@ mv_status sim_timing_frame(sim_world *w, sim_frame *f)
     if (S > 1)
         moving_box(w, step, S, box);
 
+    int sums[4];
     if (w->blur_fbo)
-        exposure_offscreen(w, S, mid, step, rows, box);
+        exposure_offscreen(w, S, mid, step, rows, box, sums);
     else
-        exposure_in_window(w, S, mid, step, rows, box);
+        exposure_in_window(w, S, mid, step, rows, box, sums);
     for (int a = 0; a < SIM_MAX_ARMS; a++)
         w->view[a] = NULL;
     if (w->compose) {
@@ -583,8 +593,16 @@ mv_status sim_timing_frame(sim_world *w, sim_frame *f)
         for (int y = 0; y < H; y++) {
             int cnt = __builtin_popcount(rows[y]);
             float g = gain / (float)cnt;
-            compose_row(w->rgba + 4 * (size_t)W * y, w->acc + 4 * (size_t)W * y, w->vig + (size_t)W * y, g, W,
-                        w->simd);
+            uint8_t *q = w->rgba + 4 * (size_t)W * y;
+            const uint16_t *acc = w->acc + 4 * (size_t)W * y;
+            const float *vig = w->vig + (size_t)W * y;
+            if (y < sums[1] || y >= sums[3]) {
+                compose_span(q, acc, cnt, vig, g, 0, W, w->simd);
+            } else {
+                compose_span(q, acc, cnt, vig, g, 0, sums[0], w->simd);
+                compose_span(q, acc, 0, vig, g, sums[0], sums[2], w->simd);
+                compose_span(q, acc, cnt, vig, g, sums[2], W, w->simd);
+            }
         }
     }
     GLint dw, dh, bytes;
