@@ -14,7 +14,10 @@
  * blur_samples renders, rolling shutter, look = real, shadows). The real
  * camera runs on its own 30 Hz clock, so each frame there also runs the
  * physics steps until the next delivery (about 7 of 5 ms), as a blocking
- * grab would; those are counted in its time. */
+ * grab would; those are counted in its time. Its figures are for the arm
+ * at rest, as they have always been measured, and then (moving_*) with a
+ * new random joint-velocity command before each frame, so that the
+ * exposure's renders differ and the blur's box spans the motion. */
 #include <stdio.h>
 #include <stdlib.h>
 #include <time.h>
@@ -106,10 +109,21 @@ int main(void)
     for (int i = 0; i < real_frames; i++)
         sim_render(w, &f);
     real = span_end(real);
+    span moving = span_start();
+    for (int i = 0; i < real_frames; i++) {
+        double v[SIM_ARM_JOINTS];
+        for (int j = 0; j < SIM_ARM_JOINTS; j++)
+            v[j] = mv_rng_range(&r, -0.3, 0.3);
+        sim_set_velocity(w, 0, v);
+        sim_render(w, &f);
+    }
+    moving = span_end(moving);
     printf("{\"bench\":\"sim_render_real\",\"fps\":%.1f,\"cpu_fps\":%.1f,\"render_cpu_ms\":%.3f,"
+           "\"moving_fps\":%.1f,\"moving_cpu_fps\":%.1f,\"moving_render_cpu_ms\":%.3f,"
            "\"blur_samples\":%d,\"exposure_ms\":%.1f,\"shadows\":1,\"look\":\"real\",\"profile\":\"sr300\","
            "\"width\":%d,\"height\":%d}\n",
            real_frames / real.wall_s, real_frames / real.cpu_s, 1e3 * real.cpu_s / real_frames,
+           real_frames / moving.wall_s, real_frames / moving.cpu_s, 1e3 * moving.cpu_s / real_frames,
            sim_get_params(w)->camera.blur_samples, sim_get_params(w)->camera.exposure_ms, p.camera.width,
            p.camera.height);
     sim_destroy(w);
