@@ -1,10 +1,11 @@
 /* The shader used when look = real or shadows = 1 (GLSL 1.20 on OSMesa's
  * compatibility context): the same ambient plus Lambert light as the fixed
  * pipeline, a Blinn-Phong highlight from each shape's material specular and
- * shininess (both per vertex; see VS), and, with shadows, a shadow map: the scene is first drawn from
- * the light (an orthographic view along light_dir over the cell) into the
- * depth buffer, copied to a depth texture, and each fragment's diffuse and
- * specular light is scaled by the filtered depth comparison. The label
+ * shininess (both per vertex; see VS), and, with shadows, a shadow map: the
+ * scene is first drawn from the light (an orthographic view along light_dir
+ * over the cell) into a depth texture (through a framebuffer object; without
+ * one, into the window's depth buffer and copied), and each fragment's
+ * diffuse and specular light is scaled by the filtered depth comparison. The label
  * stays in alpha: the fragment's alpha is the vertex colour's. Without
  * these options nothing here runs and the fixed pipeline draws as before.
  * The shadow map is drawn once a frame, at the first of the renders its
