@@ -13,6 +13,7 @@
 #include "app/rig.h"
 #include "eval/eval_oracle.h"
 #include "eval/eval_point.h"
+#include "eval/eval_pose.h"
 #include "eval/eval_reach.h"
 
 /* Why and when each self-recognition after the first began (a tool
@@ -120,6 +121,53 @@ static void print_point_table(const char *point, const eval_point_result *r)
            r->median_error_cm, r->etr, r->n);
 }
 
+/* --pose: tip and direction (eval/eval_pose.h). */
+static void print_pose_json(const mv_rig *rig, const ctl_task *t, const eval_pose_options *po,
+                            const eval_pose_result *r)
+{
+    printf("{\"command\":\"reach\",\"scenario\":");
+    json_string(stdout, rig->sc.path);
+    printf(",\"seed\":%llu,\"method\":\"mavric\",\"pose\":\"%s\",\"goals\":%d,\"median_error_cm\":",
+           (unsigned long long)rig->sc.sim.seed, po->position_only ? "position-only" : "tip+direction", r->n);
+    json_number(stdout, r->median_error_cm);
+    printf(",\"median_direction_error_deg\":");
+    json_number(stdout, r->median_direction_error_deg);
+    printf(",\"etr\":");
+    json_number(stdout, r->etr);
+    printf(",\"errors_cm\":");
+    json_numbers(stdout, r->error_cm, r->n);
+    printf(",\"direction_errors_deg\":");
+    json_numbers(stdout, r->dir_error_deg, r->n);
+    printf(",\"goal_dist_cm\":");
+    json_numbers(stdout, r->goal_dist_cm, r->n);
+    printf(",\"goal_turn_deg\":");
+    json_numbers(stdout, r->goal_turn_deg, r->n);
+    print_outcomes(r->res, r->n);
+    printf(",\"second_point\":{\"particles\":%d,\"anchored_on_arm\":%d,\"candidates\":%d,\"dist_px\":",
+           r->second.n, r->anchored_on_arm, r->second.candidates);
+    json_number(stdout, r->second.dist0_px);
+    printf(",\"length_px\":");
+    json_number(stdout, r->second.length_px);
+    printf(",\"lever_cm\":");
+    json_number(stdout, r->lever_cm);
+    printf("},\"recognitions\":%d,\"eta\":%g,\"between\":\"reset\",\"out\":", t->recognitions,
+           t->p.servo.servo.eta);
+    json_string(stdout, rig->run_dir);
+    printf(",\"ms\":%.1f}\n", r->ms);
+}
+
+static void print_pose_table(const eval_pose_options *po, const eval_pose_result *r)
+{
+    printf("goal  tip_u    tip_v  tip_mm  dist_cm  turn_deg  steps  end            tip_cm  dir_deg\n");
+    for (int k = 0; k < r->n; k++)
+        printf("%4d  %6.1f  %6.1f  %6.1f  %7.2f  %8.2f  %5d  %-13s  %6.2f  %7.2f\n", k, r->goal_tip_cam[k][0],
+               r->goal_tip_cam[k][1], r->goal_tip_cam[k][2], r->goal_dist_cm[k], r->goal_turn_deg[k], r->res[k].steps,
+               ctl_end_str(r->res[k].end), r->error_cm[k], r->dir_error_deg[k]);
+    printf("pose (%s; second point %.0f px from the tip, %d particles): median tip error %.2f cm, direction %.2f deg, "
+           "ETR %.2f (%d goals)\n", po->position_only ? "position only" : "tip and direction", r->second.dist0_px,
+           r->second.n, r->median_error_cm, r->median_direction_error_deg, r->etr, r->n);
+}
+
 /* links.png in the run directory, on the first exploration frame (grey),
  * with the point's particles in red. */
 typedef struct {
@@ -219,7 +267,8 @@ static int cmd_reach(int argc, char **argv)
     rig_options o = {0};
     const char *method = "mavric", *goal = NULL, *between = NULL, *point = "mrcp";
     int goals = 9, max_steps = 150, explore_steps = -1, json = 0, quiet = 0, tip = 1, rerecog = -1;
-    int goals_given = 0, radius_given = 0, accept = 0, detect_change = 0;
+    int goals_given = 0, radius_given = 0, accept = 0, detect_change = 0, pose = 0, position_only = 0;
+    double pose_tol = -1;
     const char *goal_url = NULL;
     double goal_wait_s = 60;
     double radius_cm = 15.0, eta = 0.0;
@@ -234,6 +283,9 @@ static int cmd_reach(int argc, char **argv)
         {"--explore-steps", ARG_INT, &explore_steps, "N", "self-recognition actions (default: the scenario's)", 0, 1000, 0},
         {"--eta", ARG_DOUBLE, &eta, "X", "servo rate eta (default 0.5)", 0.001, 2, 0},
         {"--point", ARG_STRING, &point, "P", "the point servoed: mrcp (default), link:N (the control point of discovered link N, numbered from the base 0 to the end; negative from the end: link:-1 is the last) or U,V (the particles nearest that pixel of the first frame); see links.png in the run directory", 0, 0, 0},
+        {"--pose", ARG_FLAG, &pose, 0, "servo the tool's pose: the tip and a second point along the end part, one 6-D feature vector; the goals are poses the arm reaches in the simulator; reports tip error (cm) and direction error (deg)", 0, 0, 0},
+        {"--position-only", ARG_FLAG, &position_only, 0, "with --pose: the same goals reached by the tip alone (3-D), judged the same way: the comparison", 0, 0, 0},
+        {"--pose-tol", ARG_DOUBLE, &pose_tol, "PX", "with --pose: converged when the 6-D error is at most PX (default 5)", 0, 100, 0},
         {"--detect-tool-change", ARG_FLAG, &detect_change, 0, "stop, recognise again and carry on when the servo sees the end-effector change: the live points stop responding to the actions, or the tip's offset jumps and stays (off by default)", 0, 0, 0},
         {"--tip", ARG_INT, &tip, "0|1", "1: the MRCP is the tip of the top-K particles' surface, found again on every frame (default 1); 0: their mean (the paper's)", 0, 1, 0},
         {"--rerecog", ARG_INT, &rerecog, "N", "self-recognitions per goal after the tracked points are lost (default 2)", 0, 10, 0},
@@ -271,6 +323,16 @@ static int cmd_reach(int argc, char **argv)
         return 2;
     }
     const int any_point = pspec.kind != CTL_POINT_MRCP;
+    if ((position_only || pose_tol >= 0) && !pose) {
+        fprintf(stderr, "mavric: reach: %s goes with --pose\n", position_only ? "--position-only" : "--pose-tol");
+        return 2;
+    }
+    if (pose && (any_point || oracle || goal || radius_given || accept)) {
+        fprintf(stderr, "mavric: reach: --pose servos the MRCP and a second point to poses the arm reaches in the "
+                        "simulator: not with %s\n", any_point ? "--point" : oracle ? "--method oracle" : goal ? "--goal"
+                        : radius_given ? "--radius-cm" : "--accept-goals");
+        return 2;
+    }
     if (any_point && oracle) {
         fprintf(stderr, "mavric: reach: --point %s: Oracle VS servos the true end-effector only\n", point);
         return 2;
@@ -355,6 +417,12 @@ static int cmd_reach(int argc, char **argv)
     /* The point's goal set is made by driving the simulated arm and
      * resetting it: the ideal cell only. */
     const int point_set = any_point && !ro.has_goal && !accept;
+    if (pose && (ro.between != CTL_BETWEEN_RESET || !rig.world.sim)) {
+        fprintf(stderr, "mavric: reach: --pose: its goal set is evaluated with --between reset on the simulated ideal "
+                        "cell (velocity servos)\n");
+        rig_close(&rig);
+        return 2;
+    }
     if (point_set && ro.between != CTL_BETWEEN_RESET) {
         fprintf(stderr, "mavric: reach: --point %s: its goal set is evaluated with --between reset on the simulated "
                         "ideal cell (velocity servos); give --goal U,V[,MM] otherwise\n", point);
@@ -406,6 +474,32 @@ static int cmd_reach(int argc, char **argv)
         goal_listener_close(gl);
         rig_close(&rig);
         return st;
+    }
+    if (pose) {
+        eval_pose_options po;
+        eval_pose_options_default(&po);
+        po.goals = goals;
+        po.seed = rig.sc.sim.seed;
+        po.position_only = position_only;
+        if (pose_tol >= 0)
+            po.pose.tol_px = pose_tol;
+        eval_pose_result pr;
+        if (s == MV_OK)
+            s = eval_pose(t, &rig.cell, &rig.world, &po, &pr);
+        int status = 0;
+        if (s != MV_OK) {
+            fprintf(stderr, "mavric: reach: --pose: stopped: %s (robot stopped)\n", mv_status_str(s));
+            status = 1;
+        } else {
+            if (!json || !quiet)
+                print_pose_table(&po, &pr);
+            if (json)
+                print_pose_json(&rig, t, &po, &pr);
+        }
+        telemetry_phase(rig.tel, rig_time_s(&rig), "done", status ? "fault" : "ok");
+        ctl_task_destroy(t);
+        rig_close(&rig);
+        return status;
     }
     if (point_set) {
         eval_point_options po;

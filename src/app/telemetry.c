@@ -21,7 +21,7 @@
 #include "app/telemetry_queue.h"
 #include "common/mv_limits.h"
 
-enum { TEL_MAX_FEATURES = 3 }; /* u, v, depth: servo_step_t.m */
+enum { TEL_MAX_FEATURES = 6 }; /* u, v, depth, or two such points (reach --pose): servo_step_t.m */
 
 /* The ring between the control loop and the publisher thread: room for
  * about 35 frames of 640x480 grey and depth with --log-frames. */
@@ -272,7 +272,7 @@ void telemetry_servo_step(mv_telemetry *t, double time_s, const telemetry_servo 
 {
     if (!t || !t->q || !s || s->m < 1 || s->m > TEL_MAX_FEATURES || s->dof < 1 || s->dof > MV_MAX_DOF)
         return;
-    /* LCM wants J as row pointers; m <= 3 rows live on the stack. */
+    /* LCM wants J as row pointers; m <= 6 rows live on the stack. */
     double zeros[MV_MAX_DOF] = {0};
     double *rows[TEL_MAX_FEATURES];
     for (int i = 0; i < s->m; i++)

@@ -27,7 +27,9 @@
 #define CTL_POINT_MIN_PARTICLES 3
 #define CTL_POINT_MAX_LINKS 64
 
-typedef enum { CTL_POINT_MRCP = 0, CTL_POINT_LINK = 1, CTL_POINT_PIXEL = 2 } ctl_point_kind;
+/* CTL_POINT_POSE is no --point: it names the 6-D steps of reach --pose
+ * (control/ctl_pose.h) in the telemetry. */
+typedef enum { CTL_POINT_MRCP = 0, CTL_POINT_LINK = 1, CTL_POINT_PIXEL = 2, CTL_POINT_POSE = 3 } ctl_point_kind;
 
 typedef struct {
     ctl_point_kind kind;

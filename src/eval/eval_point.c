@@ -46,7 +46,7 @@ static double dist_cm(const double *a, const double *b)
  * so when the pixel itself does not show the driven arm, the nearest pixel
  * within EVAL_BODY_RADIUS_PX that does (as eval_recog counts body points);
  * else what the pixel shows. */
-static mv_status anchor_particle(const eval_world *w, double u, double v, sim_anchor *out)
+mv_status eval_point_anchor(const eval_world *w, double u, double v, sim_anchor *out)
 {
     if (sim_label_arm(sim_gt_label_at(w->sim, u, v)) != 0) {
         double best = INFINITY, bu = u, bv = v;
@@ -66,7 +66,7 @@ static mv_status anchor_particle(const eval_world *w, double u, double v, sim_an
 }
 
 /* Ground truth's render of the world as it is (no frame goes to the cell). */
-static mv_status gt_render(eval_world *w)
+mv_status eval_point_render(eval_world *w)
 {
     sim_frame f;
     memset(&f, 0, sizeof f);
@@ -85,7 +85,7 @@ static mv_status drive_to(eval_world *w, const sim_anchor *a, int n, const doubl
     for (int j = 0; j < dof; j++)
         vel[j] = dq[j] / DRIVE_S;
     if ((s = sim_set_velocity(w->sim, 0, vel)) != MV_OK || (s = sim_step(w->sim, DRIVE_S)) != MV_OK ||
-        (s = sim_set_velocity(w->sim, 0, zero)) != MV_OK || (s = gt_render(w)) != MV_OK)
+        (s = sim_set_velocity(w->sim, 0, zero)) != MV_OK || (s = eval_point_render(w)) != MV_OK)
         return s;
     eval_point_true(w, a, n, world, cam);
     return MV_OK;
@@ -110,12 +110,12 @@ mv_status eval_point(ctl_task *t, ctl_cell *cell, eval_world *w, const eval_poin
     r->links = ctl_point_links(&t->res, t->p.recog.top_k, links, CTL_POINT_MAX_LINKS);
 
     /* Anchors where recognition saw the particles on the first frame. */
-    if ((s = eval_world_reset(w)) != MV_OK || (s = gt_render(w)) != MV_OK)
+    if ((s = eval_world_reset(w)) != MV_OK || (s = eval_point_render(w)) != MV_OK)
         return s;
     sim_anchor a[RECOG_MAX_TOP_K];
     int na = 0;
     for (int i = 0; i < t->n_top; i++)
-        if (anchor_particle(w, t->u0[i], t->v0[i], &a[na]) == MV_OK && a[na].arm == 0)
+        if (eval_point_anchor(w, t->u0[i], t->v0[i], &a[na]) == MV_OK && a[na].arm == 0)
             na++;
     r->particles = t->n_top;
     r->anchored_on_arm = na;

@@ -67,4 +67,12 @@ mv_status eval_point(ctl_task *t, ctl_cell *cell, eval_world *w, const eval_poin
  * of their (u, v, depth mm) in the last render's camera. */
 void eval_point_true(const eval_world *w, const sim_anchor *a, int n, double world[3], double cam[3]);
 
+/* The surface a particle seen at (u, v) follows (see above: a silhouette
+ * corner goes to the driven arm's nearest pixel within EVAL_BODY_RADIUS_PX),
+ * on the last render. */
+mv_status eval_point_anchor(const eval_world *w, double u, double v, sim_anchor *out);
+
+/* Ground truth's render of the world as it is (no frame goes to the cell). */
+mv_status eval_point_render(eval_world *w);
+
 #endif

@@ -8,7 +8,7 @@
 #include "common/mv_limits.h"
 #include "common/mv_status.h"
 
-#define BROYDEN_MAX_M 3          /* (u, v, depth) */
+#define BROYDEN_MAX_M 6          /* (u, v, depth), or two such points stacked (a pose) */
 #define BROYDEN_MAX_HISTORY 64   /* ceiling on T */
 
 typedef struct {
@@ -35,7 +35,7 @@ typedef struct {
 
 broyden_params broyden_params_default(void);
 
-/* J = 0, empty history. m in {1..3}, 1 <= d <= MV_MAX_DOF. */
+/* J = 0, empty history. 1 <= m <= BROYDEN_MAX_M, 1 <= d <= MV_MAX_DOF. */
 mv_status broyden_init(broyden *b, const broyden_params *p, int m, int d);
 
 /* Forget the tuples (J is kept). */

@@ -32,7 +32,7 @@ mv_status servo_init(servo *s, const servo_params *p, int m, int d)
     if (!s || !p)
         return MV_FAIL(MV_ERR_ARG, "NULL argument");
     if (m < 2 || m > BROYDEN_MAX_M || d < 1 || d > MV_MAX_DOF)
-        return MV_FAIL(MV_ERR_ARG, "m = %d must be 2 or 3, d = %d in 1..%d", m, d, MV_MAX_DOF);
+        return MV_FAIL(MV_ERR_ARG, "m = %d must be 2..%d, d = %d in 1..%d", m, BROYDEN_MAX_M, d, MV_MAX_DOF);
     if (!(p->eta > 0.0) || !isfinite(p->eta))
         return MV_FAIL(MV_ERR_ARG, "eta must be finite and > 0, got %g", p->eta);
     if (!(p->probe_eps > 0.0) || !isfinite(p->probe_eps))

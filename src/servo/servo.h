@@ -40,7 +40,7 @@ typedef struct {
      * whole, keeping their direction. Default: all unbounded. */
     double max_action[MV_MAX_DOF];
     /* Error weights per feature, turning (G - S*) into px-equivalent units:
-     * 1 for u and v [px], px per depth unit for depth. Default {1, 1, 1};
+     * 1 for u and v [px], px per depth unit for depth. Default all 1;
      * set weight[2] to e.g. 0.5 px/mm when depth is in mm. */
     double weight[BROYDEN_MAX_M];
     /* Converged when |W (G - S*)| <= tol_px. Paper: 5 px. Default 5. */
@@ -87,8 +87,10 @@ typedef struct {
 
 servo_params servo_params_default(void);
 
-/* Check p and set up for m features (2: u, v; 3: u, v, depth) and d control
- * dimensions (1 <= d <= MV_MAX_DOF). The first step will probe. */
+/* Check p and set up for m features (2: u, v; 3: u, v, depth; up to
+ * BROYDEN_MAX_M: two points stacked, a pose) and d control dimensions
+ * (1 <= d <= MV_MAX_DOF). With m > d the control law is the least-squares
+ * action (W J)^+ W (G - S*). The first step will probe. */
 mv_status servo_init(servo *s, const servo_params *p, int m, int d);
 
 /* Start over from probing at the next step (keeps params, zeroes counters). */
