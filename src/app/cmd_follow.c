@@ -9,16 +9,61 @@
 #include "app/rig.h"
 #include "drivers/cv_shim.h"
 #include "eval/eval_follow.h"
+#include "eval/eval_follow_pose.h"
 #include "eval/eval_oracle.h"
 
 static double g_path[EVAL_MAX_PATH][2];
 static eval_draw g_draw;
+static eval_follow_pose_result g_pose;
+
+/* --keep-direction / --measure-direction: the tip and the second point of
+ * reach --pose, judged on the tool's true direction (eval/eval_follow_pose.h). */
+static int follow_direction(mv_rig *rig, ctl_task *t, int keep, double tol_px, int n, int json, int quiet)
+{
+    eval_follow_pose_options o = {.keep = keep, .tol_px = tol_px, .select = ctl_pose_select_params_default()};
+    mv_status s = eval_follow_pose(t, &rig->cell, &rig->world, g_path, n, &o, &g_pose);
+    if (s != MV_OK) {
+        fprintf(stderr, "mavric: follow: %s: stopped: %s (robot stopped)\n", rig->sc.path, mv_status_str(s));
+        return 1;
+    }
+    const eval_follow_pose_result *r = &g_pose;
+    int status = 0;
+    if (r->end == CTL_END_LOST || r->end == CTL_END_FAULT || r->end == CTL_END_ERROR) {
+        fprintf(stderr, "mavric: follow: drawing ended early: %s (robot stopped)\n", ctl_end_str(r->end));
+        status = 1;
+    }
+    if (!json || !quiet)
+        printf("follow %s: %d waypoints, %d reached, %d steps: tip rms %.2f px, max %.2f px; the tool's direction "
+               "turned by median %.2f deg, max %.2f deg from pen down\n", keep ? "keeping the direction" : "tip only",
+               n, r->waypoints_reached + 1, r->steps, r->rms_px, r->max_px, r->median_dir_deg, r->max_dir_deg);
+    if (json) {
+        printf("{\"command\":\"follow\",\"scenario\":");
+        json_string(stdout, rig->sc.path);
+        printf(",\"seed\":%llu,\"method\":\"mavric\",\"shape\":\"C\",\"keep_direction\":%s,\"waypoints\":%d,"
+               "\"reached\":%d,\"steps\":%d,\"rms_px\":", (unsigned long long)rig->sc.sim.seed,
+               keep ? "true" : "false", n, r->waypoints_reached + 1, r->steps);
+        json_number(stdout, r->rms_px);
+        printf(",\"max_px\":");
+        json_number(stdout, r->max_px);
+        printf(",\"median_direction_error_deg\":");
+        json_number(stdout, r->median_dir_deg);
+        printf(",\"max_direction_error_deg\":");
+        json_number(stdout, r->max_dir_deg);
+        printf(",\"second_point\":{\"particles\":%d,\"anchored_on_arm\":%d,\"dist_px\":", r->second_n,
+               r->anchored_on_arm);
+        json_number(stdout, r->second_dist_px);
+        printf("},\"end\":");
+        json_string(stdout, ctl_end_str(r->end));
+        printf("}\n");
+    }
+    return status;
+}
 
 static int cmd_follow(int argc, char **argv)
 {
     rig_options o = {0};
     const char *shape = "C", *method = "mavric";
-    int json = 0, quiet = 0, explore_steps = -1, max_steps = 30;
+    int json = 0, quiet = 0, explore_steps = -1, max_steps = 30, keep = 0, measure = 0;
     double radius_px = 40.0, spacing_px = 4.0, tol_px = 2.0, step_s = 0.05;
     const arg_spec specs[] = {
         RIG_ARG_SPECS(o),
@@ -30,6 +75,8 @@ static int cmd_follow(int argc, char **argv)
         {"--step-s", ARG_DOUBLE, &step_s, "S", "how long each servo action is held, s (default 0.05: actuation noise is per command, so short steps draw finer)", 0.005, 5, 0},
         {"--max-steps", ARG_INT, &max_steps, "N", "servo steps per waypoint at most (default 30)", 1, 1000, 0},
         {"--explore-steps", ARG_INT, &explore_steps, "N", "self-recognition actions (default: the scenario's)", 0, 1000, 0},
+        {"--keep-direction", ARG_FLAG, &keep, 0, "hold the tool's direction while drawing: the tip and a second point along the end part (reach --pose's) are servoed together in the image; reports the true direction's turn from pen down (simulator)", 0, 0, 0},
+        {"--measure-direction", ARG_FLAG, &measure, 0, "the plain drawing (the tip alone), judged as --keep-direction is: the comparison", 0, 0, 0},
         {"--quiet", ARG_FLAG, &quiet, 0, "no progress lines", 0, 0, 0},
         {"--json", ARG_FLAG, &json, 0, "print one JSON object with the results as the last line", 0, 0, 0},
         {0},
@@ -58,9 +105,19 @@ static int cmd_follow(int argc, char **argv)
                         "hardware\n");
         return 2;
     }
+    if ((keep || measure) && (!strcmp(method, "oracle") || rig_is_hardware() || (keep && measure))) {
+        fprintf(stderr, "mavric: follow: --%s: %s\n", keep ? "keep-direction" : "measure-direction",
+                keep && measure ? "not with --measure-direction" : "MAVRIC on the simulator only (the direction is judged on ground truth)");
+        return 2;
+    }
     mv_rig rig;
     if ((r = rig_open("follow", &o, &rig)) != 0)
         return r;
+    if ((keep || measure) && !rig.world.sim) {
+        fprintf(stderr, "mavric: follow: --%s needs the simulator\n", keep ? "keep-direction" : "measure-direction");
+        rig_close(&rig);
+        return 2;
+    }
     ctl_task_params tp;
     rig_task_params(&rig, &tp);
     const int oracle = !strcmp(method, "oracle");
@@ -87,6 +144,13 @@ static int cmd_follow(int argc, char **argv)
         double S[3];
         ctl_servo_last(t->sr, S, NULL);
         n = eval_shape_c(S, radius_px, spacing_px, g_path, EVAL_MAX_PATH);
+        if (keep || measure) {
+            const int st = follow_direction(&rig, t, keep, tol_px, n, json, quiet);
+            telemetry_phase(rig.tel, rig_time_s(&rig), "done", st ? "fault" : "ok");
+            ctl_task_destroy(t);
+            rig_close(&rig);
+            return st;
+        }
         s = eval_follow(t, &rig.cell, &rig.world, g_path, n, &g_draw);
     }
     int status = 0;

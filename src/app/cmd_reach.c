@@ -285,7 +285,7 @@ static int cmd_reach(int argc, char **argv)
         {"--point", ARG_STRING, &point, "P", "the point servoed: mrcp (default), link:N (the control point of discovered link N, numbered from the base 0 to the end; negative from the end: link:-1 is the last) or U,V (the particles nearest that pixel of the first frame); see links.png in the run directory", 0, 0, 0},
         {"--pose", ARG_FLAG, &pose, 0, "servo the tool's pose: the tip and a second point along the end part, one 6-D feature vector; the goals are poses the arm reaches in the simulator; reports tip error (cm) and direction error (deg)", 0, 0, 0},
         {"--position-only", ARG_FLAG, &position_only, 0, "with --pose: the same goals reached by the tip alone (3-D), judged the same way: the comparison", 0, 0, 0},
-        {"--pose-tol", ARG_DOUBLE, &pose_tol, "PX", "with --pose: converged when the 6-D error is at most PX (default 5)", 0, 100, 0},
+        {"--pose-tol", ARG_DOUBLE, &pose_tol, "PX", "with --pose: converged when the 6-D error is at most PX (default 7.07: 5 px for each point in the rms)", 0, 100, 0},
         {"--detect-tool-change", ARG_FLAG, &detect_change, 0, "stop, recognise again and carry on when the servo sees the end-effector change: the live points stop responding to the actions, or the tip's offset jumps and stays (off by default)", 0, 0, 0},
         {"--tip", ARG_INT, &tip, "0|1", "1: the MRCP is the tip of the top-K particles' surface, found again on every frame (default 1); 0: their mean (the paper's)", 0, 1, 0},
         {"--rerecog", ARG_INT, &rerecog, "N", "self-recognitions per goal after the tracked points are lost (default 2)", 0, 10, 0},

@@ -1,6 +1,8 @@
 #include "control/ctl_change.h"
 
 #include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 ctl_change_params ctl_change_params_default(void)
@@ -8,26 +10,35 @@ ctl_change_params ctl_change_params_default(void)
     /* First guesses, not tuned: four 0.2 s moves at the 0.3 rad/s cap move
      * a tool 40-60 px; a live set on the table moves under 1 px. */
     return (ctl_change_params){
-        .window = 4, .collapse = 0.25, .min_pred_px = 8.0, .jump_px = 8.0, .jump_rel = 0.25, .stay = 3};
+        .window = 4, .collapse = 0.25, .min_pred_px = 8.0, .jump_px = 8.0, .jump_rel = 0.25, .stay = 3, .holdoff = 10};
 }
 
 void ctl_change_init(ctl_change *c, const ctl_change_params *p)
 {
     memset(c, 0, sizeof *c);
     c->p = *p;
+    /* Read once here, never per step; the file is left to the exit to close
+     * (one monitor per run). */
+    const char *rec = getenv("MV_CHANGE_RECORD");
+    c->record = rec && *rec ? fopen(rec, "w") : NULL;
     if (c->p.window < 1)
         c->p.window = 1;
     if (c->p.window > CTL_CHANGE_MAX_WINDOW)
         c->p.window = CTL_CHANGE_MAX_WINDOW;
     if (c->p.stay < 1)
         c->p.stay = 1;
-    if (c->p.stay + 3 > CTL_CHANGE_MAX_WINDOW)
-        c->p.stay = CTL_CHANGE_MAX_WINDOW - 3;
+    if (2 * c->p.stay > CTL_CHANGE_MAX_WINDOW)
+        c->p.stay = CTL_CHANGE_MAX_WINDOW / 2;
+    if (c->p.holdoff < 0)
+        c->p.holdoff = 0;
 }
 
 void ctl_change_reset(ctl_change *c)
 {
     c->n = c->next = c->n_off = c->next_off = 0;
+    c->since_reset = c->latched = 0;
+    if (c->record)
+        fprintf(c->record, "reset\n");
 }
 
 const char *ctl_change_str(int why)
@@ -45,7 +56,26 @@ static const double *off_back(const ctl_change *c, int k)
     return c->off[(c->next_off - 1 - k + 2 * CTL_CHANGE_MAX_WINDOW) % CTL_CHANGE_MAX_WINDOW];
 }
 
+static int judge(ctl_change *c, double pred_px, double obs_px, int tip_on, const double off[2]);
+static const double *off_back(const ctl_change *c, int k);
+
 int ctl_change_step(ctl_change *c, double pred_px, double obs_px, int tip_on, const double off[2])
+{
+    c->since_reset++;
+    const int why = judge(c, pred_px, obs_px, tip_on, off);
+    const int quiet = c->latched || c->since_reset <= c->p.holdoff;
+    if (c->record) /* pred, obs, tip_on, off_u, off_v, what was reported; a reset is a line "reset" */
+        fprintf(c->record, "%.6g,%.6g,%d,%.6g,%.6g,%d\n", pred_px, obs_px, tip_on && off ? 1 : 0,
+                tip_on && off ? off[0] : 0.0, tip_on && off ? off[1] : 0.0, quiet ? 0 : why);
+    if (quiet)
+        return CTL_CHANGE_NONE;
+    if (why != CTL_CHANGE_NONE)
+        c->latched = 1;
+    return why;
+}
+
+/* The two signs on the history, with this move added. */
+static int judge(ctl_change *c, double pred_px, double obs_px, int tip_on, const double off[2])
 {
     const int W = c->p.window;
     c->pred[c->next] = isfinite(pred_px) ? pred_px : 0.0;
@@ -72,16 +102,20 @@ int ctl_change_step(ctl_change *c, double pred_px, double obs_px, int tip_on, co
     if (c->n_off < CTL_CHANGE_MAX_WINDOW)
         c->n_off++;
     const int S = c->p.stay;
-    if (c->n_off < S + 2)
+    if (c->n_off < 2 * S)
         return CTL_CHANGE_NONE;
     /* before: the offset S steps back, before the S newest, agreeing with
-     * the one before it (not a glitch); the jump must be away from it on all
+     * the S - 1 before it (it had stayed too: a return from a glitch of
+     * fewer than S steps is no jump); the jump must be away from it on all
      * S newest, which agree with each other */
-    const double *before = off_back(c, S), *now = off_back(c, 0), *earlier = off_back(c, S + 1);
+    const double *before = off_back(c, S), *now = off_back(c, 0);
     const double len = hypot(before[0], before[1]);
     const double bound = fmax(c->p.jump_px, c->p.jump_rel * len);
-    if (hypot(earlier[0] - before[0], earlier[1] - before[1]) > bound)
-        return CTL_CHANGE_NONE;
+    for (int k = S + 1; k < 2 * S; k++) {
+        const double *e = off_back(c, k);
+        if (hypot(e[0] - before[0], e[1] - before[1]) > bound)
+            return CTL_CHANGE_NONE;
+    }
     for (int k = 0; k < S; k++) {
         const double *o = off_back(c, k);
         if (hypot(o[0] - before[0], o[1] - before[1]) <= bound || hypot(o[0] - now[0], o[1] - now[1]) > bound)

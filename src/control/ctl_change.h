@@ -9,13 +9,24 @@
  *    tool, or on a surface that no longer follows the arm);
  *  - the tip's offset from the live points jumps and stays: on each of the
  *    last `stay` steps it is farther than jump_px and jump_rel times its
- *    length from its value before them (which agreed with the step before
- *    it: no glitch), and within that bound of its newest value.
+ *    length from its value before them, and within that bound of its newest
+ *    value; and that value before had stayed as long (the `stay` steps
+ *    before agree with it: hysteresis, so that a walk coming back from a
+ *    glitch of fewer than `stay` steps is not a jump).
  *
  * Losing the live points (ctl_servo's CTL_END_LOST) is the third sign and
- * is handled where it always was. Nothing here allocates. */
+ * is handled where it always was.
+ *
+ * Debounce, so that one change gives one re-recognition: after a reset (a
+ * new seed: a recognition) the first `holdoff` moves are only watched,
+ * never judged (the new live set and its tip walk settle, and the windows
+ * fill with the new tool's motion); and once a change is reported the
+ * monitor holds it (latched) and reports nothing more until the next reset.
+ * Nothing here allocates. */
 #ifndef MV_CONTROL_CTL_CHANGE_H
 #define MV_CONTROL_CTL_CHANGE_H
+
+#include <stdio.h>
 
 #define CTL_CHANGE_MAX_WINDOW 16
 
@@ -26,6 +37,7 @@ typedef struct {
     double jump_px;     /* a tip offset jump: at least this far (8) */
     double jump_rel;    /* and at least this fraction of the offset's length (0.25) */
     int stay;           /* steps the jumped offset must stay (3) */
+    int holdoff;        /* moves after a reset watched but not judged (0: off) */
 } ctl_change_params;
 
 ctl_change_params ctl_change_params_default(void);
@@ -38,6 +50,11 @@ typedef struct {
     int n, next;
     double off[CTL_CHANGE_MAX_WINDOW][2]; /* the tip offsets of the last steps (u, v) */
     int n_off, next_off;
+    int since_reset;    /* moves since the last reset */
+    int latched;        /* a change was reported since the last reset */
+    FILE *record;       /* MV_CHANGE_RECORD=FILE at init: every move's inputs and answer, one CSV line
+                           (pred, obs, tip_on, off_u, off_v, reported), and "reset" lines: a recorded
+                           run for tests (tests/data/tool_change_*.csv); NULL: none */
 } ctl_change;
 
 void ctl_change_init(ctl_change *c, const ctl_change_params *p);
@@ -45,7 +62,8 @@ void ctl_change_init(ctl_change *c, const ctl_change_params *p);
 void ctl_change_reset(ctl_change *c);
 /* One control move: pred_px = |J A| (u, v) predicted for the action sent,
  * obs_px = |dS| (u, v) seen; tip_on: off (u, v px) is the tip's offset in
- * use. Returns CTL_CHANGE_* (NONE while nothing is seen). */
+ * use. Returns CTL_CHANGE_* (NONE while nothing is seen, in the holdoff,
+ * and after a change was reported until the next reset). */
 int ctl_change_step(ctl_change *c, double pred_px, double obs_px, int tip_on, const double off[2]);
 const char *ctl_change_str(int why);
 

@@ -15,7 +15,8 @@ ctl_pose_select_params ctl_pose_select_params_default(void)
 
 ctl_pose_params ctl_pose_params_default(void)
 {
-    return (ctl_pose_params){.tol_px = 5.0, .weight2 = 1.0};
+    /* Each point within the paper's 5 px in the rms: |e| over both <= 5 sqrt 2 */
+    return (ctl_pose_params){.m = CTL_POSE_M, .tol_px = 5.0 * M_SQRT2, .weight2 = 1.0};
 }
 
 #define MAX_FRAMES 1024
@@ -269,8 +270,9 @@ mv_status ctl_pose_create(const ctl_pose_params *p, const ctl_servo *sr, const c
 {
     if (!p || !sr || !cell || !out)
         return MV_FAIL(MV_ERR_ARG, "need parameters, a servo loop, a cell and an output");
-    if (!(p->tol_px >= 0) || !(p->weight2 > 0) || !isfinite(p->weight2))
-        return MV_FAIL(MV_ERR_ARG, "tol_px %g must be >= 0, weight2 %g > 0", p->tol_px, p->weight2);
+    if ((p->m != 4 && p->m != 6) || !(p->tol_px >= 0) || !(p->weight2 > 0) || !isfinite(p->weight2))
+        return MV_FAIL(MV_ERR_ARG, "m %d must be 4 or 6, tol_px %g >= 0, weight2 %g > 0", p->m, p->tol_px,
+                       p->weight2);
     *out = NULL;
     ctl_pose *ps = calloc(1, sizeof *ps);
     if (!ps)
@@ -283,10 +285,11 @@ mv_status ctl_pose_create(const ctl_pose_params *p, const ctl_servo *sr, const c
     /* The tip's servo parameters (velocity bounds included), on 6 features:
      * the second point weighs as the tip, times weight2. */
     servo_params core = sp->servo;
-    for (int i = 0; i < 3; i++)
-        core.weight[3 + i] = p->weight2 * core.weight[i];
+    const int h = p->m / 2; /* features per point */
+    for (int i = 0; i < h; i++)
+        core.weight[h + i] = p->weight2 * core.weight[i];
     core.tol_px = p->tol_px;
-    mv_status s = servo_init(&ps->core, &core, CTL_POSE_M, cell->dof);
+    mv_status s = servo_init(&ps->core, &core, p->m, cell->dof);
     if (s == MV_OK)
         s = ctl_live_create(&sp->live, cell->width, cell->height, &ps->live);
     if (s != MV_OK) {
@@ -315,13 +318,24 @@ void ctl_pose_second_last(const ctl_pose *ps, double S2[3], int *n_points)
     ctl_live_get(ps->live, S2, n_points);
 }
 
-/* S (6) from both live sets as they were last measured; the fewer points. */
-static int stacked(const ctl_pose *ps, const ctl_servo *sr, double S[CTL_POSE_M])
+/* S (m) from both live sets as they were last measured; the fewer points. */
+static int stacked(const ctl_pose *ps, const ctl_servo *sr, double *S)
 {
     int n1, n2;
-    ctl_servo_last(sr, S, &n1);
-    ctl_live_get(ps->live, S + 3, &n2);
+    double a[3], b[3];
+    ctl_servo_last(sr, a, &n1);
+    ctl_live_get(ps->live, b, &n2);
+    const int h = ps->p.m / 2;
+    for (int i = 0; i < h; i++) {
+        S[i] = a[i];
+        S[h + i] = b[i];
+    }
     return n1 < n2 ? n1 : n2;
+}
+
+int ctl_pose_last(const ctl_pose *ps, const ctl_servo *sr, double *S)
+{
+    return stacked(ps, sr, S);
 }
 
 static void report(const ctl_cell *cell, const ctl_pose *ps, int step, int goal_index, const double *G,
@@ -329,8 +343,10 @@ static void report(const ctl_cell *cell, const ctl_pose *ps, int step, int goal_
 {
     const servo *c = &ps->core;
     if (ps->trace) {
-        fprintf(stderr, "trace pose g%d s%d v%d S %.1f %.1f %.1f | %.1f %.1f %.1f err %.2f a", goal_index, step,
-                (int)v, S[0], S[1], S[2], S[3], S[4], S[5], c->err_px);
+        fprintf(stderr, "trace pose g%d s%d v%d S", goal_index, step, (int)v);
+        for (int i = 0; i < c->m; i++)
+            fprintf(stderr, " %.1f", S[i]);
+        fprintf(stderr, " err %.2f a", c->err_px);
         for (int j = 0; j < c->d; j++)
             fprintf(stderr, " %.3f", action[j]);
         fputc('\n', stderr);
@@ -369,7 +385,7 @@ static void finish(ctl_cell *cell, const ctl_pose *ps, const ctl_servo *sr, ctl_
     ctl_servo_last(sr, out->S, &out->points);
 }
 
-mv_status ctl_pose_goal(ctl_pose *ps, ctl_servo *sr, ctl_cell *cell, const double G[CTL_POSE_M], int goal_index,
+mv_status ctl_pose_goal(ctl_pose *ps, ctl_servo *sr, ctl_cell *cell, const double *G, int goal_index,
                         ctl_goal_result *out)
 {
     if (!ps || !sr || !cell || !G || !out)

@@ -71,7 +71,10 @@ mv_status ctl_pose_select(const recog *rec, const recog_result *res, const ctl_p
 double ctl_pose_bend(const recog *rec, const recog_result *res, int k);
 
 typedef struct {
-    double tol_px;       /* converged when |W (G - S)| over all 6 features is at most this (5) */
+    int m;               /* 6: (u, v, depth) of each point (reach --pose); 4: (u, v) of each, in the
+                            image (follow --keep-direction) (6) */
+    double tol_px;       /* converged when |W (G - S)| over all 6 features is at most this: 5 sqrt 2, the
+                            paper's 5 px for each point in the rms (7.07) */
     double weight2;      /* the second point's weight against the tip's (1) */
 } ctl_pose_params;
 
@@ -92,11 +95,15 @@ mv_status ctl_pose_seed(ctl_pose *ps, const ctl_cell *cell, const float *u, cons
 /* The second point's S (u px, v px, depth mm) and its points tracked. */
 void ctl_pose_second_last(const ctl_pose *ps, double S2[3], int *n_points);
 
-/* Servos (tip, second) to G (6 values) from the current frame: each step
+/* Servos (tip, second) to G (m values: the tip's, then the second
+ * point's) from the current frame: each step
  * tracks both live sets (ctl_servo_measure for the tip). Returns MV_OK with
  * out->end saying how it ended (S in out is the tip's); an error only for
  * bad arguments. The robot is stopped on every return. */
-mv_status ctl_pose_goal(ctl_pose *ps, ctl_servo *sr, ctl_cell *cell, const double G[CTL_POSE_M], int goal_index,
+mv_status ctl_pose_goal(ctl_pose *ps, ctl_servo *sr, ctl_cell *cell, const double *G, int goal_index,
                         ctl_goal_result *out);
+
+/* The last stacked measurement (m values) and the fewer points tracked of the two. */
+int ctl_pose_last(const ctl_pose *ps, const ctl_servo *sr, double *S);
 
 #endif

@@ -64,6 +64,82 @@ static void test_that_a_tip_offset_that_jumps_and_stays_is_seen_and_a_turning_on
     assert_int_equal(k, p.stay);
 }
 
+static void test_that_one_change_is_reported_once_and_a_glitch_coming_back_is_not_a_change(void **state)
+{
+    ctl_change_params p = ctl_change_params_default();
+    ctl_change c;
+    ctl_change_init(&c, &p);
+    const double base[2] = {60, 0}, glitch[2] = {30, 0}, longer[2] = {90, 10};
+    /* a walk that slips to half the tool for stay - 1 steps and comes back:
+     * before the hysteresis the return itself looked like a jump that stays */
+    for (int i = 0; i < 8; i++)
+        assert_int_equal(ctl_change_step(&c, 10, 10, 1, base), CTL_CHANGE_NONE);
+    for (int i = 0; i < p.stay - 1; i++)
+        assert_int_equal(ctl_change_step(&c, 10, 10, 1, glitch), CTL_CHANGE_NONE);
+    for (int i = 0; i < 8; i++)
+        assert_int_equal(ctl_change_step(&c, 10, 10, 1, base), CTL_CHANGE_NONE);
+    /* a real change: reported once, then held until the next reset */
+    int reports = 0;
+    for (int i = 0; i < 20; i++)
+        reports += ctl_change_step(&c, 10, 10, 1, longer) != CTL_CHANGE_NONE;
+    for (int i = 0; i < 20; i++)
+        reports += ctl_change_step(&c, 10, 0.1, 1, longer) != CTL_CHANGE_NONE; /* and a collapse after it */
+    assert_int_equal(reports, 1);
+    /* after a reset (the new recognition's seed) the first holdoff moves
+     * are not judged, even a collapse */
+    ctl_change_reset(&c);
+    for (int i = 0; i < p.holdoff; i++)
+        assert_int_equal(ctl_change_step(&c, 10, 0.1, 1, longer), CTL_CHANGE_NONE);
+    assert_int_equal(ctl_change_step(&c, 10, 0.1, 1, longer), CTL_CHANGE_COLLAPSE);
+}
+
+/* A recorded run (MV_CHANGE_RECORD, ctl_change.h): the monitor's inputs on
+ * every control move of `reach --between sequence --detect-tool-change` on
+ * scenarios/tool-change.ini, tuning seed SEED (see the file's first line),
+ * the marker swapped for a pencil at robot action 170. Replayed through a
+ * fresh monitor with the default parameters: the change is reported exactly
+ * once, within the 10 moves after the first one whose live points no longer
+ * follow the arm (marked "# swap" in the file: the first move after the
+ * swap), and never before it. */
+static void test_that_the_change_is_detected_once_on_a_recorded_run(void **state)
+{
+    FILE *f = fopen("tests/data/tool_change_recorded.csv", "r");
+    assert_non_null(f);
+    ctl_change_params p = ctl_change_params_default();
+    ctl_change c;
+    ctl_change_init(&c, &p);
+    char line[256];
+    int move = 0, swap_at = -1, reports = 0, first_report = -1;
+    while (fgets(line, sizeof line, f)) {
+        if (!strncmp(line, "# swap", 6)) {
+            swap_at = move;
+            continue;
+        }
+        if (line[0] == '#')
+            continue;
+        if (!strncmp(line, "reset", 5)) {
+            ctl_change_reset(&c);
+            continue;
+        }
+        double pred, obs, off[2];
+        int tip, rec;
+        assert_int_equal(sscanf(line, "%lf,%lf,%d,%lf,%lf,%d", &pred, &obs, &tip, &off[0], &off[1], &rec), 6);
+        const int why = ctl_change_step(&c, pred, obs, tip, off);
+        if (why != CTL_CHANGE_NONE) {
+            reports++;
+            if (first_report < 0)
+                first_report = move;
+        }
+        move++;
+    }
+    fclose(f);
+    print_message("recorded run: %d moves, the swap before move %d, %d report(s), the first at move %d\n", move,
+                  swap_at, reports, first_report);
+    assert_true(swap_at > 0);
+    assert_int_equal(reports, 1);
+    assert_true(first_report >= swap_at && first_report < swap_at + 10);
+}
+
 /* The marker scene with its tool swapped for a pencil at robot action
  * `at`, written next to the run's files. */
 static const char *scenario_with_change(char *path, size_t n, int at)
@@ -125,6 +201,8 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_that_a_collapse_of_responsiveness_is_seen_and_normal_moves_are_not),
         cmocka_unit_test(test_that_a_tip_offset_that_jumps_and_stays_is_seen_and_a_turning_one_is_not),
+        cmocka_unit_test(test_that_one_change_is_reported_once_and_a_glitch_coming_back_is_not_a_change),
+        cmocka_unit_test(test_that_the_change_is_detected_once_on_a_recorded_run),
         cmocka_unit_test(test_that_a_tool_change_mid_goal_is_noticed_and_the_goal_reached_with_the_new_tool),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
