@@ -268,7 +268,7 @@ static int cmd_reach(int argc, char **argv)
     const char *method = "mavric", *goal = NULL, *between = NULL, *point = "mrcp";
     int goals = 9, max_steps = 150, explore_steps = -1, json = 0, quiet = 0, tip = 1, rerecog = -1;
     int goals_given = 0, radius_given = 0, accept = 0, detect_change = 0, pose = 0, position_only = 0;
-    double pose_tol = -1;
+    double pose_tol = -1, pose_depth2 = -1;
     const char *goal_url = NULL;
     double goal_wait_s = 60;
     double radius_cm = 15.0, eta = 0.0;
@@ -286,6 +286,7 @@ static int cmd_reach(int argc, char **argv)
         {"--pose", ARG_FLAG, &pose, 0, "servo the tool's pose: the tip and a second point along the end part, one 6-D feature vector; the goals are poses the arm reaches in the simulator; reports tip error (cm) and direction error (deg)", 0, 0, 0},
         {"--position-only", ARG_FLAG, &position_only, 0, "with --pose: the same goals reached by the tip alone (3-D), judged the same way: the comparison", 0, 0, 0},
         {"--pose-tol", ARG_DOUBLE, &pose_tol, "PX", "with --pose: converged when the 6-D error is at most PX (default 7.07: 5 px for each point in the rms)", 0, 100, 0},
+        {"--pose-depth-weight", ARG_DOUBLE, &pose_depth2, "W", "with --pose: the second point's depth error weighs W times the tip's (default 1)", 0.01, 10, 0},
         {"--detect-tool-change", ARG_FLAG, &detect_change, 0, "stop, recognise again and carry on when the servo sees the end-effector change: the live points stop responding to the actions, or the tip's offset jumps and stays (off by default)", 0, 0, 0},
         {"--tip", ARG_INT, &tip, "0|1", "1: the MRCP is the tip of the top-K particles' surface, found again on every frame (default 1); 0: their mean (the paper's)", 0, 1, 0},
         {"--rerecog", ARG_INT, &rerecog, "N", "self-recognitions per goal after the tracked points are lost (default 2)", 0, 10, 0},
@@ -323,8 +324,9 @@ static int cmd_reach(int argc, char **argv)
         return 2;
     }
     const int any_point = pspec.kind != CTL_POINT_MRCP;
-    if ((position_only || pose_tol >= 0) && !pose) {
-        fprintf(stderr, "mavric: reach: %s goes with --pose\n", position_only ? "--position-only" : "--pose-tol");
+    if ((position_only || pose_tol >= 0 || pose_depth2 > 0) && !pose) {
+        fprintf(stderr, "mavric: reach: %s goes with --pose\n", position_only ? "--position-only"
+                        : pose_tol >= 0 ? "--pose-tol" : "--pose-depth-weight");
         return 2;
     }
     if (pose && (any_point || oracle || goal || radius_given || accept)) {
@@ -483,6 +485,8 @@ static int cmd_reach(int argc, char **argv)
         po.position_only = position_only;
         if (pose_tol >= 0)
             po.pose.tol_px = pose_tol;
+        if (pose_depth2 > 0)
+            po.pose.depth2 = pose_depth2;
         eval_pose_result pr;
         if (s == MV_OK)
             s = eval_pose(t, &rig.cell, &rig.world, &po, &pr);

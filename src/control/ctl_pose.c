@@ -16,7 +16,7 @@ ctl_pose_select_params ctl_pose_select_params_default(void)
 ctl_pose_params ctl_pose_params_default(void)
 {
     /* Each point within the paper's 5 px in the rms: |e| over both <= 5 sqrt 2 */
-    return (ctl_pose_params){.m = CTL_POSE_M, .tol_px = 5.0 * M_SQRT2, .weight2 = 1.0};
+    return (ctl_pose_params){.m = CTL_POSE_M, .tol_px = 5.0 * M_SQRT2, .weight2 = 1.0, .depth2 = 1.0};
 }
 
 #define MAX_FRAMES 1024
@@ -270,7 +270,8 @@ mv_status ctl_pose_create(const ctl_pose_params *p, const ctl_servo *sr, const c
 {
     if (!p || !sr || !cell || !out)
         return MV_FAIL(MV_ERR_ARG, "need parameters, a servo loop, a cell and an output");
-    if ((p->m != 4 && p->m != 6) || !(p->tol_px >= 0) || !(p->weight2 > 0) || !isfinite(p->weight2))
+    if ((p->m != 4 && p->m != 6) || !(p->tol_px >= 0) || !(p->weight2 > 0) || !isfinite(p->weight2) ||
+        !(p->depth2 > 0) || !isfinite(p->depth2))
         return MV_FAIL(MV_ERR_ARG, "m %d must be 4 or 6, tol_px %g >= 0, weight2 %g > 0", p->m, p->tol_px,
                        p->weight2);
     *out = NULL;
@@ -287,7 +288,7 @@ mv_status ctl_pose_create(const ctl_pose_params *p, const ctl_servo *sr, const c
     servo_params core = sp->servo;
     const int h = p->m / 2; /* features per point */
     for (int i = 0; i < h; i++)
-        core.weight[h + i] = p->weight2 * core.weight[i];
+        core.weight[h + i] = p->weight2 * core.weight[i] * (i == 2 ? p->depth2 : 1.0);
     core.tol_px = p->tol_px;
     mv_status s = servo_init(&ps->core, &core, p->m, cell->dof);
     if (s == MV_OK)
@@ -346,6 +347,9 @@ static void report(const ctl_cell *cell, const ctl_pose *ps, int step, int goal_
         fprintf(stderr, "trace pose g%d s%d v%d S", goal_index, step, (int)v);
         for (int i = 0; i < c->m; i++)
             fprintf(stderr, " %.1f", S[i]);
+        fprintf(stderr, " G");
+        for (int i = 0; i < c->m; i++)
+            fprintf(stderr, " %.1f", G[i]);
         fprintf(stderr, " err %.2f a", c->err_px);
         for (int j = 0; j < c->d; j++)
             fprintf(stderr, " %.3f", action[j]);

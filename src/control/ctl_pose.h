@@ -76,6 +76,7 @@ typedef struct {
     double tol_px;       /* converged when |W (G - S)| over all 6 features is at most this: 5 sqrt 2, the
                             paper's 5 px for each point in the rms (7.07) */
     double weight2;      /* the second point's weight against the tip's (1) */
+    double depth2;       /* and its depth's, further (1) */
 } ctl_pose_params;
 
 ctl_pose_params ctl_pose_params_default(void);
