@@ -10,7 +10,7 @@ ctl_change_params ctl_change_params_default(void)
     /* First guesses, not tuned: four 0.2 s moves at the 0.3 rad/s cap move
      * a tool 40-60 px; a live set on the table moves under 1 px. */
     return (ctl_change_params){
-        .window = 4, .collapse = 0.25, .min_pred_px = 8.0, .jump_px = 8.0, .jump_rel = 0.25, .stay = 3, .holdoff = 10};
+        .window = 4, .collapse = 0.25, .min_pred_px = 8.0, .jump_px = 8.0, .jump_rel = 0.25, .stay = 3, .holdoff = 0};
 }
 
 void ctl_change_init(ctl_change *c, const ctl_change_params *p)

@@ -17,11 +17,11 @@
  * Losing the live points (ctl_servo's CTL_END_LOST) is the third sign and
  * is handled where it always was.
  *
- * Debounce, so that one change gives one re-recognition: after a reset (a
- * new seed: a recognition) the first `holdoff` moves are only watched,
- * never judged (the new live set and its tip walk settle, and the windows
- * fill with the new tool's motion); and once a change is reported the
- * monitor holds it (latched) and reports nothing more until the next reset.
+ * Debounce, so that one change gives one re-recognition: the hysteresis of
+ * the tip jump above; once a change is reported the monitor holds it
+ * (latched) and reports nothing more until the next reset; and optionally
+ * (holdoff > 0) the first `holdoff` moves after a reset (a new seed: a
+ * recognition) are only watched, never judged.
  * Nothing here allocates. */
 #ifndef MV_CONTROL_CTL_CHANGE_H
 #define MV_CONTROL_CTL_CHANGE_H
@@ -37,7 +37,8 @@ typedef struct {
     double jump_px;     /* a tip offset jump: at least this far (8) */
     double jump_rel;    /* and at least this fraction of the offset's length (0.25) */
     int stay;           /* steps the jumped offset must stay (3) */
-    int holdoff;        /* moves after a reset watched but not judged (0: off) */
+    int holdoff;        /* moves after a reset watched but not judged (0: off, the default: 10 made a
+                           change 3 moves after a recognition go unseen, test_tool_change) */
 } ctl_change_params;
 
 ctl_change_params ctl_change_params_default(void);

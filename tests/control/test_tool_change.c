@@ -67,6 +67,7 @@ static void test_that_a_tip_offset_that_jumps_and_stays_is_seen_and_a_turning_on
 static void test_that_one_change_is_reported_once_and_a_glitch_coming_back_is_not_a_change(void **state)
 {
     ctl_change_params p = ctl_change_params_default();
+    p.holdoff = 6; /* off by default */
     ctl_change c;
     ctl_change_init(&c, &p);
     const double base[2] = {60, 0}, glitch[2] = {30, 0}, longer[2] = {90, 10};
