@@ -115,22 +115,13 @@ mv_status eval_pose(ctl_task *t, ctl_cell *cell, eval_world *w, const eval_pose_
         if (eval_point_anchor(w, r->second.u0[i], r->second.v0[i], &a[na]) == MV_OK && a[na].arm == 0)
             na++;
     r->anchored_on_arm = na;
+    /* MV_POSE_DEBUG: which parts (ground truth's labels) the second point lies on, for diagnosis */
     if (getenv("MV_POSE_DEBUG")) {
         fprintf(stderr, "pose-debug motion_px %.2f second d %.1f L %.1f parts", t->res.motion_px, r->second.dist0_px,
                 r->second.length_px);
         for (int i = 0; i < r->second.n; i++)
             fprintf(stderr, " %d", sim_label_part(sim_gt_label_at(w->sim, r->second.u0[i], r->second.v0[i])));
         fprintf(stderr, "\n");
-        const double best = t->res.coarse[0].score;
-        for (int k = 0; k < t->res.particles_coarse; k++) {
-            const recog_particle *q = &t->res.coarse[k];
-            if (q->score < 0.5 * best)
-                continue;
-            if (0) fprintf(stderr, "cand %d d %.1f score %.3f bend %.2f part %d cluster %d\n", k,
-                    hypot(q->u0_px - t->res.mrcp0[0], q->v0_px - t->res.mrcp0[1]), q->score,
-                    ctl_pose_bend(t->rec, &t->res, k), sim_label_part(sim_gt_label_at(w->sim, q->u0_px, q->v0_px)),
-                    q->cluster);
-        }
     }
     if (na == 0) {
         s = MV_FAIL(MV_ERR_STATE, "none of the second point's %d particles lies on the driven arm", r->second.n);

@@ -221,7 +221,7 @@ static void test_that_bad_arguments_are_refused_and_logged(void **state)
     broyden b;
     broyden_params p = broyden_params_default();
     unsigned long errs = mv_log_error_count();
-    assert_int_equal(broyden_init(&b, &p, 4, 3), MV_ERR_ARG);
+    assert_int_equal(broyden_init(&b, &p, BROYDEN_MAX_M + 1, 3), MV_ERR_ARG);
     assert_int_equal(broyden_init(&b, &p, 3, MV_MAX_DOF + 1), MV_ERR_ARG);
     p.history_len = BROYDEN_MAX_HISTORY + 1;
     assert_int_equal(broyden_init(&b, &p, 3, 3), MV_ERR_ARG);
