@@ -58,7 +58,8 @@ static void print_json(const mv_rig *rig, const char *method, const ctl_task *t,
     printf(",\"errors_cm\":");
     json_numbers(stdout, r->error_cm, r->n);
     print_outcomes(r->res, r->n);
-    printf(",\"recognitions\":%d,\"recog_ee_error_cm\":", t->recognitions);
+    printf(",\"recognitions\":%d,\"reacquired\":%d,\"recog_ee_error_cm\":", t->recognitions,
+           ctl_servo_reacquired(t->sr));
     json_number(stdout, r->have_recog ? r->recog.ee_error_cm : NAN);
     printf(",\"eta\":%g,\"out\":", t->p.servo.servo.eta);
     json_string(stdout, rig->run_dir);
@@ -219,7 +220,7 @@ static int cmd_reach(int argc, char **argv)
     rig_options o = {0};
     const char *method = "mavric", *goal = NULL, *between = NULL, *point = "mrcp";
     int goals = 9, max_steps = 150, explore_steps = -1, json = 0, quiet = 0, tip = 1, rerecog = -1;
-    int goals_given = 0, radius_given = 0, accept = 0, detect_change = 0;
+    int goals_given = 0, radius_given = 0, accept = 0, detect_change = 0, reacquire = -1;
     const char *goal_url = NULL;
     double goal_wait_s = 60;
     double radius_cm = 15.0, eta = 0.0;
@@ -236,6 +237,7 @@ static int cmd_reach(int argc, char **argv)
         {"--point", ARG_STRING, &point, "P", "the point servoed: mrcp (default), link:N (the control point of discovered link N, numbered from the base 0 to the end; negative from the end: link:-1 is the last) or U,V (the particles nearest that pixel of the first frame); see links.png in the run directory", 0, 0, 0},
         {"--detect-tool-change", ARG_FLAG, &detect_change, 0, "stop, recognise again and carry on when the servo sees the end-effector change: the live points stop responding to the actions, or the tip's offset jumps and stays (off by default)", 0, 0, 0},
         {"--tip", ARG_INT, &tip, "0|1", "1: the MRCP is the tip of the top-K particles' surface, found again on every frame (default 1); 0: their mean (the paper's)", 0, 1, 0},
+        {"--reacquire", ARG_INT, &reacquire, "0|1", "1: live points lost while servoing are replaced by corners found near the tracked ones (control/ctl_live.h); default 1 with --between return or sequence, 0 with reset", 0, 1, 0},
         {"--rerecog", ARG_INT, &rerecog, "N", "self-recognitions per goal after the tracked points are lost (default 2)", 0, 10, 0},
         {"--accept-goals", ARG_FLAG, &accept, 0, "after self-recognition, reach each goal sent on MAVRIC_GOAL (off by default: nothing listens without it)", 0, 0, 0},
         {"--goal-url", ARG_STRING, &goal_url, "URL", "LCM URL the goals come on (default: --lcm-url, else LCM_DEFAULT_URL)", 0, 0, 0},
@@ -392,6 +394,8 @@ static int cmd_reach(int argc, char **argv)
         tp.max_rerecog = rerecog;
     tp.point = pspec;
     tp.servo.detect_change = detect_change;
+    /* Points that live across goals (no reset) are kept up from the image. */
+    tp.servo.live.reacquire = reacquire >= 0 ? reacquire : ro.between != CTL_BETWEEN_RESET || accept;
     telemetry_run_info(rig.tel, "reach", argc, argv, &rig.sc, rig.cell.width, rig.cell.height, rig.cell.dof,
                        rig.log_frames, oracle ? NULL : &tp.recog);
     if (accept)

@@ -6,6 +6,7 @@
 
 #include "common/mv_median.h"
 #include "control/ctl_tip.h"
+#include "track/corners.h"
 #include "track/pyramid.h"
 #include "track/trackset.h"
 
@@ -26,6 +27,21 @@
 #define GATE_FRAC 0.25
 #define GATE_MIN_PX 3.0
 
+/* Re-acquisition (ctl_live_track): new points at least REFILL_SEP_PX from
+ * the tracked ones and from each other (a quarter of the tracker's 21 px
+ * window), searched within the seed cloud's radius (at least
+ * REFILL_MIN_RADIUS_PX) of where the seed cloud's centre is now (S_points,
+ * which the carry keeps on it) and within the seed cloud's depth
+ * spread of their median depth (at least REFILL_DEPTH_MIN_MM: the end
+ * link's own relief, while the table behind it is farther). */
+#define REFILL_SEP_PX 5.0
+#define REFILL_MIN_RADIUS_PX 12.0
+#define REFILL_DEPTH_MIN_MM 30.0
+/* ... and with the same depth REFILL_EDGE_PX away on all four sides: a
+ * corner on the silhouette holds the background in its window and lags. */
+#define REFILL_EDGE_PX 3
+#define N_MAX CTL_LIVE_MAX_POINTS
+
 struct ctl_live {
     int width, height;
     /* two frames (the pyramids borrow the grey ones; the trackset's depth
@@ -42,15 +58,25 @@ struct ctl_live {
      * members + carry, where a member had a value on the previous frame
      * (prev_*) and has one now; u, v and depth have members of their own,
      * as a point may lose its depth reading and keep its position. */
-    float prev_u[RECOG_MAX_TOP_K], prev_v[RECOG_MAX_TOP_K], prev_depth[RECOG_MAX_TOP_K];
-    uint8_t member_uv[RECOG_MAX_TOP_K], member_depth[RECOG_MAX_TOP_K];
+    float prev_u[N_MAX], prev_v[N_MAX], prev_depth[N_MAX];
+    uint8_t member_uv[N_MAX], member_depth[N_MAX];
     double carry[3];
     double S_points[3];   /* S* of the points alone, before the tip */
     ctl_tip tip;
-    float guess_du[RECOG_MAX_TOP_K], guess_dv[RECOG_MAX_TOP_K]; /* predict_motion */
+    float guess_du[N_MAX], guess_dv[N_MAX]; /* predict_motion */
+    double last_du, last_dv;   /* the last mean motion, for the frame after a compaction */
+    int have_last;
     double S[3];
     int n_points;
     double gate_px; /* the tip walk's gate (GATE_FRAC), set at the seed */
+    /* re-acquisition (p.reacquire) */
+    int reacquire;
+    int n_seed;                /* points seeded */
+    double seed_radius_px;     /* the seed cloud's largest distance from its mean */
+    double seed_depth_mm;      /* the seed cloud's depth spread (max - min of the readings) */
+    int reacquired;            /* points added since create */
+    corners_detector corners;
+    uint8_t *mask;             /* width x height */
 };
 
 lk_params ctl_live_lk(const recog_params *rp)
@@ -79,6 +105,8 @@ void ctl_live_destroy(ctl_live *lm)
     lk_destroy(&lm->lk);
     trackset_destroy(&lm->ts);
     ctl_tip_destroy(&lm->tip);
+    corners_destroy(&lm->corners);
+    free(lm->mask);
     free(lm);
 }
 
@@ -96,7 +124,8 @@ mv_status ctl_live_create(const ctl_live_params *p, int width, int height, ctl_l
     pyr_params pp = pyr_params_default();
     pp.max_width = width;
     pp.max_height = height;
-    trackset_params tp = {.max_particles = RECOG_MAX_TOP_K, .max_frames = LIVE_FRAMES};
+    trackset_params tp = {.max_particles = N_MAX, .max_frames = LIVE_FRAMES};
+    lm->reacquire = p->reacquire != 0;
     mv_status s = MV_OK;
     if (!(lm->grey[0] = malloc(n)) || !(lm->grey[1] = malloc(n)) ||
         !(lm->depth[0] = calloc(n, sizeof *lm->depth[0])) || !(lm->depth[1] = calloc(n, sizeof *lm->depth[1])))
@@ -106,11 +135,21 @@ mv_status ctl_live_create(const ctl_live_params *p, int width, int height, ctl_l
     if (s == MV_OK)
         s = pyr_init(&lm->pyr[1], &pp);
     if (s == MV_OK)
-        s = lk_init(&lm->lk, &p->lk, RECOG_MAX_TOP_K);
+        s = lk_init(&lm->lk, &p->lk, N_MAX);
     if (s == MV_OK)
         s = trackset_init(&lm->ts, &tp);
     if (s == MV_OK)
         s = ctl_tip_init(&lm->tip, &p->tip, width, height);
+    if (s == MV_OK && lm->reacquire) {
+        corners_params cp = corners_params_default();
+        cp.max_width = width;
+        cp.max_height = height;
+        cp.max_corners = N_MAX;
+        cp.min_distance_px = REFILL_SEP_PX;
+        s = corners_init(&lm->corners, &cp);
+        if (s == MV_OK && !(lm->mask = malloc(n)))
+            s = MV_FAIL(MV_ERR_NOMEM, "no memory for a %dx%d mask", width, height);
+    }
     if (s != MV_OK) {
         ctl_live_destroy(lm);
         return s;
@@ -148,7 +187,7 @@ static void update_points(ctl_live *lm)
 {
     const trackset *ts = &lm->ts;
     const int t = ts->frames - 1;
-    uint8_t now_uv[RECOG_MAX_TOP_K], now_depth[RECOG_MAX_TOP_K];
+    uint8_t now_uv[N_MAX], now_depth[N_MAX];
     int changed_uv = 0, changed_depth = 0, n = 0;
     for (int i = 0; i < ts->n; i++) {
         float d = trackset_depth_mm(ts, i)[t];
@@ -209,21 +248,24 @@ static int predict_motion(ctl_live *lm)
 {
     const trackset *ts = &lm->ts;
     const int t = ts->frames - 1;
-    if (t < 1)
-        return 0;
     double du = 0, dv = 0;
     int n = 0;
-    for (int i = 0; i < ts->n; i++)
-        if (ts->alive[i]) {
+    for (int i = 0; t >= 1 && i < ts->n; i++)
+        if (ts->alive[i] && ts->first_frame[i] < t) {
             du += trackset_u(ts, i)[t] - trackset_u(ts, i)[t - 1];
             dv += trackset_v(ts, i)[t] - trackset_v(ts, i)[t - 1];
             n++;
         }
-    if (n == 0)
-        return 0;
+    if (n > 0) {
+        lm->last_du = du / n;
+        lm->last_dv = dv / n;
+        lm->have_last = 1;
+    } else if (t >= 1 || !lm->have_last) {
+        return 0; /* after a compaction (t = 0) the last pair's motion stands */
+    }
     for (int i = 0; i < ts->n; i++) {
-        lm->guess_du[i] = (float)(du / n);
-        lm->guess_dv[i] = (float)(dv / n);
+        lm->guess_du[i] = (float)lm->last_du;
+        lm->guess_dv[i] = (float)lm->last_dv;
     }
     return 1;
 }
@@ -239,6 +281,8 @@ static void drop_depth_jumps(ctl_live *lm)
     if (t < 1)
         return;
     for (int i = 0; i < ts->n; i++) {
+        if (ts->first_frame[i] >= t)
+            continue;
         const float d1 = trackset_depth_mm(ts, i)[t], d0 = trackset_depth_mm(ts, i)[t - 1];
         if (ts->alive[i] && d1 > 0 && d0 > 0 && fabsf(d1 - d0) > DEPTH_JUMP_MM)
             ctl_live_lose_point(lm, i);
@@ -288,22 +332,22 @@ static int carry_motion(ctl_live *lm, double m[4])
     const int t = ts->frames - 1;
     if (t < 1)
         return 0;
-    float u0[RECOG_MAX_TOP_K], v0[RECOG_MAX_TOP_K], u1[RECOG_MAX_TOP_K], v1[RECOG_MAX_TOP_K];
-    uint8_t use[RECOG_MAX_TOP_K];
+    float u0[N_MAX], v0[N_MAX], u1[N_MAX], v1[N_MAX];
+    uint8_t use[N_MAX];
     int n = 0;
     for (int i = 0; i < ts->n; i++) {
         u0[i] = trackset_u(ts, i)[t - 1];
         v0[i] = trackset_v(ts, i)[t - 1];
         u1[i] = trackset_u(ts, i)[t];
         v1[i] = trackset_v(ts, i)[t];
-        use[i] = ts->alive[i] && isfinite(u0[i]) && isfinite(v0[i]);
+        use[i] = ts->alive[i] && ts->first_frame[i] < t && isfinite(u0[i]) && isfinite(v0[i]);
         n += use[i];
     }
     if (n < 3 || !fit_similarity(u0, v0, u1, v1, use, ts->n, m))
         return 0;
     if (n < 4)
         return 1;
-    double r[RECOG_MAX_TOP_K], rs[RECOG_MAX_TOP_K];
+    double r[N_MAX], rs[N_MAX];
     int k = 0;
     for (int i = 0; i < ts->n; i++)
         if (use[i]) {
@@ -328,7 +372,7 @@ static void place_tip(ctl_live *lm, int slot, const double *pred)
 {
     const trackset *ts = &lm->ts;
     const int t = ts->frames - 1;
-    float u[RECOG_MAX_TOP_K], v[RECOG_MAX_TOP_K];
+    float u[N_MAX], v[N_MAX];
     int n = 0;
     for (int i = 0; t >= 0 && i < ts->n; i++)
         if (ts->alive[i]) {
@@ -382,7 +426,157 @@ mv_status ctl_live_seed(ctl_live *lm, const uint8_t *grey, const uint16_t *depth
     ctl_tip_seed(&lm->tip, &dv, u, v, n, tip_dir, lm->S_points, lm->S);
     lm->gate_px = fmax(GATE_FRAC * hypot(lm->tip.offset[0], lm->tip.offset[1]), GATE_MIN_PX);
     lm->n_points = n;
+    lm->n_seed = n;
+    lm->have_last = 0;
+    double r = 0, dmin = INFINITY, dmax = -INFINITY;
+    for (int i = 0; i < n; i++) {
+        r = fmax(r, hypot(u[i] - lm->S_points[0], v[i] - lm->S_points[1]));
+        float d = trackset_depth_mm(&lm->ts, i)[0];
+        if (d > 0) {
+            dmin = fmin(dmin, d);
+            dmax = fmax(dmax, d);
+        }
+    }
+    lm->seed_radius_px = r;
+    lm->seed_depth_mm = dmax >= dmin ? dmax - dmin : 0.0;
     lm->seeded = 1;
+    return MV_OK;
+}
+
+/* The carry of S_points is set so that S_points over the members now is
+ * what it was: new or renumbered members move nothing. Every alive point
+ * becomes a member, with its current values as the previous ones. */
+static void rebase_members(ctl_live *lm)
+{
+    const trackset *ts = &lm->ts;
+    const int t = ts->frames - 1;
+    double su = 0, sv = 0, sd = 0;
+    int n_uv = 0, n_depth = 0;
+    for (int i = 0; i < ts->n; i++) {
+        const float d = trackset_depth_mm(ts, i)[t];
+        lm->member_uv[i] = ts->alive[i];
+        lm->member_depth[i] = ts->alive[i] && d > 0;
+        lm->prev_u[i] = trackset_u(ts, i)[t];
+        lm->prev_v[i] = trackset_v(ts, i)[t];
+        lm->prev_depth[i] = d;
+        if (lm->member_uv[i]) {
+            su += lm->prev_u[i];
+            sv += lm->prev_v[i];
+            n_uv++;
+        }
+        if (lm->member_depth[i]) {
+            sd += d;
+            n_depth++;
+        }
+    }
+    if (n_uv > 0) {
+        lm->carry[0] = lm->S_points[0] - su / n_uv;
+        lm->carry[1] = lm->S_points[1] - sv / n_uv;
+    }
+    if (n_depth > 0)
+        lm->carry[2] = lm->S_points[2] - sd / n_depth;
+    lm->n_points = ts->n_alive;
+}
+
+/* Drops the dead points' histories: the alive ones are added again on the
+ * current frame (slot's depth) in their order. */
+static mv_status compact(ctl_live *lm, int slot)
+{
+    trackset *ts = &lm->ts;
+    const int t = ts->frames - 1;
+    float u[N_MAX], v[N_MAX];
+    int n = 0;
+    for (int i = 0; i < ts->n; i++)
+        if (ts->alive[i]) {
+            u[n] = trackset_u(ts, i)[t];
+            v[n] = trackset_v(ts, i)[t];
+            n++;
+        }
+    mv_image_u16 dv = depth_view(lm, slot);
+    trackset_clear(ts);
+    mv_status s = trackset_add(ts, n, u, v, lm->width, lm->height, &dv);
+    if (s == MV_OK)
+        rebase_members(lm);
+    return s;
+}
+
+/* See ctl_live_track. Allocates nothing. */
+static mv_status reacquire(ctl_live *lm, int slot)
+{
+    trackset *ts = &lm->ts;
+    const int t = ts->frames - 1;
+    const int alive = ts->n_alive;
+    if (alive < 2 || alive >= CTL_LIVE_REFILL_FRAC * lm->n_seed)
+        return MV_OK;
+    const double cu = lm->S_points[0], cv = lm->S_points[1];
+    double dep[N_MAX];
+    int nd = 0;
+    for (int i = 0; i < ts->n; i++)
+        if (ts->alive[i]) {
+            float d = trackset_depth_mm(ts, i)[t];
+            if (d > 0)
+                dep[nd++] = d;
+        }
+    const double depth_mid = nd ? mv_median_sort(dep, nd) : 0.0;
+    const double depth_tol = fmax(lm->seed_depth_mm, REFILL_DEPTH_MIN_MM);
+    const double rad = fmax(lm->seed_radius_px, REFILL_MIN_RADIUS_PX);
+    const int W = lm->width, H = lm->height;
+    const int x0 = (int)fmax(0, floor(cu - rad)), x1 = (int)fmin(W - 1, ceil(cu + rad));
+    const int y0 = (int)fmax(0, floor(cv - rad)), y1 = (int)fmin(H - 1, ceil(cv + rad));
+    if (x0 > x1 || y0 > y1)
+        return MV_OK;
+    const uint16_t *depth = lm->depth[slot];
+    memset(lm->mask, 0, (size_t)W * H);
+    int any = 0;
+    const int e = REFILL_EDGE_PX;
+#define ON_PART(xx, yy)                                                                                         \
+    ((xx) >= 0 && (yy) >= 0 && (xx) < W && (yy) < H && depth[(size_t)(yy) * W + (xx)] > 0 &&                 \
+     fabs(depth[(size_t)(yy) * W + (xx)] - depth_mid) <= depth_tol)
+    for (int y = y0; y <= y1; y++)
+        for (int x = x0; x <= x1; x++) {
+            if ((x - cu) * (x - cu) + (y - cv) * (y - cv) > rad * rad)
+                continue;
+            if (nd && !(ON_PART(x, y) && ON_PART(x - e, y) && ON_PART(x + e, y) && ON_PART(x, y - e) &&
+                        ON_PART(x, y + e)))
+                continue;
+            lm->mask[(size_t)y * W + x] = 1;
+            any = 1;
+        }
+#undef ON_PART
+    if (!any)
+        return MV_OK;
+    float cu_[N_MAX], cv_[N_MAX];
+    int nc = 0;
+    mv_image_u8 im = mv_image_u8_view(lm->grey[slot], W, H, W);
+    mv_image_u8 mk = mv_image_u8_view(lm->mask, W, H, W);
+    mv_status s = corners_detect(&lm->corners, &im, &mk, cu_, cv_, NULL, N_MAX, &nc);
+    if (s != MV_OK)
+        return s;
+    float nu[N_MAX], nv[N_MAX];
+    int nn = 0;
+    const int want = lm->n_seed - alive;
+    for (int k = 0; k < nc && nn < want; k++) {
+        int near = 0;
+        for (int i = 0; i < ts->n && !near; i++)
+            near = ts->alive[i] &&
+                   hypot(cu_[k] - trackset_u(ts, i)[t], cv_[k] - trackset_v(ts, i)[t]) < REFILL_SEP_PX;
+        if (!near) {
+            nu[nn] = cu_[k];
+            nv[nn] = cv_[k];
+            nn++;
+        }
+    }
+    if (nn == 0)
+        return MV_OK;
+    if (ts->n + nn > N_MAX && (s = compact(lm, slot)) != MV_OK)
+        return s;
+    if (ts->n + nn > N_MAX)
+        nn = N_MAX - ts->n;
+    mv_image_u16 dv = depth_view(lm, slot);
+    if ((s = trackset_add(ts, nn, nu, nv, W, H, &dv)) != MV_OK)
+        return s;
+    lm->reacquired += nn;
+    rebase_members(lm);
     return MV_OK;
 }
 
@@ -416,7 +610,7 @@ mv_status ctl_live_track(ctl_live *lm, const uint8_t *grey, const uint16_t *dept
         pred[2] = prev_S[2] + (lm->S_points[2] - prev_Sp);
     }
     place_tip(lm, nxt, carried ? pred : NULL);
-    return MV_OK;
+    return lm->reacquire ? reacquire(lm, nxt) : MV_OK;
 }
 
 void ctl_live_get(const ctl_live *lm, double S[3], int *n_points)
@@ -436,6 +630,8 @@ int ctl_live_tip_walked(const ctl_live *lm, double off[3])
     memcpy(off, lm->tip.walked, sizeof lm->tip.walked);
     return 1;
 }
+
+int ctl_live_reacquired(const ctl_live *lm) { return lm ? lm->reacquired : 0; }
 
 void ctl_live_hold_tip(ctl_live *lm, int hold)
 {

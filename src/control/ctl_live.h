@@ -38,7 +38,17 @@
 typedef struct {
     lk_params lk;   /* the live tracker (ctl_live_lk) */
     tip_params tip; /* the surface walk when seeded with a tip direction (recognition's) */
+    /* 1: live points are re-acquired from the image (ctl_live_track says
+     * how) when fewer than CTL_LIVE_REFILL_FRAC of the seeded count are
+     * left; 0 (the zeroed default): the set only shrinks. For cells whose
+     * points live across goals (no reset to frame 0). */
+    int reacquire;
 } ctl_live_params;
+
+/* Points the live set holds in all (seeded and re-acquired); past it the
+ * set is compacted to its alive points (indices then change). */
+#define CTL_LIVE_MAX_POINTS 128
+#define CTL_LIVE_REFILL_FRAC 0.67
 
 /* The live tracker for the top-K points recognition found with `rp`: the
  * default pyramid, which follows servo-sized motions, with rp's depth gate. */
@@ -59,7 +69,17 @@ mv_status ctl_live_seed(ctl_live *lm, const uint8_t *grey, const uint16_t *depth
                         int n, const double *tip_dir);
 
 /* Tracks the live set onto the next frame and updates S*. MV_ERR_STATE when
- * not seeded (logged); an error of the tracker otherwise. */
+ * not seeded (logged); an error of the tracker otherwise.
+ * Re-acquisition (p.reacquire): when fewer than CTL_LIVE_REFILL_FRAC of the
+ * seeded count are still tracked (and at least 2), Shi-Tomasi corners of
+ * this frame are searched within the seed cloud's radius of where its
+ * centre is now (the points' S*, which the carry keeps there) and, with
+ * depth, within the seed cloud's depth spread
+ * (REFILL_DEPTH_MIN_MM at least) of their median depth, and at least
+ * REFILL_SEP_PX from every tracked point; the strongest join the set, up
+ * to the seeded count. S* does not jump (the carry takes the new members'
+ * mean) and they are tracked and tested against the group's motion from
+ * the next frame on like the rest. */
 mv_status ctl_live_track(ctl_live *lm, const uint8_t *grey, const uint16_t *depth_mm);
 
 /* S* and the points still tracked, after seed or track. */
@@ -76,10 +96,14 @@ int ctl_live_tip_walked(const ctl_live *lm, double off[3]);
 /* 1: the tip's offset is held as it is until 0 or the next seed. */
 void ctl_live_hold_tip(ctl_live *lm, int hold);
 
+/* Points re-acquired since create. */
+int ctl_live_reacquired(const ctl_live *lm);
+
 /* Marks point i as lost (a depth jump, or a test's occlusion). */
 void ctl_live_lose_point(ctl_live *lm, int i);
-/* 1 when point i (in the order ctl_live_seed was given them) is still
- * tracked; 0 when it was lost or dropped, or i is out of range. */
+/* 1 when point i (in the order ctl_live_seed was given them, then the
+ * re-acquired ones; a compaction renumbers them) is still tracked; 0 when
+ * it was lost or dropped, or i is out of range. */
 int ctl_live_alive(const ctl_live *lm, int i);
 
 #endif

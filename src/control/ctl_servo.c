@@ -200,6 +200,8 @@ void ctl_servo_set_point(ctl_servo *sr, int kind, int link)
     }
 }
 
+int ctl_servo_reacquired(const ctl_servo *sr) { return sr ? ctl_live_reacquired(sr->live) : 0; }
+
 void ctl_servo_lose_point(ctl_servo *sr, int i)
 {
     if (sr)

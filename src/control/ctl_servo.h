@@ -115,6 +115,9 @@ void ctl_servo_set_offset(ctl_servo *sr, const double offset[3]);
  * -1); the MRCP (0, -1) until set. */
 void ctl_servo_set_point(ctl_servo *sr, int kind, int link);
 
+/* Live points re-acquired from the image since create (ctl_live.h). */
+int ctl_servo_reacquired(const ctl_servo *sr);
+
 /* Test hook: marks live point i as lost (as an occlusion would). */
 void ctl_servo_lose_point(ctl_servo *sr, int i);
 
