@@ -6,20 +6,21 @@
 #
 # -d DIR takes the settings from DIR (scenarios/real for the real cell); -B
 # gives reach --between (reset, return or sequence; default: reach's own,
-# reset in the ideal cell and return under position servos); -t the tools.
+# reset in the ideal cell and return under position servos); -t the tools;
+# -x more arguments for every reach (e.g. "--reacquire 0").
 #
 # usage: tools/eval-reach.sh [-b BIN] [-s "1 .. 10"] [-j JOBS] [-o DIR] [-g GOALS] [-m "mavric oracle"]
-#                            [-d SCENARIO_DIR] [-B BETWEEN] [-t "no-tool wrench ..."]
+#                            [-d SCENARIO_DIR] [-B BETWEEN] [-t "no-tool wrench ..."] [-x "ARGS"]
 set -uo pipefail
 cd "$(dirname "$0")/.."
 bin=build/mavric seeds="1 2 3 4 5 6 7 8 9 10" jobs=$(nproc) out=/tmp/eval-reach goals=9 methods="mavric oracle"
-dir=scenarios between="" tools="no-tool wrench pliers pencil marker"
-while getopts "b:s:j:o:g:m:d:B:t:" opt; do
+dir=scenarios between="" tools="no-tool wrench pliers pencil marker" extra=""
+while getopts "b:s:j:o:g:m:d:B:t:x:" opt; do
     case $opt in
         b) bin=$OPTARG ;; s) seeds=$OPTARG ;; j) jobs=$OPTARG ;; o) out=$OPTARG ;; g) goals=$OPTARG ;;
-        m) methods=$OPTARG ;; d) dir=$OPTARG ;; B) between=$OPTARG ;; t) tools=$OPTARG ;;
+        m) methods=$OPTARG ;; d) dir=$OPTARG ;; B) between=$OPTARG ;; t) tools=$OPTARG ;; x) extra=$OPTARG ;;
         *) echo "usage: $0 [-b BIN] [-s SEEDS] [-j JOBS] [-o DIR] [-g GOALS] [-m METHODS] [-d DIR] [-B BETWEEN]" \
-               "[-t TOOLS]" >&2; exit 2 ;;
+               "[-t TOOLS] [-x ARGS]" >&2; exit 2 ;;
     esac
 done
 [[ -x $bin ]] || { echo "eval-reach: $bin not built" >&2; exit 2; }
@@ -34,11 +35,11 @@ run_one() {
     local m=$1 tool=$2 s=$3
     [[ -s $out/$m-$tool-s$s.json ]] && return 0 # done by an earlier, cut-short call
     nice -n 10 "$bin" reach --scenario "$dir/$tool.ini" --method "$m" --seed "$s" --goals "$goals" --json --quiet \
-        ${between:+--between "$between"} --no-log --out "$out/run-$m-$tool-s$s" 2>"$out/$m-$tool-s$s.err" |
+        ${between:+--between "$between"} $extra --no-log --out "$out/run-$m-$tool-s$s" 2>"$out/$m-$tool-s$s.err" |
         tail -1 >"$out/$m-$tool-s$s.json.tmp" && mv "$out/$m-$tool-s$s.json.tmp" "$out/$m-$tool-s$s.json"
 }
 export -f run_one
-export bin out goals dir between
+export bin out goals dir between extra
 xargs -P "$jobs" -L 1 bash -c 'run_one "$@"' _ <"$out/jobs.txt"
 /usr/bin/python3 - "$out" "$tools" $methods <<'PY'
 import json, sys, glob, statistics as st

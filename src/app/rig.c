@@ -42,6 +42,14 @@ __attribute__((weak)) void rig_hil_hook(struct sim_world *world, mv_robot_config
  * rig->world.sim with rig->robot_cfg: the one path rig_open and rig_reset_world
  * share, so the two cannot drift apart. *robot_failed says which failed. */
 static double sim_clock_s(void *ctx) { return sim_time_s(ctx); }
+/* ctl_cell.wait_until: simulated time runs on, the arms under their last
+ * commands, no frame rendered. */
+static void sim_wait_until(void *ctx, double t_s)
+{
+    const double dt = sim_get_params(ctx)->physics_dt_s, T = sim_time_s(ctx);
+    if (t_s > T)
+        sim_step(ctx, ceil((t_s - T) / dt - 1e-9) * dt);
+}
 
 static mv_status open_backends(mv_rig *rig, int *robot_failed)
 {
@@ -63,11 +71,14 @@ static mv_status open_backends(mv_rig *rig, int *robot_failed)
     /* The simulated camera stamps its frames on simulated time: action ends
      * are read on it too, so that ctl_grab takes a frame captured after the
      * action ended (with fps > 0 the newest delivered one is older). */
+    rig->cell.wait_until = NULL;
     if (!rig->hardware && !cc.now_s) {
         rig->cell.now_s = sim_clock_s;
         rig->cell.clock_ctx = rig->world.sim;
+        rig->cell.wait_until = sim_wait_until;
     }
     rig->cell.act_end_s = -HUGE_VAL;
+    rig->cell.late_frames = rig->cell.have_timing = 0;
     return s;
 }
 
@@ -320,4 +331,8 @@ void rig_task_params(const mv_rig *rig, ctl_task_params *p)
     p->recog.resp.seed = rig->sc.sim.seed;
     p->recog.seed = rig->sc.sim.seed;
     p->explore = rig->sc.explore;
+    /* A cell that cannot be put back to its first frame (position servos
+     * stand for a real one) keeps its live points up from the image
+     * (control/ctl_live.h); reach --reacquire overrides it. */
+    p->servo.live.reacquire = rig->hardware || (rig->world.sim && rig->sc.sim.arm.servo_model == SIM_SERVO_POSITION);
 }

@@ -1,5 +1,6 @@
 #include "control/ctl_cell.h"
 
+#include <math.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -49,9 +50,44 @@ static int depth_seen(const ctl_cell *cell)
 
 static double cell_now_s(const ctl_cell *cell) { return cell->now_s ? cell->now_s(cell->clock_ctx) : mv_clock_now_s(); }
 
+/* See ctl_cell.wait_until: the first frame number captured after the
+ * action ended, handed over delay_s after its stamp. */
+static void wait_for_fresh(ctl_cell *cell)
+{
+    if (!cell->wait_until || !cell->now_s || !cell->late_frames || cell->have_timing < 2 || !(cell->period_s > 0) ||
+        !(cell->act_end_s > cell->last_stamp_s))
+        return;
+    const double k = floor((cell->act_end_s - cell->last_stamp_s) / cell->period_s) + 1.0;
+    /* The least delay seen is never short of the camera's, so the frame is
+     * there when the wait ends (late by at most the clock's granularity,
+     * the simulator's physics step). */
+    const double t = cell->last_stamp_s + k * cell->period_s + cell->delay_s;
+    /* at most a second ahead: CTL_MAX_FRAME_WAIT_S */
+    const double now = cell_now_s(cell);
+    if (t > now && t - now < CTL_MAX_FRAME_WAIT_S)
+        cell->wait_until(cell->clock_ctx, t);
+}
+
+/* The camera's period and hand-over delay, from the frame just grabbed. */
+static void learn_timing(ctl_cell *cell)
+{
+    const double delay = cell_now_s(cell) - cell->frame.stamp_s;
+    if (cell->have_timing && cell->frame.seq > cell->last_seq) {
+        cell->period_s = (cell->frame.stamp_s - cell->last_stamp_s) / (double)(cell->frame.seq - cell->last_seq);
+        cell->have_timing = 2;
+    }
+    if (!cell->have_timing || delay < cell->delay_s)
+        cell->delay_s = delay;
+    if (!cell->have_timing)
+        cell->have_timing = 1;
+    cell->last_stamp_s = cell->frame.stamp_s;
+    cell->last_seq = cell->frame.seq;
+}
+
 mv_status ctl_grab(ctl_cell *cell)
 {
     uint64_t prev_seq = cell->frame.seq;
+    wait_for_fresh(cell);
     const double t0 = cell_now_s(cell);
     mv_status s = camera_grab_after(cell->camera, &cell->frame, cell->act_end_s);
     cell->stale += cell->frame.stale;
@@ -71,6 +107,7 @@ mv_status ctl_grab(ctl_cell *cell)
         }
         const uint64_t refused = cell->frame.seq;
         cell->stale++;
+        cell->late_frames = 1;
         s = camera_grab(cell->camera, &cell->frame);
         if (s == MV_OK)
             cell->dropped += cell->frame.dropped;
@@ -113,6 +150,8 @@ mv_status ctl_grab(ctl_cell *cell)
         return MV_ERR_DEVICE;
     }
     cell->grabs++;
+    if (cell->wait_until && cell->now_s)
+        learn_timing(cell);
     if (cell->sink.frame)
         cell->sink.frame(cell->sink.ctx, cell->frame.stamp_s, &cell->frame, cell->width, cell->height,
                          camera_info(cell->camera)->has_depth);

@@ -32,6 +32,23 @@ typedef struct {
     double (*now_s)(void *ctx);
     void *clock_ctx;
     double act_end_s;        /* when the last action ended; -HUGE_VAL before the first */
+    /* Optional (NULL: none; the simulator's opener gives it): lets the
+     * cell's clock run on to t without a frame being taken, as sleeping on
+     * a real cell does (the arm under its last command meanwhile). With it,
+     * a camera whose frames come late (a frame was refused as captured
+     * before its action ended) is waited on until the first frame captured
+     * after the action should have been delivered, predicted from the
+     * frames seen (their period and their delay from capture to hand-over),
+     * instead of grabbing each stale frame in between; a prediction that
+     * comes short only costs one more refused frame. */
+    void (*wait_until)(void *ctx, double t_s);
+    /* what ctl_grab learnt of the camera's timing (zeroed by the opener) */
+    int late_frames;         /* 1 once a frame was refused as captured too early */
+    int have_timing;
+    double delay_s;          /* the least delay from capture stamp to hand-over seen */
+    double period_s;         /* stamp step per frame number */
+    double last_stamp_s;
+    uint64_t last_seq;
     unsigned long stale;     /* frames refused since open as captured before their action ended */
     unsigned long dropped;   /* frames the camera captured and did not deliver, since open */
     long grabs;              /* frames grabbed through ctl_grab (0 when the opener fills the cell) */

@@ -136,22 +136,40 @@ static void test_that_a_servo_step_allocates_nothing(void **state)
  * newest delivered frame when a 0.2 s action ends was taken during it.
  * ctl_grab must wait for one captured after the action ended (the
  * simulator's stamps are on simulated time, the clock the rig gives the
- * cell), as camera_grab_after does on a live camera. */
+ * cell), as camera_grab_after does on a live camera. Once it has seen the
+ * camera's period and delay it waits on the clock (ctl_cell.wait_until)
+ * until that frame is due instead of taking every stale frame: none is
+ * refused any more, the frame taken is still the first captured after the
+ * action, and the wait ends when it was delivered (within a physics step). */
 static void test_that_a_frame_is_captured_after_the_action_ended_on_the_real_cell(void **state)
 {
     mv_rig rig;
     assert_int_equal(fixture_open_rig(&rig, "scenarios/real/no-tool.ini"), 0);
     assert_non_null(rig.cell.now_s);
+    assert_non_null(rig.cell.wait_until);
+    const sim_params *sp = sim_get_params(rig.world.sim);
+    const double period = 1.0 / sp->camera.fps, latency = 1e-3 * sp->camera.latency_ms;
     assert_int_equal(ctl_grab(&rig.cell), MV_OK);
     const double vel[MV_MAX_DOF] = {0.15, -0.1, 0.1, 0.1, 0};
-    for (int k = 0; k < 3; k++) {
+    int waited = 0;
+    for (int k = 0; k < 8; k++) {
         const unsigned long stale = rig.cell.stale;
         assert_int_equal(ctl_act(&rig.cell, k, vel, 0.2), MV_OK);
         assert_int_equal(ctl_grab(&rig.cell), MV_OK);
-        assert_true(rig.cell.frame.stamp_s >= rig.cell.act_end_s);
-        assert_true(rig.cell.stale > stale); /* the newest delivered frame was refused */
-        assert_true(rig.cell.frame.stamp_s - rig.cell.act_end_s < 0.1); /* and the next one taken */
+        const double now = rig.cell.now_s(rig.cell.clock_ctx), stamp = rig.cell.frame.stamp_s;
+        assert_true(stamp >= rig.cell.act_end_s);
+        /* the first one after (a lost frame would allow the next) */
+        assert_true(stamp - rig.cell.act_end_s < (sp->camera.drop_rate > 0 ? 3 : 1) * period + 1e-9);
+        if (k == 0) {
+            assert_true(rig.cell.stale > stale); /* the newest delivered frame was refused */
+        } else if (k >= 2) {
+            assert_int_equal(rig.cell.stale, stale);
+            assert_true(now - stamp >= latency - 1e-9);
+            /* late by the least delay's own granularity and the wait's */
+            waited += now - stamp < latency + 2 * sp->physics_dt_s + 1e-9;
+        }
     }
+    assert_int_equal(waited, 6);
     rig_close(&rig);
 }
 
