@@ -5,14 +5,16 @@
 # true end-effector from the commanded path, and the median rms of the MRCP
 # itself (rms_mrcp_px).
 #
-# usage: tools/eval-draw.sh [-b BIN] [-s "1 .. 10"] [-j JOBS] [-o DIR]
+# -d DIR takes the scenes from DIR (scenarios/real for the real cell).
+#
+# usage: tools/eval-draw.sh [-b BIN] [-s "1 .. 10"] [-j JOBS] [-o DIR] [-d SCENARIO_DIR]
 set -uo pipefail
 cd "$(dirname "$0")/.."
-bin=build/mavric seeds="1 2 3 4 5 6 7 8 9 10" jobs=$(nproc) out=/tmp/eval-draw
-while getopts "b:s:j:o:" opt; do
+bin=build/mavric seeds="1 2 3 4 5 6 7 8 9 10" jobs=$(nproc) out=/tmp/eval-draw dir=scenarios
+while getopts "b:s:j:o:d:" opt; do
     case $opt in
-        b) bin=$OPTARG ;; s) seeds=$OPTARG ;; j) jobs=$OPTARG ;; o) out=$OPTARG ;;
-        *) echo "usage: $0 [-b BIN] [-s SEEDS] [-j JOBS] [-o DIR]" >&2; exit 2 ;;
+        b) bin=$OPTARG ;; s) seeds=$OPTARG ;; j) jobs=$OPTARG ;; o) out=$OPTARG ;; d) dir=$OPTARG ;;
+        *) echo "usage: $0 [-b BIN] [-s SEEDS] [-j JOBS] [-o DIR] [-d SCENARIO_DIR]" >&2; exit 2 ;;
     esac
 done
 [[ -x $bin ]] || { echo "eval-draw: $bin not built" >&2; exit 2; }
@@ -24,16 +26,17 @@ for s in $seeds; do
 done
 run_one() {
     local task=$1 s=$2
+    [[ -s $out/$task-s$s.json ]] && return 0 # done by an earlier, cut-short call
     if [[ $task == follow ]]; then
-        "$bin" follow --scenario scenarios/default.ini --shape C --seed "$s" --json --quiet --no-log \
+        nice -n 10 "$bin" follow --scenario "$dir/default.ini" --shape C --seed "$s" --json --quiet --no-log \
             --out "$out/run-follow-s$s" 2>"$out/follow-s$s.err" | tail -1 >"$out/follow-s$s.json"
     else
-        "$bin" imitate --source scenarios/default.ini --target scenarios/imitate-target.ini --seed "$s" --json \
+        nice -n 10 "$bin" imitate --source "$dir/default.ini" --target "$dir/imitate-target.ini" --seed "$s" --json \
             --quiet --no-log --out "$out/run-imitate-s$s" 2>"$out/imitate-s$s.err" | tail -1 >"$out/imitate-s$s.json"
     fi
 }
 export -f run_one
-export bin out
+export bin out dir
 xargs -P "$jobs" -L 1 bash -c 'run_one "$@"' _ <"$out/jobs.txt"
 /usr/bin/python3 - "$out" $seeds <<'PY'
 import json, sys, statistics as st

@@ -58,6 +58,10 @@ static void print_json(const mv_rig *rig, const char *method, const ctl_task *t,
     printf(",\"errors_cm\":");
     json_numbers(stdout, r->error_cm, r->n);
     print_outcomes(r->res, r->n);
+    printf(",\"mrcp_off_px\":");
+    json_numbers(stdout, r->s_off_px, r->n);
+    printf(",\"mrcp_off_depth_mm\":");
+    json_numbers(stdout, r->s_off_depth_mm, r->n);
     printf(",\"recognitions\":%d,\"reacquired\":%d,\"recog_ee_error_cm\":", t->recognitions,
            ctl_servo_reacquired(t->sr));
     json_number(stdout, r->have_recog ? r->recog.ee_error_cm : NAN);

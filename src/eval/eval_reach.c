@@ -103,7 +103,7 @@ mv_status eval_reach(ctl_task *t, ctl_cell *cell, eval_world *w, const eval_reac
         } else {
             eval_goal_make(w, &ee0, k, o->radius_m, g);
         }
-        r->error_cm[k] = NAN;
+        r->error_cm[k] = r->s_off_px[k] = r->s_off_depth_mm[k] = NAN;
         r->in_image[k] = o->has_goal ? 1 : eval_goal_in_image(cell->width, cell->height, g->cam, 0.0);
         if (!r->in_image[k]) {
             fprintf(stderr, "mavric: reach: goal %d (%.0f, %.0f) lies outside the image: skipped\n", k, g->cam[0],
@@ -120,8 +120,14 @@ mv_status eval_reach(ctl_task *t, ctl_cell *cell, eval_world *w, const eval_reac
         if (r->res[k].end == CTL_END_FAULT)
             return MV_ERR_DEVICE;
         sim_point ee;
-        if (w->sim && !o->has_goal && eval_world_ee(w, &ee) == MV_OK)
+        r->s_off_px[k] = r->s_off_depth_mm[k] = NAN;
+        if (w->sim && !o->has_goal && eval_world_ee(w, &ee) == MV_OK) {
             r->error_cm[k] = dist_cm(ee.world, g->world);
+            if (r->res[k].end != CTL_END_LOST) {
+                r->s_off_px[k] = hypot(r->res[k].S[0] - ee.u, r->res[k].S[1] - ee.v);
+                r->s_off_depth_mm[k] = r->res[k].S[2] - 1e3 * ee.depth_m;
+            }
+        }
         if (t->p.progress)
             fprintf(stderr, "reach: goal %d/%d: %s after %d steps, error %.2f cm\n", k + 1, r->n,
                     ctl_end_str(r->res[k].end), r->res[k].steps, r->error_cm[k]);

@@ -32,6 +32,10 @@ typedef struct {
     double start_error_cm[EVAL_MAX_GOALS]; /* RETURN: the true end-effector's distance from its initial position
                                             * when the goal began (NaN otherwise, or without a simulator) */
     double error_cm[EVAL_MAX_GOALS];   /* NaN when unknown (no simulator, or skipped) */
+    /* Where the controller's S* was at the goal's end against the true
+     * end-effector (simulator, set goals only; NaN otherwise): image
+     * distance, px, and depth S* minus true, mm. */
+    double s_off_px[EVAL_MAX_GOALS], s_off_depth_mm[EVAL_MAX_GOALS];
     int in_image[EVAL_MAX_GOALS];
     double median_error_cm, etr;
     double ms;                         /* wall time of the whole run */

@@ -64,9 +64,16 @@ static void test_that_the_return_brings_the_arm_back_within_deadband_and_backlas
     rig_task_params(&rig, &tp);
     tp.explore.steps = 30;
     tp.recog.tip_extend = 0;
+    /* S* is compared with the seeded points' frame-0 places below: no
+     * re-acquired points (which have none) in it. */
+    assert_int_equal(tp.servo.live.reacquire, 1); /* on by default for a cell that cannot be reset */
+    tp.servo.live.reacquire = 0;
     ctl_task *t = NULL;
     assert_int_equal(ctl_task_create(&tp, &rig.cell, &t), MV_OK);
     ctl_cell_mark_start(&rig.cell);
+    sim_point ee0, ee1;
+    assert_int_equal(ctl_grab(&rig.cell), MV_OK); /* the camera's pose for the projection */
+    assert_int_equal(eval_world_ee(&rig.world, &ee0), MV_OK);
     assert_int_equal(ctl_task_begin(t, &rig.cell), MV_OK);
     double q[SIM_ARM_JOINTS], away = 0;
     sim_get_joints(rig.world.sim, 0, q);
@@ -94,9 +101,11 @@ static void test_that_the_return_brings_the_arm_back_within_deadband_and_backlas
     assert_int_equal(t->recognitions, 1);
     /* Back at the start pose, the points tracked through exploration and
      * the return are where recognition saw them on frame 0 (S* is the mean
-     * of those still tracked: tip_extend 0), within the servos' play. The
-     * live points' rigid-motion check may have dropped some: their frame-0
-     * places are left out of the mean too. */
+     * of those still tracked: tip_extend 0), moved as the servos' play left
+     * the arm: by what the true end-effector moved in the image since then
+     * (the joints may be off by the tolerance above, which alone is several
+     * px at the gripper). The live points' rigid-motion check may have
+     * dropped some: their frame-0 places are left out of the mean too. */
     double u0 = 0, v0 = 0;
     int alive = 0;
     for (int i = 0; i < t->n_top; i++)
@@ -108,8 +117,12 @@ static void test_that_the_return_brings_the_arm_back_within_deadband_and_backlas
     assert_int_equal(alive, n);
     u0 /= alive;
     v0 /= alive;
-    print_message("back at the start: S* %.2f px from the frame-0 mean of %d points\n", hypot(S[0] - u0, S[1] - v0), alive);
-    assert_true(hypot(S[0] - u0, S[1] - v0) < 3.0);
+    assert_int_equal(eval_world_ee(&rig.world, &ee1), MV_OK);
+    const double du = S[0] - u0 - (ee1.u - ee0.u), dv = S[1] - v0 - (ee1.v - ee0.v);
+    print_message("back at the start: S* %.2f px from the frame-0 mean of %d points, the end-effector %.2f px from "
+                  "its start; S* off its motion by %.2f px\n", hypot(S[0] - u0, S[1] - v0), alive,
+                  hypot(ee1.u - ee0.u, ee1.v - ee0.v), hypot(du, dv));
+    assert_true(hypot(du, dv) < 3.0);
     /* Sequence: the next goal keeps the live points; no recognition. */
     assert_int_equal(ctl_task_carry_on(t, &rig.cell), MV_OK);
     assert_int_equal(t->recognitions, 1);
