@@ -41,6 +41,10 @@
  * corner on the silhouette holds the background in its window and lags. */
 #define REFILL_EDGE_PX 3
 #define N_MAX CTL_LIVE_MAX_POINTS
+/* The set is kept up to the seeded count, and to at least REFILL_FLOOR
+ * points: a thin tool's recognition may seed only 3 or 4 (measured on the
+ * real pencil, tuning seed 2: 3), and one lost point then ends the goal. */
+#define REFILL_FLOOR 10
 
 struct ctl_live {
     int width, height;
@@ -506,7 +510,8 @@ static mv_status reacquire(ctl_live *lm, int slot)
     trackset *ts = &lm->ts;
     const int t = ts->frames - 1;
     const int alive = ts->n_alive;
-    if (alive < 2 || alive >= CTL_LIVE_REFILL_FRAC * lm->n_seed)
+    const int target = lm->n_seed > REFILL_FLOOR ? lm->n_seed : REFILL_FLOOR;
+    if (alive < 2 || alive >= CTL_LIVE_REFILL_FRAC * target)
         return MV_OK;
     const double cu = lm->S_points[0], cv = lm->S_points[1];
     double dep[N_MAX];
@@ -554,7 +559,7 @@ static mv_status reacquire(ctl_live *lm, int slot)
         return s;
     float nu[N_MAX], nv[N_MAX];
     int nn = 0;
-    const int want = lm->n_seed - alive;
+    const int want = target - alive;
     for (int k = 0; k < nc && nn < want; k++) {
         int near = 0;
         for (int i = 0; i < ts->n && !near; i++)

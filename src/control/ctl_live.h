@@ -71,13 +71,14 @@ mv_status ctl_live_seed(ctl_live *lm, const uint8_t *grey, const uint16_t *depth
 /* Tracks the live set onto the next frame and updates S*. MV_ERR_STATE when
  * not seeded (logged); an error of the tracker otherwise.
  * Re-acquisition (p.reacquire): when fewer than CTL_LIVE_REFILL_FRAC of the
- * seeded count are still tracked (and at least 2), Shi-Tomasi corners of
+ * seeded count (or of 10, when fewer were seeded) are still tracked (and
+ * at least 2), Shi-Tomasi corners of
  * this frame are searched within the seed cloud's radius of where its
  * centre is now (the points' S*, which the carry keeps there) and, with
  * depth, within the seed cloud's depth spread
  * (REFILL_DEPTH_MIN_MM at least) of their median depth, and at least
  * REFILL_SEP_PX from every tracked point; the strongest join the set, up
- * to the seeded count. S* does not jump (the carry takes the new members'
+ * to that count. S* does not jump (the carry takes the new members'
  * mean) and they are tracked and tested against the group's motion from
  * the next frame on like the rest. */
 mv_status ctl_live_track(ctl_live *lm, const uint8_t *grey, const uint16_t *depth_mm);

@@ -23,6 +23,26 @@ static double dist_cm(const double *a, const double *b)
     return 100.0 * sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2]));
 }
 
+/* MV_REACH_TRACE set (read once per run): one line per servo step on
+ * stderr with S* against the true end-effector, for diagnosis. */
+typedef struct {
+    const eval_world *w;
+    const ctl_task *t;
+} trace_ctx;
+
+static void trace_step(void *ctx, const ctl_cell *cell, int step, const double S[3])
+{
+    const trace_ctx *tc = ctx;
+    sim_point ee;
+    if (eval_world_ee(tc->w, &ee) != MV_OK)
+        return;
+    int n;
+    ctl_servo_last(tc->t->sr, NULL, &n);
+    fprintf(stderr, "reach-trace t %.3f step %d S %.1f %.1f %.0f ee %.1f %.1f %.0f off %.1f px %.0f mm points %d "
+                    "reacquired %d\n", ctl_time_s(cell), step, S[0], S[1], S[2], ee.u, ee.v, 1e3 * ee.depth_m,
+            hypot(S[0] - ee.u, S[1] - ee.v), S[2] - 1e3 * ee.depth_m, n, ctl_servo_reacquired(tc->t->sr));
+}
+
 /* Before goal k. RESET: to the first frame again, the cell as it was before
  * exploration (sim), or nothing to do (hardware: one explicit goal).
  * RETURN: back to the start pose through the robot. SEQUENCE: on from here.
@@ -84,6 +104,8 @@ mv_status eval_reach(ctl_task *t, ctl_cell *cell, eval_world *w, const eval_reac
     if (!t->p.source && w->sim)
         r->have_recog = eval_recog(cell, w, 0, &t->res, &r->recog) == MV_OK;
     r->n = o->has_goal ? 1 : o->goals;
+    trace_ctx tc = {w, t};
+    const int trace = w->sim && getenv("MV_REACH_TRACE") != NULL;
     for (int k = 0; k < r->n; k++) {
         /* RESET and RETURN: every goal from the initial position; MAVRIC
          * explored from there, so the first goal starts from it too. */
@@ -114,7 +136,8 @@ mv_status eval_reach(ctl_task *t, ctl_cell *cell, eval_world *w, const eval_reac
         if (lost) {
             fprintf(stderr, "mavric: reach: goal %d: the live points are lost: not run\n", k);
             r->res[k].end = CTL_END_LOST;
-        } else if ((s = ctl_task_goal(t, cell, g->cam, k, NULL, NULL, &r->res[k])) != MV_OK) {
+        } else if ((s = ctl_task_goal(t, cell, g->cam, k, trace ? trace_step : NULL, trace ? &tc : NULL,
+                                      &r->res[k])) != MV_OK) {
             return s;
         }
         if (r->res[k].end == CTL_END_FAULT)
