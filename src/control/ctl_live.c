@@ -70,6 +70,8 @@ struct ctl_live {
     float guess_du[N_MAX], guess_dv[N_MAX]; /* predict_motion */
     double last_du, last_dv;   /* the last mean motion, for the frame after a compaction */
     int have_last;
+    int hint;                  /* CTL_LIVE_GUESS_* for the next track */
+    double hint_du, hint_dv;
     double S[3];
     int n_points;
     double gate_px; /* the tip walk's gate (GATE_FRAC), set at the seed */
@@ -250,6 +252,17 @@ static void update_points(ctl_live *lm)
  * 0 when there is no last pair. */
 static int predict_motion(ctl_live *lm)
 {
+    const int hint = lm->hint;
+    lm->hint = CTL_LIVE_GUESS_LAST;
+    if (hint == CTL_LIVE_GUESS_NONE)
+        return 0;
+    if (hint == CTL_LIVE_GUESS_GIVEN) {
+        for (int i = 0; i < lm->ts.n; i++) {
+            lm->guess_du[i] = (float)lm->hint_du;
+            lm->guess_dv[i] = (float)lm->hint_dv;
+        }
+        return 1;
+    }
     const trackset *ts = &lm->ts;
     const int t = ts->frames - 1;
     double du = 0, dv = 0;
@@ -634,6 +647,17 @@ int ctl_live_tip_walked(const ctl_live *lm, double off[3])
         return 0;
     memcpy(off, lm->tip.walked, sizeof lm->tip.walked);
     return 1;
+}
+
+void ctl_live_hint_motion(ctl_live *lm, int mode, double du, double dv)
+{
+    if (!lm)
+        return;
+    lm->hint = mode == CTL_LIVE_GUESS_GIVEN && isfinite(du) && isfinite(dv) ? mode
+               : mode == CTL_LIVE_GUESS_NONE                                 ? mode
+                                                                             : CTL_LIVE_GUESS_LAST;
+    lm->hint_du = du;
+    lm->hint_dv = dv;
 }
 
 int ctl_live_reacquired(const ctl_live *lm) { return lm ? lm->reacquired : 0; }

@@ -83,6 +83,15 @@ mv_status ctl_live_seed(ctl_live *lm, const uint8_t *grey, const uint16_t *depth
  * the next frame on like the rest. */
 mv_status ctl_live_track(ctl_live *lm, const uint8_t *grey, const uint16_t *depth_mm);
 
+/* The next ctl_live_track's search guess (it starts every point at its
+ * position plus this motion): CTL_LIVE_GUESS_LAST, the points' mean motion
+ * over the last frame pair (the default, and what every track goes back
+ * to); CTL_LIVE_GUESS_GIVEN, (du, dv) px (what the action sent should move
+ * the point by); CTL_LIVE_GUESS_NONE, no motion (a probe moves a joint the
+ * last pair did not: its motion would send the search astray). */
+enum { CTL_LIVE_GUESS_LAST = 0, CTL_LIVE_GUESS_GIVEN, CTL_LIVE_GUESS_NONE };
+void ctl_live_hint_motion(ctl_live *lm, int mode, double du, double dv);
+
 /* S* and the points still tracked, after seed or track. */
 void ctl_live_get(const ctl_live *lm, double S[3], int *n_points);
 int ctl_live_seeded(const ctl_live *lm);

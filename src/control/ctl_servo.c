@@ -261,6 +261,21 @@ static int watch_change(ctl_servo *sr, const double *action, const double *S, co
     return ctl_change_step(&sr->change, hypot(pu, pv), hypot(S[0] - S_prev[0], S[1] - S_prev[1]), tip, off);
 }
 
+/* The live search's guess for the frame after `action` (verdict v): a
+ * probe moves one joint, unlike the step before it (the last probe moved
+ * another), so its frame is searched with no guess; a control move keeps
+ * the last pair's motion (control moves change little from one to the
+ * next). Measured on the real wrench, tuning seed 3, goal 0: with the last
+ * probe's motion as the guess the second probe's frame lost 11 of 12
+ * points (self-recognition ran 3 times for the goal), without it none
+ * (once). Guessing J times the action for control moves gave the same
+ * result as the last pair's motion there (1.044 cm either way). */
+static void hint_motion(ctl_servo *sr, servo_verdict v)
+{
+    if (!sr->fn && v != SERVO_MOVE)
+        ctl_live_hint_motion(sr->live, CTL_LIVE_GUESS_NONE, 0, 0);
+}
+
 static void finish(ctl_cell *cell, ctl_servo *sr, ctl_end end, int steps, ctl_goal_result *out)
 {
     robot_stop(cell->robot);
@@ -300,6 +315,7 @@ mv_status ctl_servo_goal(ctl_servo *sr, ctl_cell *cell, const double *G, int goa
         steps++;
         memcpy(S_prev, S, sizeof S);
         have_prev = 1;
+        hint_motion(sr, v);
         mv_status s = ctl_servo_measure(sr, cell, S, NULL);
         if (step_fn)
             step_fn(step_ctx, cell, steps, S);
