@@ -335,4 +335,7 @@ void rig_task_params(const mv_rig *rig, ctl_task_params *p)
      * stand for a real one) keeps its live points up from the image
      * (control/ctl_live.h); reach --reacquire overrides it. */
     p->servo.live.reacquire = rig->hardware || (rig->world.sim && rig->sc.sim.arm.servo_model == SIM_SERVO_POSITION);
+    /* ... and searches a probe's frame without the last motion as a guess
+     * (the ideal cell's tables were measured with it). */
+    p->servo.probe_no_guess = p->servo.live.reacquire;
 }

@@ -272,7 +272,7 @@ static int watch_change(ctl_servo *sr, const double *action, const double *S, co
  * result as the last pair's motion there (1.044 cm either way). */
 static void hint_motion(ctl_servo *sr, servo_verdict v)
 {
-    if (!sr->fn && v != SERVO_MOVE)
+    if (!sr->fn && sr->p.probe_no_guess && v != SERVO_MOVE)
         ctl_live_hint_motion(sr->live, CTL_LIVE_GUESS_NONE, 0, 0);
 }
 

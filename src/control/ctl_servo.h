@@ -32,6 +32,8 @@ typedef struct {
     int detect_change;   /* 1: a change of the end-effector (control/ctl_change.h) ends the goal with
                             CTL_END_CHANGED, robot stopped (0: off, the default) */
     ctl_change_params change;
+    int probe_no_guess;  /* 1: a probe's frame is searched without the last pair's motion as the guess
+                            (ctl_servo.c says why); 0 (the default, the ideal cell's tables): with it */
 } ctl_servo_params;
 
 /* The tuned values (eta etc.; the comments in ctl_servo.c say why). */
