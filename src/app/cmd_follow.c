@@ -18,7 +18,7 @@ static int cmd_follow(int argc, char **argv)
 {
     rig_options o = {0};
     const char *shape = "C", *method = "mavric";
-    int json = 0, quiet = 0, explore_steps = -1, max_steps = 30;
+    int json = 0, quiet = 0, explore_steps = -1, max_steps = 30, reacquire = -1;
     double radius_px = 40.0, spacing_px = 4.0, tol_px = 2.0, step_s = 0.05;
     const arg_spec specs[] = {
         RIG_ARG_SPECS(o),
@@ -30,6 +30,7 @@ static int cmd_follow(int argc, char **argv)
         {"--step-s", ARG_DOUBLE, &step_s, "S", "how long each servo action is held, s (default 0.05: actuation noise is per command, so short steps draw finer)", 0.005, 5, 0},
         {"--max-steps", ARG_INT, &max_steps, "N", "servo steps per waypoint at most (default 30)", 1, 1000, 0},
         {"--explore-steps", ARG_INT, &explore_steps, "N", "self-recognition actions (default: the scenario's)", 0, 1000, 0},
+        {"--reacquire", ARG_INT, &reacquire, "0|1", "as reach --reacquire (default 1 with position servos or on hardware, else 0)", 0, 1, 0},
         {"--quiet", ARG_FLAG, &quiet, 0, "no progress lines", 0, 0, 0},
         {"--json", ARG_FLAG, &json, 0, "print one JSON object with the results as the last line", 0, 0, 0},
         {0},
@@ -76,6 +77,8 @@ static int cmd_follow(int argc, char **argv)
         tp.servo.step_s = step_s;
     if (explore_steps >= 0)
         tp.explore.steps = explore_steps;
+    if (reacquire >= 0)
+        tp.servo.live.reacquire = tp.servo.probe_no_guess = reacquire;
     telemetry_run_info(rig.tel, "follow", argc, argv, &rig.sc, rig.cell.width, rig.cell.height, rig.cell.dof,
                        rig.log_frames, oracle ? NULL : &tp.recog);
     ctl_task *t = NULL;
