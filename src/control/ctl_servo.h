@@ -32,6 +32,8 @@ typedef struct {
     int detect_change;   /* 1: a change of the end-effector (control/ctl_change.h) ends the goal with
                             CTL_END_CHANGED, robot stopped (0: off, the default) */
     ctl_change_params change;
+    int probe_no_guess;  /* 1: a probe's frame is searched without the last pair's motion as the guess
+                            (ctl_servo.c says why); 0 (the default, the ideal cell's tables): with it */
 } ctl_servo_params;
 
 /* The tuned values (eta etc.; the comments in ctl_servo.c say why). */
@@ -114,6 +116,9 @@ void ctl_servo_set_offset(ctl_servo *sr, const double offset[3]);
 /* Names the point S* is for the reports (ctl_point_kind, link number or
  * -1); the MRCP (0, -1) until set. */
 void ctl_servo_set_point(ctl_servo *sr, int kind, int link);
+
+/* Live points re-acquired from the image since create (ctl_live.h). */
+int ctl_servo_reacquired(const ctl_servo *sr);
 
 /* Test hook: marks live point i as lost (as an occlusion would). */
 void ctl_servo_lose_point(ctl_servo *sr, int i);
