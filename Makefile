@@ -27,7 +27,8 @@ SAN     ?=
 #                          sysroot tools/make-arm64-sysroot.sh makes (Debian 12's
 #                          arm64 -dev packages, in a folder of their own)
 #   make test-arm64        that build's suite under qemu-aarch64-static
-#   make test-arm64-quick  the same without tests/app (the subset for CI)
+#   make test-arm64-quick  the same without tests/app (a shorter check; CI runs
+#                          neither, README "On a robot's onboard computer")
 # CROSS=aarch64-linux-gnu- does the same; SYSROOT= names another tree. lcm-gen
 # and javac run on the host: what they write is the same for every CPU.
 ifeq ($(ARCH),arm64)
@@ -72,7 +73,7 @@ endif
 # does, for the test binaries and the mavric they start (QEMU_LD_PREFIX: the
 # emulated loader and libraries come from the sysroot).
 # test-arm64-quick leaves out tests/app, whose tests run the whole program
-# (under emulation they take most of the time): the subset for CI.
+# (under emulation they take most of the time).
 ARM64_TESTS = $(patsubst $(BUILD)/%,build-arm64/%,$(TEST_BINS))
 .PHONY: test-arm64 test-arm64-quick
 test-arm64 test-arm64-quick: deps

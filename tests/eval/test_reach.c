@@ -85,8 +85,12 @@ static void test_that_the_return_brings_the_arm_back_within_deadband_and_backlas
      * and the last step's residual motion. */
     const double tol = (sp->arm.deadband_deg + sp->arm.backlash_deg + 1.0) * M_PI / 180.0;
     sim_get_joints(rig.world.sim, 0, q);
-    for (int j = 0; j < rig.cell.dof; j++)
+    print_message("back at the start: joints off by");
+    for (int j = 0; j < rig.cell.dof; j++) {
+        print_message(" %.3f", (q[j] - sp->arm.joints[j]) * 180.0 / M_PI);
         assert_true(fabs(q[j] - sp->arm.joints[j]) < tol);
+    }
+    print_message(" deg (tolerance %.2f)\n", tol * 180.0 / M_PI);
     int n;
     double S[3];
     ctl_servo_last(t->sr, S, &n);
@@ -94,9 +98,9 @@ static void test_that_the_return_brings_the_arm_back_within_deadband_and_backlas
     assert_int_equal(t->recognitions, 1);
     /* Back at the start pose, the points tracked through exploration and
      * the return are where recognition saw them on frame 0 (S* is the mean
-     * of those still tracked: tip_extend 0), within the servos' play. The
-     * live points' rigid-motion check may have dropped some: their frame-0
-     * places are left out of the mean too. */
+     * of those still tracked: tip_extend 0). The live points' rigid-motion
+     * check may have dropped some: their frame-0 places are left out of the
+     * mean too. */
     double u0 = 0, v0 = 0;
     int alive = 0;
     for (int i = 0; i < t->n_top; i++)
@@ -108,8 +112,41 @@ static void test_that_the_return_brings_the_arm_back_within_deadband_and_backlas
     assert_int_equal(alive, n);
     u0 /= alive;
     v0 /= alive;
-    print_message("back at the start: S* %.2f px from the frame-0 mean of %d points\n", hypot(S[0] - u0, S[1] - v0), alive);
-    assert_true(hypot(S[0] - u0, S[1] - v0) < 3.0);
+    const double back_px = hypot(S[0] - u0, S[1] - v0);
+    /* How far S* may be from there follows from how far the joints may be
+     * from the start (tol above) and how far S* moves in the image when a
+     * joint moves, measured here at the start pose: each joint in turn is
+     * moved by about tol and back, and k_j = |dS*| / |dq_j| in px per rad
+     * (from the joint the simulator reports, since the servos' play makes
+     * the motion differ from the command). To first order a pose with every
+     * |q_j - q0_j| < tol puts S* within sum_j k_j tol of its frame-0 place.
+     * Which spot within its play each servo stops at is a threshold's
+     * outcome, so the same run on two CPUs whose physics differ in the last
+     * bits (Debian's arm64 libode fuses multiply-adds; issue 17) may stop at
+     * other spots: 1.50 px here on x86-64, 3.68 px on arm64 under qemu; a
+     * bound below what the play allows would test the CPU, not the return. */
+    const double step_s = ctl_servo_get_params(t->sr)->step_s;
+    double bound_px = 0, vel[MV_MAX_DOF] = {0};
+    for (int j = 0; j < rig.cell.dof; j++) {
+        double q_at[SIM_ARM_JOINTS], q_moved[SIM_ARM_JOINTS], S_at[3], S_moved[3];
+        sim_get_joints(rig.world.sim, 0, q_at);
+        ctl_servo_last(t->sr, S_at, NULL);
+        for (int sign = 1; sign >= -1; sign -= 2) { /* out by tol, then back */
+            vel[j] = sign * tol / step_s;
+            assert_int_equal(ctl_act(&rig.cell, 0, vel, step_s), MV_OK);
+            assert_int_equal(ctl_grab(&rig.cell), MV_OK);
+            assert_int_equal(ctl_servo_measure(t->sr, &rig.cell, sign > 0 ? S_moved : NULL, NULL), MV_OK);
+            if (sign > 0)
+                sim_get_joints(rig.world.sim, 0, q_moved);
+        }
+        vel[j] = 0;
+        const double dq = fabs(q_moved[j] - q_at[j]);
+        assert_true(dq > 0.25 * tol); /* the probe moved the joint past its play */
+        bound_px += hypot(S_moved[0] - S_at[0], S_moved[1] - S_at[1]) / dq * tol;
+    }
+    print_message("back at the start: S* %.2f px from the frame-0 mean of %d points; the joints' tolerance "
+                  "allows %.2f px\n", back_px, alive, bound_px);
+    assert_true(back_px < bound_px);
     /* Sequence: the next goal keeps the live points; no recognition. */
     assert_int_equal(ctl_task_carry_on(t, &rig.cell), MV_OK);
     assert_int_equal(t->recognitions, 1);
