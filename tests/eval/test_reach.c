@@ -120,11 +120,11 @@ static void test_that_the_return_brings_the_arm_back_within_deadband_and_backlas
      * (from the joint the simulator reports, since the servos' play makes
      * the motion differ from the command). To first order a pose with every
      * |q_j - q0_j| < tol puts S* within sum_j k_j tol of its frame-0 place.
-     * Which spot within its play each servo stops at is a threshold's
-     * outcome, so the same run on two CPUs whose physics differ in the last
-     * bits (Debian's arm64 libode fuses multiply-adds; issue 17) may stop at
-     * other spots: 1.50 px here on x86-64, 3.68 px on arm64 under qemu; a
-     * bound below what the play allows would test the CPU, not the return. */
+     * A fixed 3 px was tighter than that: measured 1.50 px on x86-64 and
+     * 3.68 px on arm64 under qemu (bound 17.14 and 17.50 px), the joints
+     * back at the same place on both to 0.001 deg; what differs is where
+     * the tracked points ended, through frames that differ between the
+     * CPUs' renderers (issue 17, README). */
     const double step_s = ctl_servo_get_params(t->sr)->step_s;
     double bound_px = 0, vel[MV_MAX_DOF] = {0};
     for (int j = 0; j < rig.cell.dof; j++) {
