@@ -105,7 +105,11 @@ static void test_that_the_return_brings_the_arm_back_within_deadband_and_backlas
      * the arm: by what the true end-effector moved in the image since then
      * (the joints may be off by the tolerance above, which alone is several
      * px at the gripper). The live points' rigid-motion check may have
-     * dropped some: their frame-0 places are left out of the mean too. */
+     * dropped some: their frame-0 places are left out of the mean too.
+     * Against the frame-0 mean alone a fixed 3 px failed on arm64 (3.68 px
+     * there, 1.50 on x86-64) although the joints came back to the same
+     * place on both CPUs: the servos' play, not the tracker, had moved the
+     * gripper, so the end-effector's own motion is taken out first. */
     double u0 = 0, v0 = 0;
     int alive = 0;
     for (int i = 0; i < t->n_top; i++)
