@@ -189,9 +189,9 @@ int eval_run_all(const char *self, const char *dir, int jobs)
 
 static int cmd_eval(int argc, char **argv)
 {
-    int quick = 0, seeds = 0, jobs = 0, random = 0, robustness = 0;
+    int quick = 0, seeds = 0, jobs = 0, random = 0, robustness = 0, tip = -1;
     uint64_t seed = 1;
-    const char *out = NULL, *task = "recognize";
+    const char *out = NULL, *task = "recognize", *cell = NULL;
     const arg_spec specs[] = {
         {"--quick", ARG_FLAG, &quick, 0, "one seed, short explorations, 3 goals: under 2 minutes", 0, 0, 0},
         {"--out", ARG_STRING, &out, "DIR", "where results, tables.md and the plots go (default runs/eval)", 0, 0, 0},
@@ -201,10 +201,12 @@ static int cmd_eval(int argc, char **argv)
         {"--seed", ARG_U64, &seed, "S", "with --random: the first scene's seed (default 1; tuning 1-100, reporting 1001-1200)", 0, 0, 0},
         {"--robustness", ARG_FLAG, &robustness, 0, "instead: each artefact of the real cell alone at off, the profile's value and twice it, against recognition error and reaching ETR (docs/eval/robustness.png); --quick: seed 11 only and 3 goals", 0, 0, 0},
         {"--task", ARG_STRING, &task, "T", "with --random: recognize (default) or reach (9 goals per scene)", 0, 0, 0},
+        {"--cell", ARG_STRING, &cell, "C", "with --random: ideal (default: issue 13's cell), real (every scene in the realistic cell of scenarios/real: look real, shadows, position servos, the SR300 or D435 profile) or mixed (either, one in two)", 0, 0, 0},
+        {"--tip", ARG_INT, &tip, "0|1", "with --random: every run's --tip (default 1: the tip walk; 0: the paper's top-K mean)", 0, 1, 0},
         {0},
     };
     const arg_command cmd = {
-        "mavric eval [--quick] [--out DIR] | mavric eval --robustness [--quick] [--seeds N] | mavric eval --random N [--seed S] [--task recognize|reach] [--out DIR]",
+        "mavric eval [--quick] [--out DIR] | mavric eval --robustness [--quick] [--seeds N] | mavric eval --random N [--seed S] [--task recognize|reach] [--cell ideal|real|mixed] [--tip 0|1] [--out DIR]",
         "Runs the simulated counterparts of the paper's experiments: the reaching table (MAVRIC\n"
         "and Oracle VS on no-tool, wrench, pliers, pencil, marker: median error and ETR), the\n"
         "self-recognition table on every shipped scenario (MAVRIC and Max-motion), the ablations\n"
@@ -233,6 +235,14 @@ static int cmd_eval(int argc, char **argv)
         fprintf(stderr, "mavric: eval: --random and --robustness are two different plans: give one\n");
         return 2;
     }
+    if ((tip >= 0 || cell) && !random) {
+        fprintf(stderr, "mavric: eval: --tip and --cell are for --random (the tables' plans set their own)\n");
+        return 2;
+    }
+    if (cell && strcmp(cell, "ideal") != 0 && strcmp(cell, "real") != 0 && strcmp(cell, "mixed") != 0) {
+        fprintf(stderr, "mavric: eval: --cell %s: need ideal, real or mixed\n", cell);
+        return 2;
+    }
     if (strcmp(task, "recognize") != 0 && strcmp(task, "reach") != 0) {
         fprintf(stderr, "mavric: eval: --task %s: need recognize or reach\n", task);
         return 2;
@@ -254,7 +264,7 @@ static int cmd_eval(int argc, char **argv)
     self[n] = '\0';
     g_njobs = 0;
     if (random)
-        return eval_random_cmd(self, out, random, seed, task, jobs);
+        return eval_random_cmd(self, out, random, seed, task, tip < 0 ? 1 : tip, cell ? cell : "ideal", jobs);
     if (robustness)
         return eval_robust_cmd(self, out, quick, seeds, jobs);
     plan(quick, seeds);

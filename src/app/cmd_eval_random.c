@@ -65,13 +65,15 @@ static double quantile(const double *v, int n, double q)
 }
 
 /* Draws scene `seed` until its end-effector is in view at frame 0. */
-static int draw_visible(const char *dir, drawn *d, char *ini, size_t ini_len)
+static int draw_visible(const char *dir, drawn *d, eval_random_cell cell, char *ini, size_t ini_len)
 {
-    mv_rng rng;
+    mv_rng rng, cell_rng;
     mv_rng_seed2(&rng, d->seed, 13);
+    mv_rng_seed2(&cell_rng, d->seed, 14);
     snprintf(ini, ini_len, "%s/ini/%llu.ini", dir, (unsigned long long)d->seed);
     for (d->redraws = 0; d->redraws <= RANDOM_MAX_REDRAWS; d->redraws++) {
         eval_random_draw(&rng, &d->s);
+        eval_random_draw_cell(&cell_rng, cell, &d->s);
         FILE *f = fopen(ini, "w");
         if (!f) {
             fprintf(stderr, "mavric: eval: cannot write %s\n", ini);
@@ -99,9 +101,13 @@ static int draw_visible(const char *dir, drawn *d, char *ini, size_t ini_len)
     return 1;
 }
 
-int eval_random_cmd(const char *self, const char *out, int n, uint64_t seed, const char *task, int jobs)
+int eval_random_cmd(const char *self, const char *out, int n, uint64_t seed, const char *task, int tip,
+                    const char *cell_name, int jobs)
 {
     const int reach = strcmp(task, "reach") == 0;
+    const eval_random_cell cell = strcmp(cell_name, "real") == 0    ? EVAL_CELL_REAL
+                                  : strcmp(cell_name, "mixed") == 0 ? EVAL_CELL_MIXED
+                                                                    : EVAL_CELL_IDEAL;
     char path[700];
     snprintf(path, sizeof path, "%s/ini", out);
     if (rig_mkdirs(path) != MV_OK) {
@@ -119,16 +125,16 @@ int eval_random_cmd(const char *self, const char *out, int n, uint64_t seed, con
     for (int i = 0; i < n; i++) {
         char ini[800];
         d[i].seed = seed + (uint64_t)i;
-        int s = draw_visible(out, &d[i], ini, sizeof ini);
+        int s = draw_visible(out, &d[i], cell, ini, sizeof ini);
         if (s) {
             free(d);
             return s;
         }
         redraws += d[i].redraws;
         if (reach)
-            eval_add_job("random", task, "", "reach --scenario %s --goals 9 --json --quiet --no-log", ini);
+            eval_add_job("random", task, "", "reach --scenario %s --goals 9 --tip %d --json --quiet --no-log", ini, tip);
         else
-            eval_add_job("random", task, "", "recognize --scenario %s --json --no-log --no-pictures", ini);
+            eval_add_job("random", task, "", "recognize --scenario %s --tip %d --json --no-log --no-pictures", ini, tip);
         fprintf(stderr, "\reval: drew %d/%d scenes (%d redrawn)", i + 1, n, redraws);
     }
     fputc('\n', stderr);
@@ -149,7 +155,7 @@ int eval_random_cmd(const char *self, const char *out, int n, uint64_t seed, con
     }
     fprintf(csv, "seed,redraws,width,height,hfov_deg,azimuth_deg,elevation_deg,distance_m,roll_deg,tool,amputate,"
                  "ambient,pixel_noise,depth_noise_mm,act_noise,shake_rot_deg,shake_trans_mm,distractor,clutter,steps,"
-                 "ok,%s\n",
+                 "profile,real,ok,%s,tip\n",
             reach ? "median_error_cm,etr,ms" : "ee_error_cm,ee_error_px,region_hit,mrcp_source,compute_ms");
     double *err = malloc((size_t)n * sizeof *err), *ms = malloc((size_t)n * sizeof *ms), etr_sum = 0;
     int nerr = 0, nms = 0, hits = 0, tips = 0;
@@ -158,14 +164,14 @@ int eval_random_cmd(const char *self, const char *out, int n, uint64_t seed, con
         const eval_random_scene *s = &d[i].s;
         last_line(out, i, line, sizeof line);
         const int ok = json_has(line, "\"ok\":true") || (reach && line[0] == '{');
-        fprintf(csv, "%llu,%d,%d,%d,%.3f,%.3f,%.3f,%.4f,%.3f,%s,%d,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%d,%d,%d,%d,",
+        fprintf(csv, "%llu,%d,%d,%d,%.3f,%.3f,%.3f,%.4f,%.3f,%s,%d,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%d,%d,%d,%s,%d,%d,",
                 (unsigned long long)d[i].seed, d[i].redraws, s->width, s->height, s->hfov_deg, s->azimuth_deg,
                 s->elevation_deg, s->distance_m, s->roll_deg, s->tool, s->amputate, s->ambient, s->pixel_noise,
                 s->depth_noise_mm, s->act_noise, s->shake_rot_deg, s->shake_trans_mm, s->distractor, s->clutter,
-                s->steps, ok);
+                s->steps, s->profile, s->real, ok);
         if (reach) {
             const double e = json_num(line, "median_error_cm"), etr = json_num(line, "etr"), t = json_num(line, "ms");
-            fprintf(csv, "%.4f,%.4f,%.1f\n", e, etr, t);
+            fprintf(csv, "%.4f,%.4f,%.1f,%d\n", e, etr, t, tip);
             err[nerr++] = ok && isfinite(e) ? e : INFINITY;
             if (isfinite(etr))
                 etr_sum += etr;
@@ -174,11 +180,11 @@ int eval_random_cmd(const char *self, const char *out, int n, uint64_t seed, con
         } else {
             const double e = json_num(line, "ee_error_cm"), px = json_num(line, "ee_error_px"),
                          t = json_num(line, "compute_ms");
-            const int hit = json_has(line, "\"region_hit\":true"), tip = json_has(line, "\"mrcp_source\":\"tip\"");
-            fprintf(csv, "%.4f,%.4f,%d,%s,%.1f\n", e, px, hit, tip ? "tip" : "mean", t);
+            const int hit = json_has(line, "\"region_hit\":true"), at_tip = json_has(line, "\"mrcp_source\":\"tip\"");
+            fprintf(csv, "%.4f,%.4f,%d,%s,%.1f,%d\n", e, px, hit, at_tip ? "tip" : "mean", t, tip);
             err[nerr++] = ok && isfinite(e) ? e : INFINITY; /* a failed run counts as a miss */
             hits += hit;
-            tips += tip;
+            tips += at_tip;
             if (isfinite(t))
                 ms[nms++] = t;
         }
@@ -194,8 +200,9 @@ int eval_random_cmd(const char *self, const char *out, int n, uint64_t seed, con
     qsort(err, (size_t)nerr, sizeof *err, cmp_double);
     qsort(ms, (size_t)nms, sizeof *ms, cmp_double);
     const double wall_s = (t1.tv_sec - t0.tv_sec) + 1e-9 * (t1.tv_nsec - t0.tv_nsec);
-    printf("{\"command\":\"eval\",\"random\":%d,\"first_seed\":%llu,\"task\":\"%s\",\"redraws\":%d,\"failed\":%d", n,
-           (unsigned long long)seed, task, redraws, failed);
+    printf("{\"command\":\"eval\",\"random\":%d,\"first_seed\":%llu,\"task\":\"%s\",\"tip\":%d,\"cell\":\"%s\",\"redraws\":%d,"
+           "\"failed\":%d",
+           n, (unsigned long long)seed, task, tip, cell_name, redraws, failed);
     if (!reach)
         printf(",\"region_hit_rate\":%.4f,\"mrcp_tip\":%d", (double)hits / n, tips);
     else

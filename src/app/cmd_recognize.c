@@ -69,6 +69,14 @@ static void print_json(const mv_rig *rig, const recognize_flags *f, const recog_
     printf(",\"mrcp_source\":\"%s\",\"tip_reject\":%d,\"depth_noise_mm\":", res->mrcp_source == RECOG_MRCP_TIP ? "tip" : "mean",
            res->tip_reject);
     json_number(stdout, res->depth_noise_mm);
+    printf(",\"walk_noise_mm\":");
+    json_number(stdout, res->walk_noise_mm);
+    printf(",\"tip_crossed\":%d,\"tip_walked\":", res->tip_walk.crossed);
+    json_triple(res->tip_walked);
+    printf(",\"tip_move\":");
+    json_number(stdout, res->tip_move);
+    printf(",\"top_move\":");
+    json_number(stdout, res->top_move);
     /* Particles ranked last as lying on the static scene (shadows sliding
      * over the table: recog_params.bg_margin). */
     printf(",\"bg_tol_mm\":");

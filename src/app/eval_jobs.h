@@ -17,7 +17,8 @@ int eval_write_jobs(const char *dir);
 int eval_run_all(const char *self, const char *dir, int jobs);
 
 /* mavric eval --random: N scenes from seed S on (cmd_eval_random.c). */
-int eval_random_cmd(const char *self, const char *out, int n, uint64_t seed, const char *task, int jobs);
+int eval_random_cmd(const char *self, const char *out, int n, uint64_t seed, const char *task, int tip,
+                    const char *cell, int jobs);
 
 /* mavric eval --robustness (cmd_eval_robust.c). */
 int eval_robust_cmd(const char *self, const char *out, int quick, int seeds, int jobs);

@@ -72,6 +72,19 @@ void eval_random_draw(mv_rng *rng, eval_random_scene *s)
     s->distractor_tool = TOOLS[mv_rng_below(rng, 5)];
     s->clutter = (int)mv_rng_below(rng, 17);
     s->steps = 30 + (int)mv_rng_below(rng, 121);
+    s->profile = "ideal";
+    s->real = 0;
+}
+
+void eval_random_draw_cell(mv_rng *rng, eval_random_cell cell, eval_random_scene *s)
+{
+    s->profile = "ideal";
+    s->real = 0;
+    const double a = mv_rng_uniform(rng), b = mv_rng_uniform(rng);
+    if (cell == EVAL_CELL_IDEAL || (cell == EVAL_CELL_MIXED && a < 0.5))
+        return;
+    s->real = 1;
+    s->profile = b < 0.5 ? "sr300" : "d435";
 }
 
 void eval_random_write_ini(FILE *f, uint64_t seed, const eval_random_scene *s)
@@ -90,6 +103,9 @@ void eval_random_write_ini(FILE *f, uint64_t seed, const eval_random_scene *s)
         fprintf(f, "[distractor]\nenabled = 1\ntool = %s\nseed = %llu\n", s->distractor_tool,
                 (unsigned long long)(seed + 100000));
     fprintf(f, "[explore]\nsteps = %d\n", s->steps);
+    if (s->real)
+        fprintf(f, "[camera]\nprofile = %s\n[scene]\nlook = real\nshadows = 1\n[robot]\nservo_model = position\n",
+                s->profile);
 }
 
 mv_status eval_random_visible(const sim_params *p, int *visible)

@@ -30,7 +30,16 @@ typedef struct {
     int distractor;                                         /* 1 in a third of the scenes */
     const char *distractor_tool;
     int clutter, steps;
+    /* The cell's realism (issue 14), drawn from a second stream of the seed
+     * (eval_random_draw_cell) so that the scenes above stay the same: */
+    const char *profile;                                    /* ideal, sr300, d435 */
+    int real;                                               /* 1: look = real, shadows = 1, servo_model = position */
 } eval_random_scene;
+
+/* Which cells the draws are in: the ideal one (issue 13's acceptance), the
+ * realistic one (every scene with look = real, shadows, position servos and
+ * the SR300 or D435 profile, one in two), or either, one in two. */
+typedef enum { EVAL_CELL_IDEAL, EVAL_CELL_REAL, EVAL_CELL_MIXED } eval_random_cell;
 
 /* The centre of the camera's shell: between the arm's base and its
  * end-effector at the start pose (0.31, 0, 0.16) m. */
@@ -39,6 +48,9 @@ extern const double EVAL_RANDOM_CENTRE[3];
 
 /* One draw from the stream. */
 void eval_random_draw(mv_rng *rng, eval_random_scene *s);
+/* The realism of one scene, from its own stream (mv_rng_seed2(seed, 14)):
+ * ideal leaves the scene as eval_random_draw made it. */
+void eval_random_draw_cell(mv_rng *rng, eval_random_cell cell, eval_random_scene *s);
 /* The scene as a scenario INI file ([scene] seed = seed). */
 void eval_random_write_ini(FILE *f, uint64_t seed, const eval_random_scene *s);
 /* Renders frame 0 of the cell `p` and says whether the driven arm's true

@@ -42,6 +42,9 @@ recog_params recog_params_default(void)
         .mrcp_trim = 3.0,
         .tip_extend = 1,
         .tip_ref = 60,
+        .tip_cross = 1,
+        .tip_cross_mm = 60.0,
+        .tip_ref_var = 0.01,
         .mrcp_axis = 1,
         .tip = tip_params_default(),
         .tip_slope_steps = 4.0,
@@ -127,9 +130,13 @@ static mv_status check_knobs(const recog_params *p)
                                    "tip_min_move >= 0 (%g, %g, %g, %g, %g)",
                        p->tip_motion_ref_px, p->tip_noise_ref_mm, p->tip_max_walk, p->tip_slope_steps,
                        p->tip_min_move);
-    if ((p->tip_extend != 0 && p->tip_extend != 1) || p->tip_ref < 1 || (p->mrcp_axis != 0 && p->mrcp_axis != 1))
-        return MV_FAIL(MV_ERR_ARG, "need tip_extend and mrcp_axis 0 or 1 and tip_ref >= 1 (%d, %d, %d)",
-                       p->tip_extend, p->mrcp_axis, p->tip_ref);
+    if ((p->tip_extend != 0 && p->tip_extend != 1) || p->tip_ref < 1 || (p->mrcp_axis != 0 && p->mrcp_axis != 1) ||
+        (p->tip_cross != 0 && p->tip_cross != 1))
+        return MV_FAIL(MV_ERR_ARG, "need tip_extend, tip_cross and mrcp_axis 0 or 1 and tip_ref >= 1 (%d, %d, %d, %d)",
+                       p->tip_extend, p->tip_cross, p->mrcp_axis, p->tip_ref);
+    if (!(p->tip_cross_mm >= 0) || !(p->tip_ref_var >= 0 && p->tip_ref_var < 1))
+        return MV_FAIL(MV_ERR_ARG, "need tip_cross_mm >= 0 and 0 <= tip_ref_var < 1 (%g, %g)", p->tip_cross_mm,
+                       p->tip_ref_var);
     if (p->max_action_lag < 0 || p->max_action_lag > 4)
         return MV_FAIL(MV_ERR_ARG, "max_action_lag must be in 0..4, got %d", p->max_action_lag);
     if (!(p->bg_margin >= 0 && p->bg_margin < 100) || !(p->bg_reject > 0 && p->bg_reject <= 1))
@@ -537,14 +544,34 @@ static int walk_to_tip(recog *r, const recog_result *res, int t, const double mr
     *resp = 0;
     *gain = 0;
     mv_image_u16 d = frame_store_depth(&r->frames, t);
-    const int first = t == 0, nref = res->particles_coarse < r->p.tip_ref ? res->particles_coarse : r->p.tip_ref;
-    if (!d.data || res->top_n < 1 || nref < 1)
+    /* The body's centre: the mean of the best tip_ref coarse particles that
+     * move with the body. Those ranked last as lying on the static scene
+     * (stage.c) are left out, and so are those whose (camera-compensated)
+     * track varies less than tip_ref_var of the top K's median variance: on
+     * a small image or from afar the arm holds few corners, and clutter or
+     * table corners, still after compensation, would fill the reference and
+     * put the centre, and the walk's direction, off the arm. */
+    if (res->top_n < 1)
         return RECOG_TIP_NO_WALK;
+    double tv[RECOG_MAX_TOP_K];
+    for (int i = 0; i < res->top_n; i++)
+        tv[i] = res->top[i].var_px2;
+    const double var_min = r->p.tip_ref_var * mv_median_sort(tv, res->top_n);
+    int kept = res->particles_coarse - res->bg_rejected[0];
+    if (kept < 1)
+        kept = res->particles_coarse;
+    const int first = t == 0;
     double ru = 0, rv = 0;
-    for (int i = 0; i < nref; i++) {
+    int nref = 0;
+    for (int i = 0; i < kept && nref < r->p.tip_ref; i++) {
+        if (res->coarse[i].var_px2 < var_min)
+            continue;
         ru += first ? res->coarse[i].u0_px : res->coarse[i].u_px;
         rv += first ? res->coarse[i].v0_px : res->coarse[i].v_px;
+        nref++;
     }
+    if (!d.data || nref < 1)
+        return RECOG_TIP_NO_WALK;
     ru /= nref;
     rv /= nref;
     float u[RECOG_MAX_TOP_K], v[RECOG_MAX_TOP_K];
@@ -554,7 +581,12 @@ static int walk_to_tip(recog *r, const recog_result *res, int t, const double mr
     }
     double dir[2] = {mrcp[0] - ru, mrcp[1] - rv};
     const double dl = hypot(dir[0], dir[1]);
-    if (dl < 2.0 || tip_find_info(&r->tip, &d, u, v, res->top_n, dir, &r->walk, tip, info) != MV_OK)
+    /* The moving foreground of frame t: nearer than the static scene by
+     * more than the on-background tolerance (at least a walk step). */
+    tip_foreground fg = {r->bg.far_mm, r->bg.width, r->bg_tol_mm > r->walk.step_mm ? r->bg_tol_mm : r->walk.step_mm,
+                         r->p.tip_cross_mm + r->walk.step_mm};
+    const int cross = r->p.tip_cross && r->bg_active && r->bg.width == d.width && r->bg.height == d.height;
+    if (dl < 2.0 || tip_find_fg(&r->tip, &d, u, v, res->top_n, dir, &r->walk, cross ? &fg : NULL, tip, info) != MV_OK)
         return RECOG_TIP_NO_WALK;
     *resp = resp_at(res, first, tip[0], tip[1], tip[2], 2.0 * r->walk.seed_tol_mm);
     *gain = (hypot(tip[0] - ru, tip[1] - rv) - dl) / dl;
@@ -615,6 +647,44 @@ static double depth_noise_mm(const recog *r, int frames)
     return n ? sqrt(s2 / n / 2.0) : 0;
 }
 
+/* The depth noise within frame 0, mm: from the second differences
+ * z(x-1) - 2 z(x) + z(x+1) along rows (a grid of every 2nd row and
+ * column), which cancel any evenly sloping surface, so only the sensor's
+ * noise is left; their standard deviation is sqrt 6 times the noise. The
+ * median absolute value (interpolated within its whole-mm bin, depths
+ * being whole mm) over 0.6745 is that deviation robustly: the edges of the
+ * arm and the clutter give a few huge differences. This, not the noise
+ * between frames (depth_noise_mm), is what a walk within one frame meets:
+ * a handheld camera's shake moves the whole static scene between frames. */
+#define NOISE_BINS 256
+static double walk_noise_mm(const recog *r)
+{
+    mv_image_u16 d = frame_store_depth(&r->frames, 0);
+    if (!d.data || d.width < 3)
+        return 0;
+    long hist[NOISE_BINS] = {0}, n = 0;
+    for (int y = 0; y < d.height; y += 2) {
+        const uint16_t *row = d.data + (size_t)y * d.stride;
+        for (int x = 1; x + 1 < d.width; x += 2) {
+            if (row[x - 1] == 0 || row[x] == 0 || row[x + 1] == 0)
+                continue;
+            const int a = abs((int)row[x - 1] - 2 * (int)row[x] + (int)row[x + 1]);
+            hist[a < NOISE_BINS ? a : NOISE_BINS - 1]++;
+            n++;
+        }
+    }
+    if (n == 0)
+        return 0;
+    /* Bin k holds |d2| in [k - 0.5, k + 0.5) (bin 0: [0, 0.5)). */
+    long cum = 0;
+    int k = 0;
+    while (k < NOISE_BINS - 1 && cum + hist[k] < (n + 1) / 2)
+        cum += hist[k++];
+    const double lo = k ? k - 0.5 : 0, width = k ? 1.0 : 0.5;
+    const double med = lo + (hist[k] ? width * (0.5 * n - cum) / hist[k] : 0);
+    return (med > 0 ? med : 0) / 0.6745 / sqrt(6.0);
+}
+
 /* The walk's parameters for this scene: its pixel lengths (radius, the
  * smallest radius, the band) scaled by the exploration's motion scale
  * against the cell they were set in, its depth tolerances (step, seed
@@ -625,6 +695,7 @@ static void set_walk(recog *r, recog_result *out, int frames)
     tip_params w = r->p.tip;
     w.slope_steps = r->p.tip_slope_steps;
     out->depth_noise_mm = depth_noise_mm(r, frames);
+    out->walk_noise_mm = walk_noise_mm(r);
     if (r->p.tip_motion_ref_px > 0 && out->motion_px > 0) {
         const double k = out->motion_px / r->p.tip_motion_ref_px;
         w.radius_px *= k;
@@ -637,8 +708,8 @@ static void set_walk(recog *r, recog_result *out, int frames)
         if (w.radius_px > r->tip.p.radius_px)
             w.radius_px = r->tip.p.radius_px;
     }
-    if (r->p.tip_noise_ref_mm > 0 && out->depth_noise_mm > r->p.tip_noise_ref_mm) {
-        const double k = out->depth_noise_mm / r->p.tip_noise_ref_mm;
+    if (r->p.tip_noise_ref_mm > 0 && out->walk_noise_mm > r->p.tip_noise_ref_mm) {
+        const double k = out->walk_noise_mm / r->p.tip_noise_ref_mm;
         w.step_mm *= k;
         w.seed_tol_mm *= k;
     }
@@ -659,6 +730,8 @@ static void extend_to_tip(recog *r, recog_result *out, int frames)
                                   &out->tip_gain);
     out->tip_move = r->tip_move;
     out->top_move = r->top_move;
+    if (!(out->tip_reject & RECOG_TIP_NO_WALK))
+        memcpy(out->tip_walked, tip1, sizeof tip1);
     if (out->tip_reject)
         return;
     if (r->p.mrcp_axis) {

@@ -95,7 +95,18 @@ typedef struct {
                                   their surface on the depth image, in the direction from the body's
                                   centre (the mean of the best tip_ref coarse particles) towards
                                   them (recog/tip.h); 0: the paper's mean (1) */
-    int tip_ref;               /* coarse particles whose mean is the body's centre (60) */
+    int tip_ref;               /* coarse particles whose mean is the body's centre (60; those ranked
+                                  last as lying on the static scene, bg_margin, are left out) */
+    int tip_cross;             /* 1: the walk crosses depth steps outwards through the moving
+                                  foreground (tip_find_fg: hand to fingers to a held tool), when
+                                  bg_margin is on; 0: one surface only (1) */
+    double tip_cross_mm;       /* the deepest such step, mm, plus the walk's step: a world size, the
+                                  WidowX gripper's fingers (about 45 mm) reach that far past its
+                                  hand; the table or wall behind a part lies further (60) */
+    double tip_ref_var;        /* coarse particles whose track varies less than this fraction of the
+                                  top K's median variance are not in the body's centre (0.01: a tenth
+                                  of their RMS excursion; clutter after camera compensation moves by
+                                  noise only) */
     int mrcp_axis;             /* 1: the MRCP's depth is the part's axis, not its skin: the top-K
                                   particles' median depth, and a tip's outline depth (tip_info.axis_mm);
                                   0: the top-K mean depth and the tip band's median (1) */
@@ -192,6 +203,8 @@ typedef struct {
                                       with one stage */
     double motion_px;              /* motion scale of the exploration (noise_rel), px per step */
     double depth_noise_mm;         /* the static scene's depth noise, measured on frames 0 and 1 */
+    double walk_noise_mm;          /* the depth noise within one frame (frame 0's second differences):
+                                      what the walk's neighbour test meets (set_walk) */
     double noise_var_px2;          /* noise variance the scores were computed with, px^2 */
     double mrcp0[3];               /* MRCP at frame 0: u px, v px, depth mm (mean of non-zero readings) */
     double mrcp[3];                /* MRCP at the last frame */
@@ -204,6 +217,7 @@ typedef struct {
                                       the top-K mean (no tip_extend, no depth, or the walk failed) */
     int tip_reject;                /* why the walk was not used: RECOG_TIP_* bits, 0 when it was */
     tip_info tip_walk;             /* the last frame's walk */
+    double tip_walked[3];          /* where the last frame's walk ended (u, v px, depth mm), used or not */
     double tip_resp;               /* responsiveness where the last frame's walk ended, from the
                                       particles nearest it: 0 the coarse particles' median (the static
                                       scene), 1 the top K's */

@@ -53,14 +53,24 @@ void tip_destroy(tip_finder *tf)
 
 /* The region of the surface the seeds are on, within radius r of (cu, cv),
  * into tf->queue[0..*count); every taken pixel is marked in tf->seen.
- * Returns 0 when it grew past `limit` pixels (a leak: it stopped there). */
+ * With a foreground fg, up to TIP_MAX_HOPS times: once the surface is
+ * walked, its front (the pixels within band_px of its extreme along g)
+ * crosses the depth steps that lead outwards onto moving foreground within
+ * fg->max_step_mm, and the walk goes on over the new surface (*crossed
+ * counts the pixels taken across). Returns 0 when it grew past `limit`
+ * pixels (a leak: it stopped there). */
+#define TIP_MAX_HOPS 3 /* hand, fingers, the tool they hold: parts, not lengths */
 static int grow(tip_finder *tf, const tip_params *P, const mv_image_u16 *depth, const float *u, const float *v, int n, double cu,
-                double cv, double r, int dmed, int limit, int *count)
+                double cv, double r, int dmed, int limit, const tip_foreground *fg, const double g[2], int *count,
+                int *crossed)
 {
+    *crossed = 0;
     const int w = depth->width, h = depth->height, step = (int)floor(P->step_mm);
     const int slope_max = (int)floor(P->slope_steps * P->step_mm);
     const double r2 = r * r;
 #define DEPTH(x, y) depth->data[(size_t)(y) * depth->stride + (x)]
+#define FG(x, y, z) (fg->far_mm[(size_t)(y) * fg->stride + (x)] > 0 && \
+                    (z) < fg->far_mm[(size_t)(y) * fg->stride + (x)] - fg->tol_mm)
 #define INSIDE(x, y) ((x) >= 0 && (y) >= 0 && (x) < w && (y) < h && ((x) - cu) * ((x) - cu) + ((y) - cv) * ((y) - cv) <= r2)
     int head = 0, tail = 0;
     for (int i = 0; i < n; i++) {
@@ -71,35 +81,66 @@ static int grow(tip_finder *tf, const tip_params *P, const mv_image_u16 *depth, 
         tf->seen[(size_t)y * w + x] = 1;
         tf->queue[tail++] = y * w + x;
     }
-    /* Breadth first over 4-neighbours on one surface. */
     static const int NX[4] = {1, -1, 0, 0}, NY[4] = {0, 0, 1, -1};
-    while (head < tail && tail <= limit) {
-        const int at = tf->queue[head++], x = at % w, y = at / w;
-        const int d = DEPTH(x, y);
-        for (int k = 0; k < 4; k++) {
-            const int X = x + NX[k], Y = y + NY[k];
-            if (!INSIDE(X, Y) || tf->seen[(size_t)Y * w + X])
-                continue;
-            const int D = DEPTH(X, Y);
-            if (D == 0)
-                continue;
-            if (abs(D - d) > step) {
-                /* A surface seen obliquely (a pencil end-on) changes depth
-                 * by more than a step per pixel, but evenly: the pixel
-                 * behind along the same axis predicts the next one. A slope
-                 * steeper than slope_steps steps per pixel is an edge. */
-                const int bx = x - NX[k], by = y - NY[k];
-                if (bx < 0 || by < 0 || bx >= w || by >= h)
+    for (int hop = 0;; hop++) {
+        /* Breadth first over 4-neighbours on one surface. */
+        while (head < tail && tail <= limit) {
+            const int at = tf->queue[head++], x = at % w, y = at / w;
+            const int d = DEPTH(x, y);
+            for (int k = 0; k < 4; k++) {
+                const int X = x + NX[k], Y = y + NY[k];
+                if (!INSIDE(X, Y) || tf->seen[(size_t)Y * w + X])
                     continue;
-                const int B = DEPTH(bx, by);
-                if (B == 0 || abs(d - B) > slope_max || abs(D - 2 * d + B) > step)
+                const int D = DEPTH(X, Y);
+                if (D == 0)
                     continue;
+                if (abs(D - d) > step) {
+                    /* A surface seen obliquely (a pencil end-on) changes
+                     * depth by more than a step per pixel, but evenly: the
+                     * pixel behind along the same axis predicts the next
+                     * one. A slope steeper than slope_steps steps per pixel
+                     * is an edge. */
+                    const int bx = x - NX[k], by = y - NY[k];
+                    if (bx < 0 || by < 0 || bx >= w || by >= h)
+                        continue;
+                    const int B = DEPTH(bx, by);
+                    if (B == 0 || abs(d - B) > slope_max || abs(D - 2 * d + B) > step)
+                        continue;
+                }
+                tf->seen[(size_t)Y * w + X] = 1;
+                tf->queue[tail++] = Y * w + X;
             }
-            tf->seen[(size_t)Y * w + X] = 1;
-            tf->queue[tail++] = Y * w + X;
         }
+        if (!fg || hop == TIP_MAX_HOPS || tail > limit || tail == 0)
+            break;
+        double front = -INFINITY;
+        for (int i = 0; i < tail; i++) {
+            const double pr = (tf->queue[i] % w - cu) * g[0] + (tf->queue[i] / w - cv) * g[1];
+            front = pr > front ? pr : front;
+        }
+        const double band = P->band_px > 1 ? P->band_px : 1;
+        const int before = tail;
+        for (int i = 0; i < before && tail <= limit; i++) {
+            const int x = tf->queue[i] % w, y = tf->queue[i] / w, d = DEPTH(x, y);
+            if ((x - cu) * g[0] + (y - cv) * g[1] < front - band || !FG(x, y, d))
+                continue;
+            for (int k = 0; k < 4; k++) {
+                const int X = x + NX[k], Y = y + NY[k];
+                if (NX[k] * g[0] + NY[k] * g[1] <= 0 || !INSIDE(X, Y) || tf->seen[(size_t)Y * w + X])
+                    continue;
+                const int D = DEPTH(X, Y);
+                if (D == 0 || abs(D - d) > fg->max_step_mm || !FG(X, Y, D))
+                    continue;
+                tf->seen[(size_t)Y * w + X] = 1;
+                tf->queue[tail++] = Y * w + X;
+            }
+        }
+        *crossed += tail - before;
+        if (tail == before)
+            break;
     }
 #undef INSIDE
+#undef FG
 #undef DEPTH
     *count = tail;
     return tail <= limit;
@@ -114,7 +155,8 @@ static void unmark(tip_finder *tf, int count)
 /* The seeds' surface into tf->queue[0..*count) (marked in tf->seen; the
  * caller unmarks), with the leak rule; (cu, cv) is the particles' mean. */
 static mv_status walk(tip_finder *tf, const tip_params *P, const mv_image_u16 *depth, const float *u,
-                      const float *v, int n, double *cu_out, double *cv_out, int *count, tip_info *info)
+                      const float *v, int n, const tip_foreground *fg, const double g[2], double *cu_out,
+                      double *cv_out, int *count, tip_info *info)
 {
     *count = 0;
     const int w = depth->width, h = depth->height;
@@ -149,7 +191,7 @@ static mv_status walk(tip_finder *tf, const tip_params *P, const mv_image_u16 *d
         int limit = (int)(P->leak_frac * M_PI * r * r);
         if (limit > tf->queue_cap)
             limit = tf->queue_cap;
-        int ok = grow(tf, P, depth, u, v, n, cu, cv, r, dmed, limit, count);
+        int ok = grow(tf, P, depth, u, v, n, cu, cv, r, dmed, limit, fg, g, count, &info->crossed);
         info->radius_px = r;
         info->leaked = !ok;
         if (ok || r / 2 < P->min_radius_px)
@@ -176,6 +218,13 @@ mv_status tip_find(tip_finder *tf, const mv_image_u16 *depth, const float *u, co
 mv_status tip_find_info(tip_finder *tf, const mv_image_u16 *depth, const float *u, const float *v, int n,
                         const double dir[2], const tip_params *p, double tip[3], tip_info *info)
 {
+    return tip_find_fg(tf, depth, u, v, n, dir, p, NULL, tip, info);
+}
+
+mv_status tip_find_fg(tip_finder *tf, const mv_image_u16 *depth, const float *u, const float *v, int n,
+                      const double dir[2], const tip_params *p, const tip_foreground *fg, double tip[3],
+                      tip_info *info)
+{
     if (!info)
         return MV_FAIL(MV_ERR_ARG, "tip: need an info");
     memset(info, 0, sizeof *info);
@@ -195,7 +244,8 @@ mv_status tip_find_info(tip_finder *tf, const mv_image_u16 *depth, const float *
     const int w = depth->width;
     double cu, cv;
     int tail = 0;
-    mv_status s = walk(tf, p, depth, u, v, n, &cu, &cv, &tail, info);
+    const double g[2] = {gx, gy};
+    mv_status s = walk(tf, p, depth, u, v, n, fg && fg->far_mm ? fg : NULL, g, &cu, &cv, &tail, info);
     info->mean[0] = cu;
     info->mean[1] = cv;
     if (s == MV_OK) {

@@ -80,6 +80,7 @@ typedef struct {
     double radius_px;  /* the disc it ended in (after the leak rule's halvings) */
     int leaked;        /* it still filled more than leak_frac of that disc: a large surface, no tip */
     int at_rim;        /* its extreme lies on the disc's rim: the surface goes on past the walk */
+    int crossed;       /* pixels joined across a depth step through the moving foreground */
     double mean[2];    /* the particles' mean the walk was centred on, px */
     double axis_mm;    /* the median depth of the region's side outline within the tip band (its
                           pixels with a neighbour off the region across the walk's direction):
@@ -92,5 +93,30 @@ typedef struct {
  * the recogniser scales the walk's lengths to the scene it measures. */
 mv_status tip_find_info(tip_finder *tf, const mv_image_u16 *depth, const float *u, const float *v, int n,
                         const double dir[2], const tip_params *p, double tip[3], tip_info *info);
+
+/* The moving foreground of one frame: pixels nearer than the static
+ * scene's depth there (far_mm, the farthest reading over the exploration:
+ * recog/background.h) by more than tol_mm. A gripper holds its tool
+ * between fingers that are centimetres deeper than its hand, and the tool
+ * sits deeper still: one surface each, with depth steps between them that
+ * the walk must not take on the table. With a foreground, a neighbour
+ * beyond a depth step of at most max_step_mm still joins when both pixels
+ * are moving foreground, the step leads outwards along the walk's
+ * direction (the projection on dir grows) and it leaves the walked
+ * surface's front (within band_px of its extreme along dir): once a
+ * surface is walked, the walk crosses to the next part out, up to three
+ * times (hand, fingers, the tool), never back onto the links behind, and
+ * never onto the static scene (table, clutter), which is not foreground. */
+typedef struct {
+    const uint16_t *far_mm; /* width x height, row stride `stride` */
+    int stride;
+    double tol_mm;
+    double max_step_mm; /* the deepest step crossed: the parts of one gripper touch */
+} tip_foreground;
+
+/* tip_find_info across the moving foreground fg (NULL: tip_find_info). */
+mv_status tip_find_fg(tip_finder *tf, const mv_image_u16 *depth, const float *u, const float *v, int n,
+                      const double dir[2], const tip_params *p, const tip_foreground *fg, double tip[3],
+                      tip_info *info);
 
 #endif

@@ -2,6 +2,7 @@
 #include "mv_test.h"
 
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "recog/tip.h"
@@ -238,6 +239,71 @@ static void test_the_outline_gives_a_rounded_parts_axis_depth(void **state)
     tip_destroy(&tf);
 }
 
+/* A hand holding a tool between fingers (issue 13): along x, the hand at
+ * 800 mm (x 30..100), the fingers 35 mm deeper (100..120) and the tool 25 mm
+ * deeper still (120..190), 7 px thick, over a table at 1000 mm. Each part is
+ * one surface, the steps between them are edges for the walk. With the
+ * moving foreground (the table is its far depth everywhere) the walk crosses
+ * outwards to the tool's end; the table is never taken, and a step deeper
+ * than max_step_mm is not crossed. */
+static uint16_t far_depth[W * H];
+static void hand_and_tool(int finger_step, int tool_step)
+{
+    for (int y = 0; y < H; y++)
+        for (int x = 0; x < W; x++) {
+            const int on = x >= 30 && x <= 190 && abs(y - 90) <= 3;
+            const int z = x <= 100 ? 800 : x <= 120 ? 800 + finger_step : 800 + finger_step + tool_step;
+            far_depth[y * W + x] = 1000;
+            depth[y * W + x] = (uint16_t)(on ? z : 1000);
+        }
+}
+
+static void test_the_walk_crosses_from_the_hand_to_a_held_tool(void **state)
+{
+    tip_finder tf;
+    tip_params p = tip_params_default();
+    p.band_px = 2;
+    assert_int_equal(tip_init(&tf, &p, W, H), MV_OK);
+    hand_and_tool(35, 25);
+    float u[8], v[8];
+    for (int i = 0; i < 8; i++) {
+        u[i] = 40 + 5 * i;
+        v[i] = 90;
+    }
+    mv_image_u16 d = mv_image_u16_view(depth, W, H, W);
+    const double dir[2] = {1, 0};
+    double tip[3];
+    tip_info info;
+    /* One surface: the walk stops at the hand's end. */
+    assert_int_equal(tip_find_fg(&tf, &d, u, v, 8, dir, NULL, NULL, tip, &info), MV_OK);
+    assert_near(tip[0], 100, 1.5);
+    assert_int_equal(info.crossed, 0);
+    /* Across the moving foreground: to the tool's end, two steps out. */
+    const tip_foreground fg = {far_depth, W, 20.0, 66.0};
+    unsigned long before = alloc_count();
+    assert_int_equal(tip_find_fg(&tf, &d, u, v, 8, dir, NULL, &fg, tip, &info), MV_OK);
+    assert_int_equal(alloc_count(), before);
+    assert_near(tip[0], 190, 1.5);
+    assert_near(tip[2], 860, 1.0);
+    assert_true(info.crossed > 0);
+    assert_true(info.region_px < 161 * 7 + 10); /* the parts, not the table */
+    /* Backwards: the walk does not cross inwards, and the hand's near end is its tip. */
+    const double back[2] = {-1, 0};
+    assert_int_equal(tip_find_fg(&tf, &d, u, v, 8, back, NULL, &fg, tip, &info), MV_OK);
+    assert_near(tip[0], 30, 1.5);
+    /* A step deeper than max_step_mm (the table behind, a wall) is an edge. */
+    hand_and_tool(35, 90);
+    assert_int_equal(tip_find_fg(&tf, &d, u, v, 8, dir, NULL, &fg, tip, &info), MV_OK);
+    assert_near(tip[0], 120, 1.5);
+    /* The static scene is not foreground: with the far depth equal to the
+     * scene's own, nothing is crossed. */
+    memcpy(far_depth, depth, sizeof depth);
+    assert_int_equal(tip_find_fg(&tf, &d, u, v, 8, dir, NULL, &fg, tip, &info), MV_OK);
+    assert_near(tip[0], 100, 1.5);
+    assert_int_equal(info.crossed, 0);
+    tip_destroy(&tf);
+}
+
 static void test_no_depth_or_no_direction_is_no_tip(void **state)
 {
     tip_finder tf;
@@ -271,6 +337,7 @@ int main(void)
         cmocka_unit_test(test_the_walk_says_when_it_leaked_or_ran_to_its_rim),
         cmocka_unit_test(test_an_evenly_sloping_rod_is_followed_to_its_end),
         cmocka_unit_test(test_the_outline_gives_a_rounded_parts_axis_depth),
+        cmocka_unit_test(test_the_walk_crosses_from_the_hand_to_a_held_tool),
         cmocka_unit_test(test_no_depth_or_no_direction_is_no_tip),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
