@@ -117,12 +117,58 @@ static void test_a_written_scene_loads_back_and_its_visibility_is_judged(void **
     unlink(path);
 }
 
+/* --cell (issue 14): the realistic cell's keys are written and load back;
+ * the ideal cell leaves a scene as drawn, and the realism comes from its own
+ * stream, so the ideal draws stay the scenes they were. */
+static void test_the_realistic_cell_is_drawn_and_written(void **state)
+{
+    char path[128];
+    snprintf(path, sizeof path, "/tmp/mv-test-random-cell-%d.ini", (int)getpid());
+    mv_rng a, b, c;
+    mv_rng_seed2(&a, 5, 13);
+    mv_rng_seed2(&b, 5, 13);
+    eval_random_scene x, y;
+    eval_random_draw(&a, &x);
+    eval_random_draw(&b, &y);
+    mv_rng_seed2(&c, 5, 14);
+    eval_random_draw_cell(&c, EVAL_CELL_IDEAL, &y);
+    assert_true(memcmp(&x, &y, sizeof x) == 0);
+    int real = 0, sr300 = 0, mixed = 0;
+    for (int i = 0; i < 400; i++) {
+        eval_random_draw_cell(&c, EVAL_CELL_REAL, &y);
+        real += y.real;
+        sr300 += strcmp(y.profile, "sr300") == 0;
+        assert_true(strcmp(y.profile, "sr300") == 0 || strcmp(y.profile, "d435") == 0);
+        eval_random_draw_cell(&c, EVAL_CELL_MIXED, &y);
+        mixed += y.real;
+        assert_true(y.real == (strcmp(y.profile, "ideal") != 0));
+    }
+    assert_int_equal(real, 400);
+    assert_true(sr300 > 150 && sr300 < 250 && mixed > 150 && mixed < 250);
+    eval_random_draw_cell(&c, EVAL_CELL_REAL, &x);
+    FILE *f = fopen(path, "w");
+    assert_non_null(f);
+    eval_random_write_ini(f, 5, &x);
+    fclose(f);
+    mv_scenario sc;
+    char err[600];
+    scenario_default(&sc);
+    assert_int_equal(scenario_load(path, &sc, err, sizeof err), MV_OK);
+    assert_int_equal((int)sc.sim.camera.profile, strcmp(x.profile, "sr300") == 0 ? SIM_CAM_SR300 : SIM_CAM_D435);
+    assert_int_equal((int)sc.sim.look, SIM_LOOK_REAL);
+    assert_int_equal(sc.sim.shadows, 1);
+    assert_int_equal((int)sc.sim.arm.servo_model, SIM_SERVO_POSITION);
+    assert_near(sc.sim.camera.depth_noise_mm, x.depth_noise_mm, 1e-3); /* the drawn key stays over the profile */
+    unlink(path);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_the_same_seed_draws_the_same_scene),
         cmocka_unit_test(test_draws_stay_in_the_documented_ranges),
         cmocka_unit_test(test_a_written_scene_loads_back_and_its_visibility_is_judged),
+        cmocka_unit_test(test_the_realistic_cell_is_drawn_and_written),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
