@@ -259,4 +259,9 @@ soak: deps
 clean:
 	rm -rf build build-asan build-*
 
+# The compiler writes the .d files; make must not try to remake them (with
+# its built-in `%: %.o` rule and fuzz.mk's replay_%.o it would link
+# build/obj/tests/fuzz/replay_log.d from a replay_log.d.o, and fail, after
+# replay_main.c or the LCM types changed).
+$(BUILD)/obj/%.d: ;
 -include $(shell find $(BUILD)/obj -name '*.d' 2>/dev/null)
