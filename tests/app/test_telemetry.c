@@ -296,19 +296,27 @@ static void test_that_a_full_disk_neither_stops_nor_slows_a_control_loop(void **
  * publisher thread, not the loop, meets the sink; the losses are counted. */
 static void test_that_an_unreachable_lcm_url_neither_stops_nor_slows_a_control_loop(void **state)
 {
+    /* The same loop into a working in-process sink, for comparison (a fixed
+     * 2 ms failed under qemu, where the working sink is slower too). */
+    mv_telemetry *t;
+    assert_int_equal(telemetry_open("memq://", &t), MV_OK);
+    double p90_ok, total_ok;
+    control_loop(t, 100, &p90_ok, &total_ok);
+    telemetry_close(t);
+
     char url[64];
     snprintf(url, sizeof url, "tcpq://127.0.0.1:%d", tu_closed_loopback_port());
-    mv_telemetry *t;
     assert_int_equal(telemetry_open(url, &t), MV_OK);
     double p90, total;
     control_loop(t, 100, &p90, &total);
     unsigned long lost = telemetry_failures(t);
     assert_non_null(telemetry_failing(t));
     telemetry_close(t);
-    print_message("unreachable %s: 90%% of ticks published in %.2f ms, 100 ticks in %.3f s, %lu lost\n", url,
-                  1e3 * p90, total, lost);
-    assert_true(lost > 0);        /* not silent */
-    assert_true(p90 < 0.002);     /* the loop only queues */
+    print_message("unreachable %s: 90%% of ticks published in %.2f ms (working sink: %.2f ms), 100 ticks in "
+                  "%.3f s, %lu lost\n", url, 1e3 * p90, 1e3 * p90_ok, total, lost);
+    assert_true(lost > 0);                    /* not silent */
+    assert_true(p90 <= 1.5 * p90_ok + 0.001); /* the loop only queues, as with a working sink */
+    assert_true(p90 < 0.010);
     assert_true(total < 1.0 * 1.1);
 }
 
