@@ -73,10 +73,7 @@ mv_status eval_point_render(eval_world *w)
     return sim_render(w->sim, &f);
 }
 
-/* From the first frame, drives the arm by dq in the simulator and returns
- * the true point there. */
-static mv_status drive_to(eval_world *w, const sim_anchor *a, int n, const double *dq, int dof, double world[3],
-                          double cam[3])
+mv_status eval_point_drive(eval_world *w, const double *dq, int dof)
 {
     mv_status s = eval_world_reset(w);
     if (s != MV_OK)
@@ -85,7 +82,18 @@ static mv_status drive_to(eval_world *w, const sim_anchor *a, int n, const doubl
     for (int j = 0; j < dof; j++)
         vel[j] = dq[j] / DRIVE_S;
     if ((s = sim_set_velocity(w->sim, 0, vel)) != MV_OK || (s = sim_step(w->sim, DRIVE_S)) != MV_OK ||
-        (s = sim_set_velocity(w->sim, 0, zero)) != MV_OK || (s = eval_point_render(w)) != MV_OK)
+        (s = sim_set_velocity(w->sim, 0, zero)) != MV_OK)
+        return s;
+    return eval_point_render(w);
+}
+
+/* From the first frame, drives the arm by dq in the simulator and returns
+ * the true point there. */
+static mv_status drive_to(eval_world *w, const sim_anchor *a, int n, const double *dq, int dof, double world[3],
+                          double cam[3])
+{
+    mv_status s = eval_point_drive(w, dq, dof);
+    if (s != MV_OK)
         return s;
     eval_point_true(w, a, n, world, cam);
     return MV_OK;

@@ -74,5 +74,9 @@ mv_status eval_point_anchor(const eval_world *w, double u, double v, sim_anchor 
 
 /* Ground truth's render of the world as it is (no frame goes to the cell). */
 mv_status eval_point_render(eval_world *w);
+/* From the first frame (a reset world), drives the simulated arm by joint
+ * offsets dq over 2 s, stops it and renders it there: a goal pose, reached
+ * by ground truth's hands, never the controller's. */
+mv_status eval_point_drive(eval_world *w, const double *dq, int dof);
 
 #endif

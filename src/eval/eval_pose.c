@@ -10,10 +10,6 @@
 #include "eval/eval_point.h"
 #include "eval/eval_reach.h"
 
-/* The goal drive: the offset is covered in this long, well inside every
- * joint's velocity bound (as eval_point.c). */
-#define DRIVE_S 2.0
-
 void eval_pose_options_default(eval_pose_options *o)
 {
     memset(o, 0, sizeof *o);
@@ -67,16 +63,8 @@ static double dist_cm(const double *a, const double *b)
 
 static mv_status drive_to(eval_world *w, const sim_anchor *a, int n, const double *dq, int dof, true_pose *p)
 {
-    mv_status s = eval_world_reset(w);
-    if (s != MV_OK)
-        return s;
-    double vel[MV_MAX_DOF] = {0}, zero[MV_MAX_DOF] = {0};
-    for (int j = 0; j < dof; j++)
-        vel[j] = dq[j] / DRIVE_S;
-    if ((s = sim_set_velocity(w->sim, 0, vel)) != MV_OK || (s = sim_step(w->sim, DRIVE_S)) != MV_OK ||
-        (s = sim_set_velocity(w->sim, 0, zero)) != MV_OK || (s = eval_point_render(w)) != MV_OK)
-        return s;
-    return pose_now(w, a, n, p);
+    mv_status s = eval_point_drive(w, dq, dof);
+    return s != MV_OK ? s : pose_now(w, a, n, p);
 }
 
 static double median_of(const double *x, int n)
