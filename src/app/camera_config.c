@@ -1,14 +1,11 @@
 #include "app/camera_config.h"
 
-#include <errno.h>
-#include <ini.h>
-#include <math.h>
 #include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
-#include "common/mv_textline.h"
+#include "common/mv_ini.h"
 
 typedef enum { K_INT, K_DOUBLE, K_STRING, K_BACKEND, K_DEPTH } key_kind;
 
@@ -47,19 +44,15 @@ void camera_config_default(mv_camera_file *cf)
 typedef struct {
     mv_camera_file *cf;
     int allow_other;
-    int in_camera;         /* sections seen */
-    char why[300];
 } load_ctx;
 
 static int set_key(const key_desc *k, const char *v, mv_camera_file *cf, char *why, size_t wlen)
 {
     void *dst = (char *)cf + k->offset;
-    char *end;
-    errno = 0;
     switch (k->kind) {
     case K_INT: {
-        long x = strtol(v, &end, 10);
-        if (end == v || *end || errno) {
+        long x;
+        if (!mv_ini_long(v, &x)) {
             snprintf(why, wlen, "expected a whole number, got '%s'", v);
             return 0;
         }
@@ -71,8 +64,8 @@ static int set_key(const key_desc *k, const char *v, mv_camera_file *cf, char *w
         return 1;
     }
     case K_DOUBLE: {
-        double x = strtod(v, &end);
-        if (end == v || *end || errno || !isfinite(x)) {
+        double x;
+        if (!mv_ini_double(v, &x)) {
             snprintf(why, wlen, "expected a number, got '%s'", v);
             return 0;
         }
@@ -114,33 +107,24 @@ static int set_key(const key_desc *k, const char *v, mv_camera_file *cf, char *w
     return 0;
 }
 
-static int on_key(void *user, const char *section, const char *name, const char *value)
+static int on_key(mv_ini *ini, void *user, const char *section, const char *name, const char *value)
 {
     load_ctx *ctx = user;
-    if (ctx->why[0])
-        return 0; /* libinih goes on after an error and reports the first line: keep its reason */
     if (strcmp(section, "camera")) {
         if (ctx->allow_other)
             return 1;
-        snprintf(ctx->why, sizeof ctx->why, "[%s]: unknown section (a camera file holds [camera] only)", section);
-        return 0;
+        return mv_ini_fail(ini, ini->line, "[%s]: unknown section (a camera file holds [camera] only)", section);
     }
-    ctx->in_camera = 1;
     char why[240];
     for (size_t i = 0; i < sizeof keys / sizeof *keys; i++) {
         if (strcmp(keys[i].key, name))
             continue;
         if (set_key(&keys[i], value, ctx->cf, why, sizeof why))
             return 1;
-        snprintf(ctx->why, sizeof ctx->why, "[camera] %s: %s", name, why);
-        return 0;
+        return mv_ini_fail(ini, ini->line, "[camera] %s: %s", name, why);
     }
-    snprintf(ctx->why, sizeof ctx->why, "[camera] %s: unknown key", name);
-    return 0;
+    return mv_ini_fail(ini, ini->line, "[camera] %s: unknown key", name);
 }
-
-/* inih's reader, refusing a NUL or control byte (common/mv_textline.h). */
-static char *read_text_line(char *str, int num, void *stream) { return mv_textline_read(str, num, stream); }
 
 /* libinih calls this for every section header when INI_CALL_HANDLER_ON_NEW_SECTION
  * is set, which Debian's build does not: the section's line is found by
@@ -167,62 +151,30 @@ static int section_line(const char *path)
 mv_status camera_config_load(const char *path, int allow_other_sections, mv_camera_file *cf, char *err,
                              int err_len)
 {
-    char dummy[8];
-    if (!err) {
-        err = dummy;
-        err_len = sizeof dummy;
-    }
-    err[0] = '\0';
+    if (err && err_len > 0)
+        err[0] = '\0';
     if (!path || !cf)
         return MV_FAIL(MV_ERR_ARG, "need a path and a camera description");
     camera_config_default(cf);
     snprintf(cf->path, sizeof cf->path, "%s", path);
-    FILE *f = fopen(path, "r");
-    if (!f) {
-        snprintf(err, (size_t)err_len, "%s: cannot open: %s", path, strerror(errno));
-        return MV_ERR_IO;
-    }
     load_ctx ctx = {.cf = cf, .allow_other = allow_other_sections};
-    mv_textline in = {.f = f};
-    int line = ini_parse_stream(read_text_line, &in, on_key, &ctx);
-    fclose(f);
-    if (line == 0 && in.binary_line) {
-        snprintf(err, (size_t)err_len, "%s:%d: not a text file (a NUL or control byte): a camera description is "
-                 "an INI text", path, in.binary_line);
-        return MV_ERR_ARG;
-    }
-    if (line == 0 && in.read_errno) {
-        snprintf(err, (size_t)err_len, "%s: cannot read: %s", path, strerror(in.read_errno));
-        return MV_ERR_IO;
-    }
-    if (line != 0) {
-        if (ctx.why[0])
-            snprintf(err, (size_t)err_len, "%s:%d: %s", path, line, ctx.why);
-        else
-            snprintf(err, (size_t)err_len, "%s:%d: malformed line (expected [section] or key = value)", path, line);
-        return MV_ERR_ARG;
-    }
+    mv_ini ini;
+    size_t elen = err && err_len > 0 ? (size_t)err_len : 0;
+    mv_status s = mv_ini_read(path, "a camera description", on_key, &ctx, &ini, err, elen);
+    if (s != MV_OK)
+        return s;
     cf->line = section_line(path);
-    if (!cf->line) {
-        snprintf(err, (size_t)err_len, "%s: no [camera] section", path);
-        return MV_ERR_ARG;
-    }
+    if (!cf->line)
+        return mv_ini_error(err, elen, path, 0, "no [camera] section");
     /* Cross-key checks, said with the section's line. */
-    if ((cf->width == 0) != (cf->height == 0)) {
-        snprintf(err, (size_t)err_len, "%s:%d: [camera] width and height go together (both, or neither)", path,
-                 cf->line);
-        return MV_ERR_ARG;
-    }
-    if (!strcmp(cf->backend, "opencv") && !cf->device[0]) {
-        snprintf(err, (size_t)err_len, "%s:%d: [camera] device: required for the opencv backend (0, /dev/video0 or a video file)",
-                 path, cf->line);
-        return MV_ERR_ARG;
-    }
-    if (!strcmp(cf->backend, "openni2") && cf->depth_source[0]) {
-        snprintf(err, (size_t)err_len, "%s:%d: [camera] depth_source: the openni2 backend takes depth from the device",
-                 path, cf->line);
-        return MV_ERR_ARG;
-    }
+    if ((cf->width == 0) != (cf->height == 0))
+        return mv_ini_error(err, elen, path, cf->line, "[camera] width and height go together (both, or neither)");
+    if (!strcmp(cf->backend, "opencv") && !cf->device[0])
+        return mv_ini_error(err, elen, path, cf->line,
+                            "[camera] device: required for the opencv backend (0, /dev/video0 or a video file)");
+    if (!strcmp(cf->backend, "openni2") && cf->depth_source[0])
+        return mv_ini_error(err, elen, path, cf->line,
+                            "[camera] depth_source: the openni2 backend takes depth from the device");
     return MV_OK;
 }
 

@@ -1,10 +1,8 @@
 #include "app/scenario.h"
 
-#include "common/mv_textline.h"
+#include "common/mv_ini.h"
 
 #include <errno.h>
-#include <ini.h>
-#include <math.h>
 #include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -115,61 +113,16 @@ void scenario_set_seed(mv_scenario *sc, uint64_t seed)
 typedef struct {
     mv_scenario *sc;
     int explore_seed_given;
-    char why[256];   /* the first error; ini_parse returns its line */
-    mv_textline in;  /* the file, read refusing binary bytes; its line count */
-    int keys;        /* key = value lines read */
 } load_ctx;
-
-/* inih's line reader (fgets) stops at a NUL byte without a word, so a binary
- * file (a NUL, then garbage) read as an empty, valid scenario: this one
- * (common/mv_textline.h) ends the file at the first NUL or control byte and
- * says where, so that it is refused naming file:line. */
-static char *read_text_line(char *str, int num, void *stream) { return mv_textline_read(str, num, stream); }
-
-static int parse_doubles(const char *v, double *out, int n, double lo, double hi, char *why, size_t wlen)
-{
-    const char *p = v;
-    for (int i = 0; i < n; i++) {
-        char *end;
-        errno = 0;
-        double x = strtod(p, &end);
-        if (end == p || errno || !isfinite(x)) {
-            snprintf(why, wlen, "expected %d numbers separated by commas, got '%s'", n, v);
-            return 0;
-        }
-        if (lo < hi && (x < lo || x > hi)) {
-            snprintf(why, wlen, "%g is outside [%g, %g]", x, lo, hi);
-            return 0;
-        }
-        out[i] = x;
-        p = end;
-        while (*p == ' ' || *p == '\t')
-            p++;
-        if (i + 1 < n) {
-            if (*p != ',') {
-                snprintf(why, wlen, "expected %d numbers separated by commas, got '%s'", n, v);
-                return 0;
-            }
-            p++;
-        }
-    }
-    if (*p) {
-        snprintf(why, wlen, "expected %d numbers, got more: '%s'", n, v);
-        return 0;
-    }
-    return 1;
-}
 
 static int set_key(const key_desc *k, const char *v, mv_scenario *sc, char *why, size_t wlen)
 {
     void *dst = (char *)sc + k->offset;
-    char *end;
-    errno = 0;
     switch (k->kind) {
     case K_INT:
     case K_BOOL: {
-        long x = strtol(v, &end, 10);
-        if (end == v || *end || errno) {
+        long x;
+        if (!mv_ini_long(v, &x)) {
             snprintf(why, wlen, "expected a whole number, got '%s'", v);
             return 0;
         }
@@ -181,6 +134,8 @@ static int set_key(const key_desc *k, const char *v, mv_scenario *sc, char *why,
         return 1;
     }
     case K_U64: {
+        char *end;
+        errno = 0;
         unsigned long long x = strtoull(v, &end, 10);
         if (end == v || *end || errno || *v == '-') {
             snprintf(why, wlen, "expected a non-negative whole number, got '%s'", v);
@@ -190,11 +145,11 @@ static int set_key(const key_desc *k, const char *v, mv_scenario *sc, char *why,
         return 1;
     }
     case K_DOUBLE:
-        return parse_doubles(v, (double *)dst, 1, k->lo, k->hi, why, wlen);
+        return mv_ini_doubles(v, (double *)dst, 1, k->lo, k->hi, why, wlen);
     case K_VEC2:
-        return parse_doubles(v, (double *)dst, 2, k->lo, k->hi, why, wlen);
+        return mv_ini_doubles(v, (double *)dst, 2, k->lo, k->hi, why, wlen);
     case K_VEC3:
-        return parse_doubles(v, (double *)dst, 3, k->lo, k->hi, why, wlen);
+        return mv_ini_doubles(v, (double *)dst, 3, k->lo, k->hi, why, wlen);
     case K_NAME: {
         char list[160] = "";
         for (int t = 0; k->names[t]; t++) {
@@ -208,7 +163,7 @@ static int set_key(const key_desc *k, const char *v, mv_scenario *sc, char *why,
         return 0;
     }
     case K_JOINTS:
-        return parse_doubles(v, (double *)dst, SIM_ARM_JOINTS, k->lo, k->hi, why, wlen);
+        return mv_ini_doubles(v, (double *)dst, SIM_ARM_JOINTS, k->lo, k->hi, why, wlen);
     case K_TOOL:
         for (int t = 0; t < (int)(sizeof tool_names / sizeof *tool_names); t++)
             if (!strcmp(v, tool_names[t])) {
@@ -221,11 +176,10 @@ static int set_key(const key_desc *k, const char *v, mv_scenario *sc, char *why,
     return 0;
 }
 
-static int on_key(void *user, const char *section, const char *name, const char *value)
+static int on_key(mv_ini *ini, void *user, const char *section, const char *name, const char *value)
 {
     load_ctx *ctx = user;
     char why[200];
-    ctx->keys++;
     int known_section = 0;
     for (size_t i = 0; i < sizeof keys / sizeof *keys; i++) {
         if (strcmp(keys[i].section, section))
@@ -233,32 +187,21 @@ static int on_key(void *user, const char *section, const char *name, const char 
         known_section = 1;
         if (strcmp(keys[i].key, name))
             continue;
-        if (set_key(&keys[i], value, ctx->sc, why, sizeof why)) {
-            if (keys[i].offset == offsetof(mv_scenario, explore.seed))
-                ctx->explore_seed_given = 1;
-            return 1;
-        }
-        if (!ctx->why[0])
-            snprintf(ctx->why, sizeof ctx->why, "[%s] %s: %s", section, name, why);
-        return 0;
+        if (!set_key(&keys[i], value, ctx->sc, why, sizeof why))
+            return mv_ini_fail(ini, ini->line, "[%s] %s: %s", section, name, why);
+        if (keys[i].offset == offsetof(mv_scenario, explore.seed))
+            ctx->explore_seed_given = 1;
+        return 1;
     }
-    if (!ctx->why[0]) {
-        if (known_section)
-            snprintf(ctx->why, sizeof ctx->why, "[%s] %s: unknown key", section, name);
-        else
-            snprintf(ctx->why, sizeof ctx->why, "[%s]: unknown section", section);
-    }
-    return 0;
+    if (known_section)
+        return mv_ini_fail(ini, ini->line, "[%s] %s: unknown key", section, name);
+    return mv_ini_fail(ini, ini->line, "[%s]: unknown section", section);
 }
 
 mv_status scenario_load(const char *path, mv_scenario *sc, char *err, int err_len)
 {
-    char dummy[8];
-    if (!err) {
-        err = dummy;
-        err_len = sizeof dummy;
-    }
-    err[0] = '\0';
+    if (err && err_len > 0)
+        err[0] = '\0';
     if (!path || !sc)
         return MV_FAIL(MV_ERR_ARG, "need a path and a scenario");
     scenario_default(sc);
@@ -269,46 +212,22 @@ mv_status scenario_load(const char *path, mv_scenario *sc, char *err, int err_le
     if (dot && !strcmp(dot, ".ini"))
         *dot = '\0';
 
-    FILE *f = fopen(path, "r");
-    if (!f) {
-        snprintf(err, (size_t)err_len, "%s: cannot open: %s", path, strerror(errno));
-        return MV_ERR_IO;
-    }
-    load_ctx ctx = {.sc = sc, .in = {.f = f}};
-    int line = ini_parse_stream(read_text_line, &ctx.in, on_key, &ctx);
-    fclose(f);
-    if (line == 0 && ctx.in.binary_line) {
-        snprintf(err, (size_t)err_len, "%s:%d: not a text file (a NUL or control byte): a scenario is an INI text",
-                 path, ctx.in.binary_line);
-        return MV_ERR_ARG;
-    }
-    if (line == 0 && ctx.in.read_errno) {
-        snprintf(err, (size_t)err_len, "%s: cannot read: %s", path, strerror(ctx.in.read_errno));
-        return MV_ERR_IO;
-    }
+    load_ctx ctx = {.sc = sc};
+    mv_ini ini;
+    size_t elen = err && err_len > 0 ? (size_t)err_len : 0;
+    mv_status s = mv_ini_read(path, "a scenario", on_key, &ctx, &ini, err, elen);
+    if (s != MV_OK)
+        return s;
     /* An empty file (a failed copy, the wrong file) is not "all defaults". */
-    if (line == 0 && ctx.keys == 0) {
-        snprintf(err, (size_t)err_len, "%s:%d: no key = value in the file: a scenario sets at least one key "
-                 "(scenarios/README.md)", path, ctx.in.line > 0 ? ctx.in.line : 1);
-        return MV_ERR_ARG;
-    }
-    if (line == 0 && !ctx.explore_seed_given)
+    if (ini.keys == 0)
+        return mv_ini_error(err, elen, path, ini.line > 0 ? ini.line : 1,
+                            "no key = value in the file: a scenario sets at least one key (scenarios/README.md)");
+    if (!ctx.explore_seed_given)
         sc->explore.seed = sc->sim.seed;
-    if (line != 0) {
-        if (ctx.why[0])
-            snprintf(err, (size_t)err_len, "%s:%d: %s", path, line, ctx.why);
-        else
-            snprintf(err, (size_t)err_len, "%s:%d: malformed line (expected [section] or key = value)", path, line);
-        return MV_ERR_ARG;
-    }
     /* Cross-key checks the simulator would also refuse, said here with the file. */
-    if (sc->sim.camera.near_m >= sc->sim.camera.far_m) {
-        snprintf(err, (size_t)err_len, "%s: [camera] near must be less than far", path);
-        return MV_ERR_ARG;
-    }
-    if (sc->tool_change_at_step > 0 && sc->sim.arm.amputate) {
-        snprintf(err, (size_t)err_len, "%s: [robot] tool_change_at_step: an amputated arm holds no tool", path);
-        return MV_ERR_ARG;
-    }
+    if (sc->sim.camera.near_m >= sc->sim.camera.far_m)
+        return mv_ini_error(err, elen, path, 0, "[camera] near must be less than far");
+    if (sc->tool_change_at_step > 0 && sc->sim.arm.amputate)
+        return mv_ini_error(err, elen, path, 0, "[robot] tool_change_at_step: an amputated arm holds no tool");
     return MV_OK;
 }

@@ -4,18 +4,15 @@
  * MX-28 and MX-64 (Protocol 1.0 control tables) and XM430-W350/W210. */
 #include "drivers/dxl_config.h"
 
-#include <errno.h>
 #include <math.h>
-#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
 
-#include <ini.h>
 
 #include "common/mv_limits.h"
-#include "common/mv_textline.h"
+#include "common/mv_ini.h"
 
 /* Protocol 1.0 servos share one control-table layout for what we use:
  * Torque Enable 24, Goal Position 30 (2), Moving Speed 32 (2), Present
@@ -77,57 +74,16 @@ typedef struct {
 
 typedef struct {
     dxl_hw_config *cfg;
-    mv_textline in;           /* counts lines (inih does not report them to handlers), refuses binary */
-    int section_line;         /* the line of the latest [section] header */
-    int error_line;
-    char why[200];
+    mv_ini *ini;              /* the file being read: its lines, the latest [section]'s, the first error */
     int hw_section, port_line, bridge_line, protocol_line, watchdog_line;
     int in_joint;             /* index of the [joint.*] being read, or -1 */
     joint_lines jl[DXL_MAX_JOINTS];
 } load_ctx;
 
-static char *read_line(char *str, int num, void *stream)
-{
-    load_ctx *c = stream;
-    char *s = mv_textline_read(str, num, &c->in);
-    if (s) {
-        const char *p = s + strspn(s, " \t");
-        if (*p == '[')
-            c->section_line = c->in.line; /* inih reports keys, not section headers */
-    }
-    return s;
-}
-
-static int fail_at(load_ctx *c, int line, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
-static int fail_at(load_ctx *c, int line, const char *fmt, ...)
-{
-    if (c->error_line == 0) {
-        c->error_line = line;
-        va_list ap;
-        va_start(ap, fmt);
-        vsnprintf(c->why, sizeof c->why, fmt, ap);
-        va_end(ap);
-    }
-    return 0;
-}
-
-static int parse_double(const char *v, double *out)
-{
-    char *end;
-    errno = 0;
-    double x = strtod(v, &end);
-    if (end == v || *end || errno || !isfinite(x))
-        return 0;
-    *out = x;
-    return 1;
-}
-
 static int parse_int(const char *v, int *out)
 {
-    char *end;
-    errno = 0;
-    long x = strtol(v, &end, 10);
-    if (end == v || *end || errno || x < -1000000000L || x > 1000000000L)
+    long x;
+    if (!mv_ini_long(v, &x) || x < -1000000000L || x > 1000000000L)
         return 0;
     *out = (int)x;
     return 1;
@@ -140,12 +96,12 @@ static int on_hardware_key(load_ctx *c, const char *name, const char *value)
     int i;
     if (!strcmp(name, "port")) {
         if (!*value || strlen(value) >= sizeof h->port)
-            return fail_at(c, c->in.line, "[hardware] port: expected a device path, got '%s'", value);
+            return mv_ini_fail(c->ini, c->ini->line, "[hardware] port: expected a device path, got '%s'", value);
         snprintf(h->port, sizeof h->port, "%s", value);
-        c->port_line = c->in.line;
+        c->port_line = c->ini->line;
     } else if (!strcmp(name, "baud")) {
         if (!parse_int(value, &i) || i < 9600 || i > 4500000)
-            return fail_at(c, c->in.line, "[hardware] baud: expected 9600..4500000, got '%s'", value);
+            return mv_ini_fail(c->ini, c->ini->line, "[hardware] baud: expected 9600..4500000, got '%s'", value);
         h->baud = i;
     } else if (!strcmp(name, "protocol")) {
         if (!strcmp(value, "1") || !strcmp(value, "1.0"))
@@ -153,55 +109,55 @@ static int on_hardware_key(load_ctx *c, const char *name, const char *value)
         else if (!strcmp(value, "2") || !strcmp(value, "2.0"))
             h->protocol = 2;
         else
-            return fail_at(c, c->in.line, "[hardware] protocol: expected 1 or 2, got '%s'", value);
-        c->protocol_line = c->in.line;
+            return mv_ini_fail(c->ini, c->ini->line, "[hardware] protocol: expected 1 or 2, got '%s'", value);
+        c->protocol_line = c->ini->line;
     } else if (!strcmp(name, "bridge")) {
         if (!strcmp(value, "arbotix"))
             h->bridge = DXL_BRIDGE_ARBOTIX;
         else if (!strcmp(value, "direct"))
             h->bridge = DXL_BRIDGE_DIRECT;
         else
-            return fail_at(c, c->in.line, "[hardware] bridge: expected arbotix or direct, got '%s'", value);
-        c->bridge_line = c->in.line;
+            return mv_ini_fail(c->ini, c->ini->line, "[hardware] bridge: expected arbotix or direct, got '%s'", value);
+        c->bridge_line = c->ini->line;
     } else if (!strcmp(name, "tick_hz")) {
-        if (!parse_double(value, &d) || d < 1 || d > 500)
-            return fail_at(c, c->in.line, "[hardware] tick_hz: expected 1..500, got '%s'", value);
+        if (!mv_ini_double(value, &d) || d < 1 || d > 500)
+            return mv_ini_fail(c->ini, c->ini->line, "[hardware] tick_hz: expected 1..500, got '%s'", value);
         h->tick_hz = d;
     } else if (!strcmp(name, "reply_timeout_ms")) {
-        if (!parse_double(value, &d) || d < 1 || d > 1000)
-            return fail_at(c, c->in.line, "[hardware] reply_timeout_ms: expected 1..1000, got '%s'", value);
+        if (!mv_ini_double(value, &d) || d < 1 || d > 1000)
+            return mv_ini_fail(c->ini, c->ini->line, "[hardware] reply_timeout_ms: expected 1..1000, got '%s'", value);
         h->reply_timeout_s = d / 1000.0;
     } else if (!strcmp(name, "retries")) {
         if (!parse_int(value, &i) || i < 0 || i > 10)
-            return fail_at(c, c->in.line, "[hardware] retries: expected 0..10, got '%s'", value);
+            return mv_ini_fail(c->ini, c->ini->line, "[hardware] retries: expected 0..10, got '%s'", value);
         h->retries = i;
     } else if (!strcmp(name, "watchdog_s")) {
-        if (!parse_double(value, &d) || d <= 0 || d > 60)
-            return fail_at(c, c->in.line, "[hardware] watchdog_s: expected (0, 60], got '%s'", value);
+        if (!mv_ini_double(value, &d) || d <= 0 || d > 60)
+            return mv_ini_fail(c->ini, c->ini->line, "[hardware] watchdog_s: expected (0, 60], got '%s'", value);
         h->watchdog_s = d;
     } else if (!strcmp(name, "max_step_deg")) {
-        if (!parse_double(value, &d) || d <= 0 || d > 45)
-            return fail_at(c, c->in.line, "[hardware] max_step_deg: expected (0, 45], got '%s'", value);
+        if (!mv_ini_double(value, &d) || d <= 0 || d > 45)
+            return mv_ini_fail(c->ini, c->ini->line, "[hardware] max_step_deg: expected (0, 45], got '%s'", value);
         h->max_step_deg = d;
     } else if (!strcmp(name, "max_lag_deg")) {
-        if (!parse_double(value, &d) || d < 0 || d > 360)
-            return fail_at(c, c->in.line, "[hardware] max_lag_deg: expected 0..360, got '%s'", value);
+        if (!mv_ini_double(value, &d) || d < 0 || d > 360)
+            return mv_ini_fail(c->ini, c->ini->line, "[hardware] max_lag_deg: expected 0..360, got '%s'", value);
         h->max_lag_deg = d;
     } else if (!strcmp(name, "torque_off_at_close")) {
         if (!parse_int(value, &i) || (i != 0 && i != 1))
-            return fail_at(c, c->in.line, "[hardware] torque_off_at_close: expected 0 or 1, got '%s'", value);
+            return mv_ini_fail(c->ini, c->ini->line, "[hardware] torque_off_at_close: expected 0 or 1, got '%s'", value);
         h->torque_off_at_close = i;
     } else if (!strcmp(name, "bus_watchdog_ms")) {
         /* XM430 Bus Watchdog(98): 1..127 units of 20 ms, 0 off (e-Manual). */
-        if (!parse_double(value, &d) || d < 0 || d > 2540)
-            return fail_at(c, c->in.line, "[hardware] bus_watchdog_ms: expected 0 (off) or 20..2540, got '%s'", value);
+        if (!mv_ini_double(value, &d) || d < 0 || d > 2540)
+            return mv_ini_fail(c->ini, c->ini->line, "[hardware] bus_watchdog_ms: expected 0 (off) or 20..2540, got '%s'", value);
         if (d > 0 && d < 20)
-            return fail_at(c, c->in.line, "[hardware] bus_watchdog_ms: the servos count it in 20 ms steps, got '%s'",
+            return mv_ini_fail(c->ini, c->ini->line, "[hardware] bus_watchdog_ms: the servos count it in 20 ms steps, got '%s'",
                            value);
         h->bus_watchdog_s = d / 1000.0;
-        c->watchdog_line = c->in.line;
+        c->watchdog_line = c->ini->line;
     } else {
-        return fail_at(c, c->in.line, "[hardware] %s: unknown key", name);
+        return mv_ini_fail(c->ini, c->ini->line, "[hardware] %s: unknown key", name);
     }
     return 1;
 }
@@ -214,71 +170,70 @@ static int on_joint_key(load_ctx *c, const char *name, const char *value)
     int i;
     if (!strcmp(name, "id")) {
         if (!parse_int(value, &i) || i < 0 || i > 252)
-            return fail_at(c, c->in.line, "[joint.%s] id: expected 0..252, got '%s'", j->name, value);
+            return mv_ini_fail(c->ini, c->ini->line, "[joint.%s] id: expected 0..252, got '%s'", j->name, value);
         j->id = i;
-        l->id = c->in.line;
+        l->id = c->ini->line;
         l->has_id = 1;
     } else if (!strcmp(name, "model")) {
         j->model = dxl_model_find(value);
         if (!j->model)
-            return fail_at(c, c->in.line,
+            return mv_ini_fail(c->ini, c->ini->line,
                            "[joint.%s] model: unknown servo model '%s' (known: AX-12A, AX-18A, MX-28, MX-64, "
                            "MX-106, XM430-W350, XM430-W210)", j->name, value);
-        l->model = c->in.line;
+        l->model = c->ini->line;
         l->has_model = 1;
     } else if (!strcmp(name, "ticks_per_turn")) {
-        if (!parse_double(value, &d) || d < 256 || d > 1048576)
-            return fail_at(c, c->in.line, "[joint.%s] ticks_per_turn: expected 256..1048576, got '%s'", j->name, value);
+        if (!mv_ini_double(value, &d) || d < 256 || d > 1048576)
+            return mv_ini_fail(c->ini, c->ini->line, "[joint.%s] ticks_per_turn: expected 256..1048576, got '%s'", j->name, value);
         j->ticks_per_turn = d;
-        l->ticks = c->in.line;
+        l->ticks = c->ini->line;
     } else if (!strcmp(name, "zero_tick")) {
-        if (!parse_double(value, &d))
-            return fail_at(c, c->in.line, "[joint.%s] zero_tick: expected a number, got '%s'", j->name, value);
+        if (!mv_ini_double(value, &d))
+            return mv_ini_fail(c->ini, c->ini->line, "[joint.%s] zero_tick: expected a number, got '%s'", j->name, value);
         j->zero_tick = d;
-        l->zero = c->in.line;
+        l->zero = c->ini->line;
         l->has_zero = 1;
     } else if (!strcmp(name, "sign")) {
         if (!parse_int(value, &i) || (i != 1 && i != -1))
-            return fail_at(c, c->in.line, "[joint.%s] sign: expected 1 or -1, got '%s'", j->name, value);
+            return mv_ini_fail(c->ini, c->ini->line, "[joint.%s] sign: expected 1 or -1, got '%s'", j->name, value);
         j->sign = i;
     } else if (!strcmp(name, "min_deg") || !strcmp(name, "max_deg")) {
-        if (!parse_double(value, &d))
-            return fail_at(c, c->in.line, "[joint.%s] %s: expected degrees", j->name, name);
+        if (!mv_ini_double(value, &d))
+            return mv_ini_fail(c->ini, c->ini->line, "[joint.%s] %s: expected degrees", j->name, name);
         if (name[1] == 'i') {
             j->min_deg = d;
-            l->min = c->in.line;
+            l->min = c->ini->line;
             l->has_min = 1;
         } else {
             j->max_deg = d;
-            l->max = c->in.line;
+            l->max = c->ini->line;
             l->has_max = 1;
         }
     } else if (!strcmp(name, "max_speed_deg_s")) {
-        if (!parse_double(value, &d) || d <= 0)
-            return fail_at(c, c->in.line, "[joint.%s] max_speed_deg_s: expected a positive number, got '%s'", j->name,
+        if (!mv_ini_double(value, &d) || d <= 0)
+            return mv_ini_fail(c->ini, c->ini->line, "[joint.%s] max_speed_deg_s: expected a positive number, got '%s'", j->name,
                            value);
         j->max_speed_deg_s = d;
-        l->speed = c->in.line;
+        l->speed = c->ini->line;
         l->has_speed = 1;
     } else if (!strcmp(name, "control")) {
         if (!parse_int(value, &i) || (i != 0 && i != 1))
-            return fail_at(c, c->in.line, "[joint.%s] control: expected 0 or 1, got '%s'", j->name, value);
+            return mv_ini_fail(c->ini, c->ini->line, "[joint.%s] control: expected 0 or 1, got '%s'", j->name, value);
         j->control = i;
     } else {
-        return fail_at(c, c->in.line, "[joint.%s] %s: unknown key", j->name, name);
+        return mv_ini_fail(c->ini, c->ini->line, "[joint.%s] %s: unknown key", j->name, name);
     }
     return 1;
 }
 
-static int on_key(void *user, const char *section, const char *name, const char *value)
+static int on_key(mv_ini *ini, void *user, const char *section, const char *name, const char *value)
 {
     load_ctx *c = user;
-    if (c->error_line)
-        return 0;
+    (void)ini; /* c->ini */
     dxl_hw_config *h = c->cfg;
     if (!strcmp(section, "hardware")) {
         if (!c->hw_section)
-            c->hw_section = c->section_line;
+            c->hw_section = c->ini->section_line;
         c->in_joint = -1;
         return name ? on_hardware_key(c, name, value) : 1;
     }
@@ -295,23 +250,23 @@ static int on_key(void *user, const char *section, const char *name, const char 
                 k = i;
         if (k < 0) {
             if (h->n_joints == DXL_MAX_JOINTS)
-                return fail_at(c, c->in.line, "[%s]: more than 8 joints", section);
+                return mv_ini_fail(c->ini, c->ini->line, "[%s]: more than 8 joints", section);
             if (strlen(jn) >= sizeof h->joints[0].name)
-                return fail_at(c, c->in.line, "[%s]: joint name too long", section);
+                return mv_ini_fail(c->ini, c->ini->line, "[%s]: joint name too long", section);
             k = h->n_joints++;
             dxl_joint_cfg *j = &h->joints[k];
             snprintf(j->name, sizeof j->name, "%s", jn);
             j->sign = 1;
             j->control = 1;
-            j->line = c->section_line;
-            c->jl[k].section = c->section_line;
+            j->line = c->ini->section_line;
+            c->jl[k].section = c->ini->section_line;
         } else if (c->in_joint != k) {
-            return fail_at(c, c->in.line, "[%s]: section given twice", section);
+            return mv_ini_fail(c->ini, c->ini->line, "[%s]: section given twice", section);
         }
         c->in_joint = k;
         return name ? on_joint_key(c, name, value) : 1;
     }
-    return fail_at(c, c->section_line, "[%s]: unknown section (expected [hardware], [joint.NAME] or [camera])", section);
+    return mv_ini_fail(c->ini, c->ini->section_line, "[%s]: unknown section (expected [hardware], [joint.NAME] or [camera])", section);
 }
 
 static void set_defaults(dxl_hw_config *h)
@@ -334,23 +289,23 @@ static void check(load_ctx *c)
 {
     dxl_hw_config *h = c->cfg;
     if (!c->hw_section) {
-        fail_at(c, 1, "no [hardware] section");
+        mv_ini_fail(c->ini, 1, "no [hardware] section");
         return;
     }
     if (!h->port[0]) {
-        fail_at(c, c->hw_section, "[hardware]: no port (e.g. port = /dev/ttyUSB0)");
+        mv_ini_fail(c->ini, c->hw_section, "[hardware]: no port (e.g. port = /dev/ttyUSB0)");
         return;
     }
     if (c->watchdog_line && h->protocol != 2 && h->bus_watchdog_s > 0) {
-        fail_at(c, c->watchdog_line, "[hardware] bus_watchdog_ms: a register of X-series (protocol 2.0) servos only");
+        mv_ini_fail(c->ini, c->watchdog_line, "[hardware] bus_watchdog_ms: a register of X-series (protocol 2.0) servos only");
         return;
     }
     if (h->bridge == DXL_BRIDGE_ARBOTIX && h->protocol != 1) {
-        fail_at(c, c->bridge_line, "[hardware] bridge: the ArbotiX-M speaks protocol 1.0 only");
+        mv_ini_fail(c->ini, c->bridge_line, "[hardware] bridge: the ArbotiX-M speaks protocol 1.0 only");
         return;
     }
     if (h->n_joints == 0) {
-        fail_at(c, c->hw_section, "no [joint.NAME] sections");
+        mv_ini_fail(c->ini, c->hw_section, "no [joint.NAME] sections");
         return;
     }
     int n_control = 0;
@@ -359,19 +314,18 @@ static void check(load_ctx *c)
         joint_lines *l = &c->jl[i];
         char a[96], b[128];
         if (!l->has_id || !l->has_model) {
-            fail_at(c, l->section, "[joint.%s]: needs %s", j->name, !l->has_id ? "an id" : "a model");
+            mv_ini_fail(c->ini, l->section, "[joint.%s]: needs %s", j->name, !l->has_id ? "an id" : "a model");
             return;
         }
         for (int k = 0; k < i; k++)
             if (h->joints[k].id == j->id) {
-                snprintf(a, sizeof a, "%d", j->id);
-                fail_at(c, l->id, "[joint.%s] id: %s is already used by joint ", j->name, a);
-                snprintf(c->why + strlen(c->why), sizeof c->why - strlen(c->why), "%s", h->joints[k].name);
+                mv_ini_fail(c->ini, l->id, "[joint.%s] id: %d is already used by joint %s", j->name, j->id,
+                            h->joints[k].name);
                 return;
             }
         if (j->model->protocol != h->protocol) {
             snprintf(a, sizeof a, "%s speaks protocol %d", j->model->name, j->model->protocol);
-            fail_at(c, l->model, "[joint.%s] model: %s, the bus is set to the other one", j->name, a);
+            mv_ini_fail(c->ini, l->model, "[joint.%s] model: %s, the bus is set to the other one", j->name, a);
             return;
         }
         if (j->ticks_per_turn == 0)
@@ -380,15 +334,15 @@ static void check(load_ctx *c)
             j->zero_tick = (j->model->max_tick + 1) / 2.0;
         if (j->zero_tick < 0 || j->zero_tick > j->model->max_tick) {
             snprintf(a, sizeof a, "%g is outside the servo's 0..%d", j->zero_tick, j->model->max_tick);
-            fail_at(c, l->zero, "[joint.%s] zero_tick: %s", j->name, a);
+            mv_ini_fail(c->ini, l->zero, "[joint.%s] zero_tick: %s", j->name, a);
             return;
         }
         if (!l->has_min || !l->has_max) {
-            fail_at(c, l->section, "[joint.%s]: needs min_deg and max_deg", j->name);
+            mv_ini_fail(c->ini, l->section, "[joint.%s]: needs min_deg and max_deg", j->name);
             return;
         }
         if (!(j->min_deg < j->max_deg)) {
-            fail_at(c, l->max, "[joint.%s] max_deg: must be above min_deg", j->name);
+            mv_ini_fail(c->ini, l->max, "[joint.%s] max_deg: must be above min_deg", j->name);
             return;
         }
         /* Both limits must map to goal positions the servo accepts. */
@@ -398,7 +352,7 @@ static void check(load_ctx *c)
             if (t < 0 || t > j->model->max_tick) {
                 snprintf(b, sizeof b, "%g is goal position %.0f, outside the %s's 0..%d", lim[e], t,
                          j->model->name, j->model->max_tick);
-                fail_at(c, e ? l->max : l->min, e ? "[joint.%s] max_deg: %s" : "[joint.%s] min_deg: %s", j->name, b);
+                mv_ini_fail(c->ini, e ? l->max : l->min, e ? "[joint.%s] max_deg: %s" : "[joint.%s] min_deg: %s", j->name, b);
                 return;
             }
         }
@@ -407,51 +361,36 @@ static void check(load_ctx *c)
         if (j->max_speed_deg_s > j->model->max_speed_deg_s) {
             snprintf(a, sizeof a, "%g is faster than the %s's %g deg/s", j->max_speed_deg_s, j->model->name,
                      j->model->max_speed_deg_s);
-            fail_at(c, l->speed, "[joint.%s] max_speed_deg_s: %s", j->name, a);
+            mv_ini_fail(c->ini, l->speed, "[joint.%s] max_speed_deg_s: %s", j->name, a);
             return;
         }
         n_control += j->control;
     }
     if (n_control == 0 || n_control > MV_MAX_DOF)
-        fail_at(c, c->hw_section, "between 1 and 8 joints must have control = 1");
+        mv_ini_fail(c->ini, c->hw_section, "between 1 and 8 joints must have control = 1");
 }
 
 mv_status dxl_config_load(const char *path, dxl_hw_config *cfg, char *err, size_t err_len)
 {
-    if (err && err_len)
-        err[0] = '\0';
+    char own[sizeof ((mv_ini *)0)->why + 300];
+    if (!err || !err_len) {
+        err = own;
+        err_len = sizeof own;
+    }
+    err[0] = '\0';
     if (!path || !cfg)
         return MV_FAIL(MV_ERR_ARG, "need a path and a config");
     set_defaults(cfg);
     snprintf(cfg->path, sizeof cfg->path, "%s", path);
-    load_ctx c = {.cfg = cfg, .in_joint = -1};
-    c.in.f = fopen(path, "r");
-    if (!c.in.f) {
-        if (err)
-            snprintf(err, err_len, "%s: cannot read: %s", path, strerror(errno));
-        return MV_FAIL(MV_ERR_IO, "%s: cannot read: %s", path, strerror(errno));
-    }
-    int bad = ini_parse_stream(read_line, &c, on_key, &c);
-    fclose(c.in.f);
-    if (!bad && !c.error_line && c.in.binary_line) {
-        c.error_line = c.in.binary_line;
-        snprintf(c.why, sizeof c.why, "not a text file (a NUL or control byte): a hardware description is an INI text");
-    }
-    if (!bad && !c.error_line && c.in.read_errno) {
-        if (err)
-            snprintf(err, err_len, "%s: cannot read: %s", path, strerror(c.in.read_errno));
-        return MV_FAIL(MV_ERR_IO, "%s: cannot read: %s", path, strerror(c.in.read_errno));
-    }
-    if (bad && !c.error_line) {
-        c.error_line = bad;
-        snprintf(c.why, sizeof c.why, "malformed line (expected [section] or key = value)");
-    }
-    if (!c.error_line)
+    mv_ini ini;
+    load_ctx c = {.cfg = cfg, .ini = &ini, .in_joint = -1};
+    mv_status s = mv_ini_read(path, "a hardware description", on_key, &c, &ini, err, err_len);
+    if (s == MV_OK) {
         check(&c);
-    if (c.error_line) {
-        if (err)
-            snprintf(err, err_len, "%s:%d: %s", path, c.error_line, c.why);
-        return MV_FAIL(MV_ERR_ARG, "%s:%d: %s", path, c.error_line, c.why);
+        if (ini.error_line)
+            s = mv_ini_error(err, err_len, path, ini.error_line, "%s", ini.why);
     }
+    if (s != MV_OK)
+        return MV_FAIL(s, "%s", err);
     return MV_OK;
 }

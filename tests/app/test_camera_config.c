@@ -4,24 +4,13 @@
 
 #include <stdio.h>
 #include <string.h>
-#include <unistd.h>
 
 #include "app/camera_config.h"
-
-static const char *write_ini(const char *text)
-{
-    static char path[64];
-    snprintf(path, sizeof path, "/tmp/mv_test_camcfg_%d.ini", (int)getpid());
-    FILE *f = fopen(path, "w");
-    assert_non_null(f);
-    fputs(text, f);
-    fclose(f);
-    return path;
-}
+#include "tmp_file.h"
 
 static void test_that_every_key_reaches_the_driver_parameters(void **state)
 {
-    const char *path = write_ini("; a camera\n[camera]\ndevice = /dev/video2\nwidth = 320\nheight = 240\n"
+    const char *path = tu_tmp_text("; a camera\n[camera]\ndevice = /dev/video2\nwidth = 320\nheight = 240\n"
                                  "fps = 15\ndepth = on\nexposure = 120\nlatency_ms = 45\ntimeout_s = 2\n"
                                  "depth_source = run/depth_%04d.png\n");
     mv_camera_file cf;
@@ -43,7 +32,7 @@ static void test_that_every_key_reaches_the_driver_parameters(void **state)
 
 static void test_that_defaults_leave_the_device_as_it_is(void **state)
 {
-    const char *path = write_ini("[camera]\n");
+    const char *path = tu_tmp_text("[camera]\n");
     mv_camera_file cf;
     assert_int_equal(camera_config_load(path, 0, &cf, NULL, 0), MV_OK);
     mv_camera_config cc = camera_config_to_driver(&cf);
@@ -58,7 +47,7 @@ static void test_that_defaults_leave_the_device_as_it_is(void **state)
 
 static void expect_error(const char *text, int allow_other, const char *want)
 {
-    const char *path = write_ini(text);
+    const char *path = tu_tmp_text(text);
     mv_camera_file cf;
     char err[400];
     assert_int_equal(camera_config_load(path, allow_other, &cf, err, sizeof err), MV_ERR_ARG);
@@ -91,13 +80,13 @@ static void test_that_mistakes_name_the_file_and_line(void **state)
 
 static void test_that_the_section_can_sit_in_the_arms_file(void **state)
 {
-    const char *path = write_ini("[hardware]\nport = /dev/ttyUSB0\n\n[camera]\nfps = 30\n[joint.waist]\nid = 1\n");
+    const char *path = tu_tmp_text("[hardware]\nport = /dev/ttyUSB0\n\n[camera]\nfps = 30\n[joint.waist]\nid = 1\n");
     assert_true(camera_config_present(path));
     mv_camera_file cf;
     assert_int_equal(camera_config_load(path, 1, &cf, NULL, 0), MV_OK);
     assert_int_equal(cf.line, 4);
     assert_near(cf.fps, 30, 0);
-    const char *none = write_ini("[hardware]\nport = /dev/ttyUSB0\n");
+    const char *none = tu_tmp_text("[hardware]\nport = /dev/ttyUSB0\n");
     assert_false(camera_config_present(none));
     char err[400];
     assert_int_equal(camera_config_load(none, 1, &cf, err, sizeof err), MV_ERR_ARG);
@@ -128,11 +117,7 @@ static void test_that_the_shipped_examples_parse_in_their_builds(void **state)
 static void test_that_a_nul_byte_names_its_line(void **state)
 {
     static const char text[] = "[camera]\nwidth = 640\0junk\nheight = 480\n";
-    const char *path = write_ini("");
-    FILE *f = fopen(path, "wb");
-    assert_non_null(f);
-    assert_int_equal(fwrite(text, 1, sizeof text - 1, f), sizeof text - 1);
-    fclose(f);
+    const char *path = tu_tmp_file(text, sizeof text - 1);
     mv_camera_file cf;
     char err[400], want[120];
     assert_int_equal(camera_config_load(path, 0, &cf, err, sizeof err), MV_ERR_ARG);
@@ -141,7 +126,6 @@ static void test_that_a_nul_byte_names_its_line(void **state)
         fail_msg("got '%s', wanted '%s...'", err, want);
     assert_int_equal(camera_config_load("/tmp", 0, &cf, err, sizeof err), MV_ERR_IO);
     assert_non_null(strstr(err, "/tmp: cannot read"));
-    unlink(path);
 }
 
 int main(void)

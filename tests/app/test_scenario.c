@@ -5,9 +5,9 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <unistd.h>
 
 #include "app/scenario.h"
+#include "tmp_file.h"
 
 static const char *const shipped[] = {
     "scenarios/default.ini", "scenarios/no-tool.ini", "scenarios/pencil.ini",
@@ -15,31 +15,17 @@ static const char *const shipped[] = {
     "scenarios/amputated.ini", "scenarios/handheld.ini", "scenarios/distractor.ini",
 };
 
-static char tmp_path[64];
-
-static const char *write_tmp(const char *text)
-{
-    snprintf(tmp_path, sizeof tmp_path, "/tmp/mavric-scenario-XXXXXX");
-    int fd = mkstemp(tmp_path);
-    assert_true(fd >= 0);
-    FILE *f = fdopen(fd, "w");
-    fputs(text, f);
-    fclose(f);
-    return tmp_path;
-}
-
 /* Loads text and expects MV_ERR_ARG with an error that contains ":LINE:" and `needle`. */
 static void expect_error(const char *text, int line, const char *needle)
 {
     mv_scenario sc;
     char err[512];
-    const char *path = write_tmp(text);
+    const char *path = tu_tmp_text(text);
     assert_int_equal(scenario_load(path, &sc, err, sizeof err), MV_ERR_ARG);
     char where[96];
     snprintf(where, sizeof where, "%s:%d:", path, line);
     if (!strstr(err, where) || !strstr(err, needle))
         fail_msg("error '%s' lacks '%s' or '%s'", err, where, needle);
-    unlink(path);
 }
 
 static void test_that_every_shipped_scenario_loads(void **state)
@@ -70,8 +56,7 @@ static void test_that_missing_keys_keep_their_defaults(void **state)
 {
     mv_scenario def, sc;
     scenario_default(&def);
-    assert_int_equal(scenario_load(write_tmp("[robot]\ntool = wrench\n"), &sc, NULL, 0), MV_OK);
-    unlink(tmp_path);
+    assert_int_equal(scenario_load(tu_tmp_text("[robot]\ntool = wrench\n"), &sc, NULL, 0), MV_OK);
     assert_int_equal(sc.sim.camera.width, 640);
     assert_int_equal(sc.sim.camera.height, 480);
     assert_near(sc.sim.camera.fx, 621.4, 1e-9);
@@ -88,10 +73,9 @@ static void test_that_missing_keys_keep_their_defaults(void **state)
 static void test_that_values_are_parsed(void **state)
 {
     mv_scenario sc;
-    const char *path = write_tmp("; a comment\n[scene]\nseed = 77\nclutter = 3\n[camera]\neye = 0.5, -0.25, 0.75\n"
+    const char *path = tu_tmp_text("; a comment\n[scene]\nseed = 77\nclutter = 3\n[camera]\neye = 0.5, -0.25, 0.75\n"
                                  "[robot]\njoints = 0.1, 0.2, -0.3, 0.4, 0\n[explore]\nsteps = 30\n");
     assert_int_equal(scenario_load(path, &sc, NULL, 0), MV_OK);
-    unlink(path);
     assert_int_equal(sc.sim.seed, 77);
     assert_int_equal(sc.explore.seed, 77); /* the exploration follows the scene seed */
     assert_int_equal(sc.sim.clutter, 3);
@@ -137,11 +121,7 @@ static void test_that_a_missing_file_is_an_io_error(void **state)
 static void test_that_a_binary_file_is_refused_naming_its_line(void **state)
 {
     static const char bytes[] = "[scene]\nseed = 4\n\0\x01\x02\xff garbage\n";
-    const char *path = write_tmp("");
-    FILE *f = fopen(path, "wb");
-    assert_non_null(f);
-    assert_int_equal(fwrite(bytes, 1, sizeof bytes - 1, f), sizeof bytes - 1);
-    fclose(f);
+    const char *path = tu_tmp_file(bytes, sizeof bytes - 1);
     mv_scenario sc;
     char err[512], where[96];
     assert_int_equal(scenario_load(path, &sc, err, sizeof err), MV_ERR_ARG);
@@ -149,14 +129,10 @@ static void test_that_a_binary_file_is_refused_naming_its_line(void **state)
     if (!strstr(err, where) || !strstr(err, "not a text file"))
         fail_msg("error '%s' lacks '%s' or 'not a text file'", err, where);
     /* A NUL at the very start, as in a compiled program or an image. */
-    f = fopen(path, "wb");
-    fputc(0, f);
-    fputs("ELF garbage", f);
-    fclose(f);
+    path = tu_tmp_file("\0ELF garbage", 12);
     assert_int_equal(scenario_load(path, &sc, err, sizeof err), MV_ERR_ARG);
     snprintf(where, sizeof where, "%s:1:", path);
     assert_non_null(strstr(err, where));
-    unlink(path);
 }
 
 static void test_that_a_file_that_sets_nothing_is_refused(void **state)

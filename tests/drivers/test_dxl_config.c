@@ -5,19 +5,15 @@
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
-#include <unistd.h>
 
 #include "drivers/dxl_config.h"
+#include "tmp_file.h"
 
-static char g_path[64];
+static const char *g_path;
 
 static mv_status load_text(const char *text, dxl_hw_config *cfg, char *err, size_t n)
 {
-    snprintf(g_path, sizeof g_path, "/tmp/mv_test_cfg_%d.ini", (int)getpid());
-    FILE *f = fopen(g_path, "w");
-    assert_non_null(f);
-    fputs(text, f);
-    fclose(f);
+    g_path = tu_tmp_text(text);
     return dxl_config_load(g_path, cfg, err, n);
 }
 
@@ -110,14 +106,9 @@ static void test_that_unknown_keys_and_sections_are_errors(void **state)
     expect_error(HW "bus_watchdog_ms = 100\n" J1, 3, "X-series (protocol 2.0) servos only");
     expect_error(HW "protocol = 2\nbus_watchdog_ms = 10\n" J1, 4, "20 ms steps");
     /* The cell's camera may sit in the arm's file: read by camera_config, skipped here. */
-    FILE *f = fopen("/tmp/mv_test_cfg_camera.ini", "w");
-    assert_non_null(f);
-    fputs(HW J1 "[camera]\nfps = 3\n", f);
-    fclose(f);
     dxl_hw_config cfg;
-    assert_int_equal(dxl_config_load("/tmp/mv_test_cfg_camera.ini", &cfg, NULL, 0), MV_OK);
+    assert_int_equal(load_text(HW J1 "[camera]\nfps = 3\n", &cfg, NULL, 0), MV_OK);
     assert_int_equal(cfg.n_joints, 1);
-    remove("/tmp/mv_test_cfg_camera.ini");
     expect_error(HW "this is not ini\n", 3, "malformed line");
 }
 
@@ -148,11 +139,7 @@ static void test_that_an_unreadable_file_is_an_io_error(void **state)
 static void test_that_a_nul_byte_names_its_line(void **state)
 {
     static const char text[] = HW "baud = 1000000\0garbage\n" J1;
-    snprintf(g_path, sizeof g_path, "/tmp/mv_test_cfg_%d.ini", (int)getpid());
-    FILE *f = fopen(g_path, "wb");
-    assert_non_null(f);
-    assert_int_equal(fwrite(text, 1, sizeof text - 1, f), sizeof text - 1);
-    fclose(f);
+    g_path = tu_tmp_file(text, sizeof text - 1);
     dxl_hw_config cfg;
     char err[300], want[100];
     assert_int_equal(dxl_config_load(g_path, &cfg, err, sizeof err), MV_ERR_ARG);

@@ -1,0 +1,35 @@
+#include "tmp_file.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "mv_test.h"
+
+static char path[64];
+
+static void remove_last(void)
+{
+    if (path[0])
+        unlink(path);
+}
+
+const char *tu_tmp_file(const void *data, size_t len)
+{
+    static int registered;
+    if (!registered)
+        registered = !atexit(remove_last);
+    remove_last();
+    snprintf(path, sizeof path, "/tmp/mavric-test-XXXXXX");
+    int fd = mkstemp(path);
+    if (fd < 0)
+        fail_msg("cannot make a file under /tmp");
+    FILE *f = fdopen(fd, "wb");
+    assert_non_null(f);
+    assert_int_equal(fwrite(data, 1, len, f), len);
+    assert_int_equal(fclose(f), 0);
+    return path;
+}
+
+const char *tu_tmp_text(const char *text) { return tu_tmp_file(text, strlen(text)); }
