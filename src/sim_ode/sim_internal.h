@@ -228,6 +228,12 @@ struct sim_world {
 
 /* sim_texture.c: make the procedural textures (in the current GL context). */
 mv_status sim_texture_make(sim_world *w);
+/* Texture images are SIM_TEX_N texels a side (a power of two: they repeat). */
+#define SIM_TEX_N 256
+/* Uploads a grey SIM_TEX_N² image t (values clamped to [0, 1] as they are
+ * written; levels below average the unclamped values) with its mipmaps into
+ * tex, repeating; t is overwritten, level is 4 SIM_TEX_N² bytes of scratch. */
+void sim_texture_upload(GLuint tex, float *t, uint8_t *level);
 /* sim_look.c: the real look: its textures, and the finishes of a part's
  * shapes (colours, textures, highlights; the pencil's facets and graphite). */
 mv_status sim_look_textures(sim_world *w);

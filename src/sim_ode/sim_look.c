@@ -13,7 +13,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define TEX_N 256 /* texels a side; a tile spans 0.2 m (sim_mesh.c), 0.8 mm a texel */
+#define TEX_N SIM_TEX_N /* a tile spans 0.2 m (sim_mesh.c), 0.8 mm a texel */
 
 static void disc(float *t, int cx, int cy, int r, float v)
 {
@@ -28,33 +28,6 @@ static void rect(float *t, int x0, int y0, int w, int h, float v)
     for (int y = y0; y < y0 + h; y++)
         for (int x = x0; x < x0 + w; x++)
             t[(y & (TEX_N - 1)) * TEX_N + (x & (TEX_N - 1))] = v;
-}
-
-static void upload(GLuint tex, float *t, uint8_t *level)
-{
-    glBindTexture(GL_TEXTURE_2D, tex);
-    glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
-    int n = TEX_N;
-    for (int lev = 0;; lev++) {
-        for (int i = 0; i < n * n; i++) {
-            float v = t[i] < 0 ? 0 : t[i] > 1 ? 1 : t[i];
-            level[4 * i] = level[4 * i + 1] = level[4 * i + 2] = (uint8_t)lrintf(255.0f * v);
-            level[4 * i + 3] = 255;
-        }
-        glTexImage2D(GL_TEXTURE_2D, lev, GL_RGBA8, n, n, 0, GL_RGBA, GL_UNSIGNED_BYTE, level);
-        if (n == 1)
-            break;
-        int m = n / 2;
-        for (int y = 0; y < m; y++)
-            for (int x = 0; x < m; x++)
-                t[y * m + x] = 0.25f * (t[2 * y * n + 2 * x] + t[2 * y * n + 2 * x + 1] + t[(2 * y + 1) * n + 2 * x] +
-                                        t[(2 * y + 1) * n + 2 * x + 1]);
-        n = m;
-    }
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_NEAREST);
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_REPEAT);
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_REPEAT);
 }
 
 mv_status sim_look_textures(sim_world *w)
@@ -112,7 +85,7 @@ mv_status sim_look_textures(sim_world *w)
         if (k == SIM_TEX_REAL_ARM)
             for (int i = 0; i < TEX_N * TEX_N; i++)
                 t[i] /= 9.0f;
-        upload(w->tex[k], t, level);
+        sim_texture_upload(w->tex[k], t, level);
     }
     free(t);
     free(level);

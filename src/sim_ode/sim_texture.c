@@ -13,7 +13,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define TEX_N 256 /* texels a side, a power of two, the texture repeats */
+#define TEX_N SIM_TEX_N
 
 /* `shapes` discs, squares and strokes of radius rmin..rmin+rspan-1 texels
  * and brightness lo..hi. */
@@ -41,6 +41,33 @@ static void paint(float *t, mv_rng *r, int shapes, int rmin, int rspan, double l
             }
         }
     }
+}
+
+void sim_texture_upload(GLuint tex, float *t, uint8_t *level)
+{
+    glBindTexture(GL_TEXTURE_2D, tex);
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+    int n = TEX_N;
+    for (int lev = 0;; lev++) {
+        for (int i = 0; i < n * n; i++) {
+            float v = t[i] < 0 ? 0 : t[i] > 1 ? 1 : t[i];
+            level[4 * i] = level[4 * i + 1] = level[4 * i + 2] = (uint8_t)lrintf(255.0f * v);
+            level[4 * i + 3] = 255;
+        }
+        glTexImage2D(GL_TEXTURE_2D, lev, GL_RGBA8, n, n, 0, GL_RGBA, GL_UNSIGNED_BYTE, level);
+        if (n == 1)
+            break;
+        int m = n / 2;
+        for (int y = 0; y < m; y++)
+            for (int x = 0; x < m; x++)
+                t[y * m + x] = 0.25f * (t[2 * y * n + 2 * x] + t[2 * y * n + 2 * x + 1] + t[(2 * y + 1) * n + 2 * x] +
+                                        t[(2 * y + 1) * n + 2 * x + 1]);
+        n = m;
+    }
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_NEAREST);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_REPEAT);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_REPEAT);
 }
 
 mv_status sim_texture_make(sim_world *w)
@@ -79,29 +106,7 @@ mv_status sim_texture_make(sim_world *w)
             float v = t[i] + (float)mv_rng_range(&r, -grain, grain);
             t[i] = v < 0 ? 0 : v > 1 ? 1 : v;
         }
-        glBindTexture(GL_TEXTURE_2D, w->tex[k]);
-        glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
-        int n = TEX_N;
-        for (int lev = 0;; lev++) {
-            for (int i = 0; i < n * n; i++) {
-                uint8_t v = (uint8_t)lrintf(255.0f * t[i]);
-                level[4 * i] = level[4 * i + 1] = level[4 * i + 2] = v;
-                level[4 * i + 3] = 255;
-            }
-            glTexImage2D(GL_TEXTURE_2D, lev, GL_RGBA8, n, n, 0, GL_RGBA, GL_UNSIGNED_BYTE, level);
-            if (n == 1)
-                break;
-            int m = n / 2;
-            for (int y = 0; y < m; y++)
-                for (int x = 0; x < m; x++)
-                    t[y * m + x] = 0.25f * (t[2 * y * n + 2 * x] + t[2 * y * n + 2 * x + 1] +
-                                            t[(2 * y + 1) * n + 2 * x] + t[(2 * y + 1) * n + 2 * x + 1]);
-            n = m;
-        }
-        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_NEAREST);
-        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_REPEAT);
-        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_REPEAT);
+        sim_texture_upload(w->tex[k], t, level);
     }
     free(t);
     free(level);
