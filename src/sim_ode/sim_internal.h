@@ -273,5 +273,9 @@ mv_status sim_timing_frame(sim_world *w, sim_frame *f); /* the timed or composed
  * only the arms or only the static scene when w->draw_only says so. */
 enum { SIM_DRAW_ARMS = 1, SIM_DRAW_STATIC = 2 };
 void sim_render_draw(sim_world *w);
+/* Draws the arms (if arms) and the static scene (if statics, after them)
+ * seen from `view` (a world-to-eye pose: the camera's, or the light's for
+ * the shadow map), in the current GL state. */
+void sim_draw_scene(sim_world *w, const sim_pose *view, int arms, int statics);
 
 #endif

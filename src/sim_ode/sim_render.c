@@ -144,9 +144,9 @@ static void load(const sim_pose *cam, const sim_pose *model)
     glLoadMatrixd(m);
 }
 
-static void draw_arms(sim_world *w)
+void sim_draw_scene(sim_world *w, const sim_pose *view, int arms, int statics)
 {
-    for (int a = 0; a < SIM_MAX_ARMS; a++) {
+    for (int a = 0; a < SIM_MAX_ARMS && arms; a++) {
         const sim_arm *arm = &w->arm[a];
         if (!arm->enabled)
             continue;
@@ -155,10 +155,17 @@ static void draw_arms(sim_world *w)
                 continue;
             sim_pose pose;
             sim_part_drawn_pose(w, a, part, &pose);
-            load(&w->cam.pose, &pose);
+            load(view, &pose);
             glCallList(arm->list[part]);
         }
     }
+    if (!statics)
+        return;
+    sim_pose id;
+    sim_pose_identity(&id);
+    load(view, &id);
+    for (int i = w->n_static - 1; i >= 0; i--) /* the table, stat[0], last */
+        glCallList(w->stat[i].list);
 }
 
 void sim_render_draw(sim_world *w)
@@ -175,11 +182,7 @@ void sim_render_draw(sim_world *w)
     /* Front to back, roughly: the arms and clutter hide parts of the table,
      * and a fragment behind what is already drawn fails the depth test before
      * it is textured. */
-    if (w->draw_only != SIM_DRAW_STATIC)
-        draw_arms(w);
-    load(&w->cam.pose, &id);
-    for (int i = w->n_static - 1; i >= 0 && w->draw_only != SIM_DRAW_ARMS; i--) /* the table, stat[0], last */
-        glCallList(w->stat[i].list);
+    sim_draw_scene(w, &w->cam.pose, w->draw_only != SIM_DRAW_STATIC, w->draw_only != SIM_DRAW_ARMS);
     if (w->prog)
         sim_shade_end(w);
     /* A part drawn alone goes to the exposure framebuffer and is read back

@@ -209,39 +209,6 @@ static void light_pose(const sim_world *w, sim_pose *t)
         t->p[i] = -(t->R[3 * i] * eye[0] + t->R[3 * i + 1] * eye[1] + t->R[3 * i + 2] * eye[2]);
 }
 
-static void load(const sim_pose *view, const sim_pose *model)
-{
-    sim_pose mv;
-    double m[16];
-    sim_pose_mul(view, model, &mv);
-    sim_pose_to_gl(&mv, m);
-    glLoadMatrixd(m);
-}
-
-static void draw_from(sim_world *w, const sim_pose *view, int arms, int statics)
-{
-    sim_pose id;
-    sim_pose_identity(&id);
-    for (int a = 0; a < SIM_MAX_ARMS && arms; a++) {
-        const sim_arm *arm = &w->arm[a];
-        if (!arm->enabled)
-            continue;
-        for (int part = 0; part < SIM_PART_COUNT; part++) {
-            if (!arm->list[part])
-                continue;
-            sim_pose pose;
-            sim_part_drawn_pose(w, a, part, &pose);
-            load(view, &pose);
-            glCallList(arm->list[part]);
-        }
-    }
-    if (!statics)
-        return;
-    load(view, &id);
-    for (int i = w->n_static - 1; i >= 0; i--)
-        glCallList(w->stat[i].list);
-}
-
 /* The shadow pass's depth, in the light's view (viewport, projection and
  * state set). The light, the table, the clutter and the wall never move,
  * so their part of the map is drawn once, into static_tex; each frame
@@ -255,7 +222,7 @@ static void shadow_depth(sim_world *w, const sim_pose *lp)
     const int S = w->shadow_size;
     if (!w->shadow_fbo) {
         glClear(GL_DEPTH_BUFFER_BIT);
-        draw_from(w, lp, 1, 1);
+        sim_draw_scene(w, lp, 1, 1);
         glActiveTexture(GL_TEXTURE1);
         glBindTexture(GL_TEXTURE_2D, w->shadow_tex);
         glCopyTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, 0, 0, S, S);
@@ -267,14 +234,14 @@ static void shadow_depth(sim_world *w, const sim_pose *lp)
     if (!w->static_drawn) {
         glBindFramebuffer(GL_FRAMEBUFFER, w->static_fbo);
         glClear(GL_DEPTH_BUFFER_BIT);
-        draw_from(w, lp, 0, 1);
+        sim_draw_scene(w, lp, 0, 1);
         w->static_drawn = 1;
     }
     glBindFramebuffer(GL_READ_FRAMEBUFFER, w->static_fbo);
     glBindFramebuffer(GL_DRAW_FRAMEBUFFER, w->shadow_fbo);
     glBlitFramebuffer(0, 0, S, S, 0, 0, S, S, GL_DEPTH_BUFFER_BIT, GL_NEAREST);
     glBindFramebuffer(GL_FRAMEBUFFER, w->shadow_fbo);
-    draw_from(w, lp, 1, 0);
+    sim_draw_scene(w, lp, 1, 0);
     glBindFramebuffer(GL_FRAMEBUFFER, (GLuint)prev);
 }
 
