@@ -27,8 +27,9 @@ SAN     ?=
 #                          sysroot tools/make-arm64-sysroot.sh makes (Debian 12's
 #                          arm64 -dev packages, in a folder of their own)
 #   make test-arm64        that build's suite under qemu-aarch64-static
-#   make test-arm64-quick  the same without tests/app (a shorter check; CI runs
-#                          neither, README "On a robot's onboard computer")
+#   make test-arm64-quick  the same without tests/app (a shorter check)
+#   make test-arm64-kernels  the NEON kernels' tests alone (CI runs these when
+#                          the sysroot is there; README "On a robot's onboard computer")
 # CROSS=aarch64-linux-gnu- does the same; SYSROOT= names another tree. lcm-gen
 # and javac run on the host: what they write is the same for every CPU.
 ifeq ($(ARCH),arm64)
@@ -75,12 +76,21 @@ endif
 # test-arm64-quick leaves out tests/app, whose tests run the whole program
 # (under emulation they take most of the time).
 ARM64_TESTS = $(patsubst $(BUILD)/%,build-arm64/%,$(TEST_BINS))
-.PHONY: test-arm64 test-arm64-quick
+# test-arm64-kernels: only what has NEON code (LK's kernels and the KSG batch
+# path against the scalar one), a few minutes with its cross build: what CI
+# runs when the sysroot is there (.ci/run).
+ARM64_KERNEL_TESTS = build-arm64/tests/track/test_lk_kernels build-arm64/tests/track/test_lk \
+  build-arm64/tests/mi/test_ksg
+.PHONY: test-arm64 test-arm64-quick test-arm64-kernels
 test-arm64 test-arm64-quick: deps
 	@tools/make-arm64-sysroot.sh $(SYSROOT)
 	@$(MAKE) --no-print-directory ARCH=arm64 SYSROOT=$(SYSROOT) tests
 	@QEMU_LD_PREFIX=$(SYSROOT) MV_TEST_RUNNER=qemu-aarch64-static tools/run-tests.sh build-arm64 \
 	  $(if $(filter test-arm64-quick,$@),$(filter-out build-arm64/tests/app/%,$(ARM64_TESTS)),$(ARM64_TESTS))
+test-arm64-kernels: deps
+	@tools/make-arm64-sysroot.sh $(SYSROOT)
+	@$(MAKE) --no-print-directory ARCH=arm64 SYSROOT=$(SYSROOT) $(ARM64_KERNEL_TESTS)
+	@QEMU_LD_PREFIX=$(SYSROOT) MV_TEST_RUNNER=qemu-aarch64-static tools/run-tests.sh build-arm64 $(ARM64_KERNEL_TESTS)
 
 PKGS      := lcm ode osmesa opencv4 eigen3 libserialport cmocka inih glib-2.0 libpng libjpeg
 # Library headers are system headers: their warnings are not ours to fix.
