@@ -5,7 +5,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "common/mv_ini.h"
+#include "drivers/ini_file.h"
 
 typedef enum { K_INT, K_DOUBLE, K_STRING, K_BACKEND, K_DEPTH } key_kind;
 
@@ -52,7 +52,7 @@ static int set_key(const key_desc *k, const char *v, mv_camera_file *cf, char *w
     switch (k->kind) {
     case K_INT: {
         long x;
-        if (!mv_ini_long(v, &x)) {
+        if (!ini_file_long(v, &x)) {
             snprintf(why, wlen, "expected a whole number, got '%s'", v);
             return 0;
         }
@@ -65,7 +65,7 @@ static int set_key(const key_desc *k, const char *v, mv_camera_file *cf, char *w
     }
     case K_DOUBLE: {
         double x;
-        if (!mv_ini_double(v, &x)) {
+        if (!ini_file_double(v, &x)) {
             snprintf(why, wlen, "expected a number, got '%s'", v);
             return 0;
         }
@@ -107,13 +107,13 @@ static int set_key(const key_desc *k, const char *v, mv_camera_file *cf, char *w
     return 0;
 }
 
-static int on_key(mv_ini *ini, void *user, const char *section, const char *name, const char *value)
+static int on_key(ini_file *ini, void *user, const char *section, const char *name, const char *value)
 {
     load_ctx *ctx = user;
     if (strcmp(section, "camera")) {
         if (ctx->allow_other)
             return 1;
-        return mv_ini_fail(ini, ini->line, "[%s]: unknown section (a camera file holds [camera] only)", section);
+        return ini_file_fail(ini, ini->line, "[%s]: unknown section (a camera file holds [camera] only)", section);
     }
     char why[240];
     for (size_t i = 0; i < sizeof keys / sizeof *keys; i++) {
@@ -121,9 +121,9 @@ static int on_key(mv_ini *ini, void *user, const char *section, const char *name
             continue;
         if (set_key(&keys[i], value, ctx->cf, why, sizeof why))
             return 1;
-        return mv_ini_fail(ini, ini->line, "[camera] %s: %s", name, why);
+        return ini_file_fail(ini, ini->line, "[camera] %s: %s", name, why);
     }
-    return mv_ini_fail(ini, ini->line, "[camera] %s: unknown key", name);
+    return ini_file_fail(ini, ini->line, "[camera] %s: unknown key", name);
 }
 
 /* libinih calls this for every section header when INI_CALL_HANDLER_ON_NEW_SECTION
@@ -158,22 +158,22 @@ mv_status camera_config_load(const char *path, int allow_other_sections, mv_came
     camera_config_default(cf);
     snprintf(cf->path, sizeof cf->path, "%s", path);
     load_ctx ctx = {.cf = cf, .allow_other = allow_other_sections};
-    mv_ini ini;
+    ini_file ini;
     size_t elen = err && err_len > 0 ? (size_t)err_len : 0;
-    mv_status s = mv_ini_read(path, "a camera description", on_key, &ctx, &ini, err, elen);
+    mv_status s = ini_file_read(path, "a camera description", on_key, &ctx, &ini, err, elen);
     if (s != MV_OK)
         return s;
     cf->line = section_line(path);
     if (!cf->line)
-        return mv_ini_error(err, elen, path, 0, "no [camera] section");
+        return ini_file_error(err, elen, path, 0, "no [camera] section");
     /* Cross-key checks, said with the section's line. */
     if ((cf->width == 0) != (cf->height == 0))
-        return mv_ini_error(err, elen, path, cf->line, "[camera] width and height go together (both, or neither)");
+        return ini_file_error(err, elen, path, cf->line, "[camera] width and height go together (both, or neither)");
     if (!strcmp(cf->backend, "opencv") && !cf->device[0])
-        return mv_ini_error(err, elen, path, cf->line,
+        return ini_file_error(err, elen, path, cf->line,
                             "[camera] device: required for the opencv backend (0, /dev/video0 or a video file)");
     if (!strcmp(cf->backend, "openni2") && cf->depth_source[0])
-        return mv_ini_error(err, elen, path, cf->line,
+        return ini_file_error(err, elen, path, cf->line,
                             "[camera] depth_source: the openni2 backend takes depth from the device");
     return MV_OK;
 }

@@ -1,6 +1,6 @@
 #include "app/scenario.h"
 
-#include "common/mv_ini.h"
+#include "drivers/ini_file.h"
 
 #include <errno.h>
 #include <stddef.h>
@@ -122,7 +122,7 @@ static int set_key(const key_desc *k, const char *v, mv_scenario *sc, char *why,
     case K_INT:
     case K_BOOL: {
         long x;
-        if (!mv_ini_long(v, &x)) {
+        if (!ini_file_long(v, &x)) {
             snprintf(why, wlen, "expected a whole number, got '%s'", v);
             return 0;
         }
@@ -145,11 +145,11 @@ static int set_key(const key_desc *k, const char *v, mv_scenario *sc, char *why,
         return 1;
     }
     case K_DOUBLE:
-        return mv_ini_doubles(v, (double *)dst, 1, k->lo, k->hi, why, wlen);
+        return ini_file_doubles(v, (double *)dst, 1, k->lo, k->hi, why, wlen);
     case K_VEC2:
-        return mv_ini_doubles(v, (double *)dst, 2, k->lo, k->hi, why, wlen);
+        return ini_file_doubles(v, (double *)dst, 2, k->lo, k->hi, why, wlen);
     case K_VEC3:
-        return mv_ini_doubles(v, (double *)dst, 3, k->lo, k->hi, why, wlen);
+        return ini_file_doubles(v, (double *)dst, 3, k->lo, k->hi, why, wlen);
     case K_NAME: {
         char list[160] = "";
         for (int t = 0; k->names[t]; t++) {
@@ -163,7 +163,7 @@ static int set_key(const key_desc *k, const char *v, mv_scenario *sc, char *why,
         return 0;
     }
     case K_JOINTS:
-        return mv_ini_doubles(v, (double *)dst, SIM_ARM_JOINTS, k->lo, k->hi, why, wlen);
+        return ini_file_doubles(v, (double *)dst, SIM_ARM_JOINTS, k->lo, k->hi, why, wlen);
     case K_TOOL:
         for (int t = 0; t < (int)(sizeof tool_names / sizeof *tool_names); t++)
             if (!strcmp(v, tool_names[t])) {
@@ -176,7 +176,7 @@ static int set_key(const key_desc *k, const char *v, mv_scenario *sc, char *why,
     return 0;
 }
 
-static int on_key(mv_ini *ini, void *user, const char *section, const char *name, const char *value)
+static int on_key(ini_file *ini, void *user, const char *section, const char *name, const char *value)
 {
     load_ctx *ctx = user;
     char why[200];
@@ -188,14 +188,14 @@ static int on_key(mv_ini *ini, void *user, const char *section, const char *name
         if (strcmp(keys[i].key, name))
             continue;
         if (!set_key(&keys[i], value, ctx->sc, why, sizeof why))
-            return mv_ini_fail(ini, ini->line, "[%s] %s: %s", section, name, why);
+            return ini_file_fail(ini, ini->line, "[%s] %s: %s", section, name, why);
         if (keys[i].offset == offsetof(mv_scenario, explore.seed))
             ctx->explore_seed_given = 1;
         return 1;
     }
     if (known_section)
-        return mv_ini_fail(ini, ini->line, "[%s] %s: unknown key", section, name);
-    return mv_ini_fail(ini, ini->line, "[%s]: unknown section", section);
+        return ini_file_fail(ini, ini->line, "[%s] %s: unknown key", section, name);
+    return ini_file_fail(ini, ini->line, "[%s]: unknown section", section);
 }
 
 mv_status scenario_load(const char *path, mv_scenario *sc, char *err, int err_len)
@@ -213,21 +213,21 @@ mv_status scenario_load(const char *path, mv_scenario *sc, char *err, int err_le
         *dot = '\0';
 
     load_ctx ctx = {.sc = sc};
-    mv_ini ini;
+    ini_file ini;
     size_t elen = err && err_len > 0 ? (size_t)err_len : 0;
-    mv_status s = mv_ini_read(path, "a scenario", on_key, &ctx, &ini, err, elen);
+    mv_status s = ini_file_read(path, "a scenario", on_key, &ctx, &ini, err, elen);
     if (s != MV_OK)
         return s;
     /* An empty file (a failed copy, the wrong file) is not "all defaults". */
     if (ini.keys == 0)
-        return mv_ini_error(err, elen, path, ini.line > 0 ? ini.line : 1,
+        return ini_file_error(err, elen, path, ini.line > 0 ? ini.line : 1,
                             "no key = value in the file: a scenario sets at least one key (scenarios/README.md)");
     if (!ctx.explore_seed_given)
         sc->explore.seed = sc->sim.seed;
     /* Cross-key checks the simulator would also refuse, said here with the file. */
     if (sc->sim.camera.near_m >= sc->sim.camera.far_m)
-        return mv_ini_error(err, elen, path, 0, "[camera] near must be less than far");
+        return ini_file_error(err, elen, path, 0, "[camera] near must be less than far");
     if (sc->tool_change_at_step > 0 && sc->sim.arm.amputate)
-        return mv_ini_error(err, elen, path, 0, "[robot] tool_change_at_step: an amputated arm holds no tool");
+        return ini_file_error(err, elen, path, 0, "[robot] tool_change_at_step: an amputated arm holds no tool");
     return MV_OK;
 }

@@ -2,22 +2,22 @@
  * said once as "FILE:LINE: reason", a binary file refused rather than read as
  * an empty one, and the line of every section header known (inih reports keys
  * only). The scenario, the [camera] file and the [hardware] file each keep
- * their own key table and call mv_ini_read with a handler; the framing and the
+ * their own key table and call ini_file_read with a handler; the framing and the
  * strict number parsing are here. */
-#ifndef MV_INI_H
-#define MV_INI_H
+#ifndef DRIVERS_INI_FILE_H
+#define DRIVERS_INI_FILE_H
 
 #include <stddef.h>
 #include <stdio.h>
 
 #include "common/mv_status.h"
 
-typedef struct mv_ini mv_ini;
+typedef struct ini_file ini_file;
 
-/* Called for every key = value; returns 1 to go on, 0 after mv_ini_fail. */
-typedef int (*mv_ini_key_fn)(mv_ini *ini, void *user, const char *section, const char *name, const char *value);
+/* Called for every key = value; returns 1 to go on, 0 after ini_file_fail. */
+typedef int (*ini_file_key_fn)(ini_file *ini, void *user, const char *section, const char *name, const char *value);
 
-struct mv_ini {
+struct ini_file {
     FILE *f;
     int line;          /* physical lines read so far: the current key's line in a handler */
     int binary_line;   /* the first line with a byte no text has (a NUL or control byte), or 0 */
@@ -27,7 +27,7 @@ struct mv_ini {
     int keys_at_section; /* keys when the latest [section] began (an indented line after a key continues it) */
     int error_line;    /* the first problem's line, or 0 */
     char why[300];     /* the first problem, without the file and line */
-    mv_ini_key_fn on_key;
+    ini_file_key_fn on_key;
     void *user;
 };
 
@@ -37,25 +37,25 @@ struct mv_ini {
  * err); MV_ERR_ARG with "PATH:LINE: reason" in err for a binary file (`what`
  * names the kind of file: "a scenario" gives "a scenario is an INI text"), a
  * malformed line or a refused key. `ini` is the caller's, so that its lines
- * stay at hand for checks made after reading (mv_ini_error). err may be NULL. */
-mv_status mv_ini_read(const char *path, const char *what, mv_ini_key_fn on_key, void *user, mv_ini *ini, char *err,
+ * stay at hand for checks made after reading (ini_file_error). err may be NULL. */
+mv_status ini_file_read(const char *path, const char *what, ini_file_key_fn on_key, void *user, ini_file *ini, char *err,
                       size_t err_len);
 
 /* Records the first problem, at `line` (in a handler, the current key's:
- * ini->line), and returns 0, so that a handler can `return mv_ini_fail(...)`. */
-int mv_ini_fail(mv_ini *ini, int line, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
+ * ini->line), and returns 0, so that a handler can `return ini_file_fail(...)`. */
+int ini_file_fail(ini_file *ini, int line, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
 
 /* err = "PATH:LINE: reason" ("PATH: reason" when line is 0), for a check made
  * after reading; returns MV_ERR_ARG. err may be NULL. */
-mv_status mv_ini_error(char *err, size_t err_len, const char *path, int line, const char *fmt, ...)
+mv_status ini_file_error(char *err, size_t err_len, const char *path, int line, const char *fmt, ...)
     __attribute__((format(printf, 5, 6)));
 
 /* The whole of v as a number: no trailing text, no overflow, finite. */
-int mv_ini_long(const char *v, long *out);
-int mv_ini_double(const char *v, double *out);
+int ini_file_long(const char *v, long *out);
+int ini_file_double(const char *v, double *out);
 
 /* n numbers separated by commas (spaces around them allowed), each in
  * [lo, hi] unless lo >= hi; on failure the reason is in why. */
-int mv_ini_doubles(const char *v, double *out, int n, double lo, double hi, char *why, size_t wlen);
+int ini_file_doubles(const char *v, double *out, int n, double lo, double hi, char *why, size_t wlen);
 
 #endif

@@ -1,4 +1,4 @@
-#include "common/mv_ini.h"
+#include "drivers/ini_file.h"
 
 #include <errno.h>
 #include <ini.h>
@@ -15,7 +15,7 @@
  * section headers, which inih does not hand to handlers. */
 static char *read_line(char *str, int num, void *stream)
 {
-    mv_ini *ini = stream;
+    ini_file *ini = stream;
     int n = 0, c = 0;
     if (ini->binary_line || num < 2)
         return NULL;
@@ -47,14 +47,14 @@ static char *read_line(char *str, int num, void *stream)
 
 static int on_key(void *user, const char *section, const char *name, const char *value)
 {
-    mv_ini *ini = user;
+    ini_file *ini = user;
     if (ini->error_line)
         return 0; /* inih goes on after an error: the first is the one said */
     ini->keys++;
     return ini->on_key(ini, ini->user, section, name, value);
 }
 
-int mv_ini_fail(mv_ini *ini, int line, const char *fmt, ...)
+int ini_file_fail(ini_file *ini, int line, const char *fmt, ...)
 {
     if (!ini->error_line) {
         ini->error_line = line > 0 ? line : 1;
@@ -66,7 +66,7 @@ int mv_ini_fail(mv_ini *ini, int line, const char *fmt, ...)
     return 0;
 }
 
-mv_status mv_ini_error(char *err, size_t err_len, const char *path, int line, const char *fmt, ...)
+mv_status ini_file_error(char *err, size_t err_len, const char *path, int line, const char *fmt, ...)
 {
     if (!err || !err_len)
         return MV_ERR_ARG;
@@ -80,7 +80,7 @@ mv_status mv_ini_error(char *err, size_t err_len, const char *path, int line, co
     return MV_ERR_ARG;
 }
 
-mv_status mv_ini_read(const char *path, const char *what, mv_ini_key_fn fn, void *user, mv_ini *ini, char *err,
+mv_status ini_file_read(const char *path, const char *what, ini_file_key_fn fn, void *user, ini_file *ini, char *err,
                       size_t err_len)
 {
     char dummy[8];
@@ -101,19 +101,19 @@ mv_status mv_ini_read(const char *path, const char *what, mv_ini_key_fn fn, void
     fclose(ini->f);
     ini->f = NULL;
     if (!ini->error_line && ini->binary_line)
-        mv_ini_fail(ini, ini->binary_line, "not a text file (a NUL or control byte): %s is an INI text", what);
+        ini_file_fail(ini, ini->binary_line, "not a text file (a NUL or control byte): %s is an INI text", what);
     if (!ini->error_line && ini->read_errno) {
         snprintf(err, err_len, "%s: cannot read: %s", path, strerror(ini->read_errno));
         return MV_ERR_IO;
     }
     if (!ini->error_line && bad)
-        mv_ini_fail(ini, bad, "malformed line (expected [section] or key = value)");
+        ini_file_fail(ini, bad, "malformed line (expected [section] or key = value)");
     if (ini->error_line)
-        return mv_ini_error(err, err_len, path, ini->error_line, "%s", ini->why);
+        return ini_file_error(err, err_len, path, ini->error_line, "%s", ini->why);
     return MV_OK;
 }
 
-int mv_ini_long(const char *v, long *out)
+int ini_file_long(const char *v, long *out)
 {
     char *end;
     errno = 0;
@@ -124,7 +124,7 @@ int mv_ini_long(const char *v, long *out)
     return 1;
 }
 
-int mv_ini_double(const char *v, double *out)
+int ini_file_double(const char *v, double *out)
 {
     char *end;
     errno = 0;
@@ -135,7 +135,7 @@ int mv_ini_double(const char *v, double *out)
     return 1;
 }
 
-int mv_ini_doubles(const char *v, double *out, int n, double lo, double hi, char *why, size_t wlen)
+int ini_file_doubles(const char *v, double *out, int n, double lo, double hi, char *why, size_t wlen)
 {
     const char *p = v;
     for (int i = 0; i < n; i++) {
