@@ -7,16 +7,25 @@
 
 ctl_change_params ctl_change_params_default(void)
 {
-    /* First guesses, not tuned: four 0.2 s moves at the 0.3 rad/s cap move
-     * a tool 40-60 px; a live set on the table moves under 1 px. */
-    return (ctl_change_params){
-        .window = 4, .collapse = 0.25, .min_pred_px = 8.0, .jump_px = 8.0, .jump_rel = 0.25, .stay = 3, .holdoff = 0};
+    /* window, collapse, jump_rel, stay: first guesses, not tuned (four 0.2 s
+     * moves at the 0.3 rad/s cap move a tool 40-60 px; a live set on the
+     * table moves under 1 px). min_pred and jump: the first guesses' 8 px
+     * in motion scales (LEAP_TUNING in ctl_change.c). leap: ctl_change.h. */
+    return (ctl_change_params){.window = 4,
+                               .collapse = 0.25,
+                               .min_pred = 1.0,
+                               .jump = 1.0,
+                               .jump_rel = 0.25,
+                               .stay = 3,
+                               .holdoff = 0,
+                               .leap = 6.0};
 }
 
 void ctl_change_init(ctl_change *c, const ctl_change_params *p)
 {
     memset(c, 0, sizeof *c);
     c->p = *p;
+    c->scale_px = 1.0;
     /* Read once here, never per step; the file is left to the exit to close
      * (one monitor per run). */
     const char *rec = getenv("MV_CHANGE_RECORD");
@@ -38,7 +47,25 @@ void ctl_change_reset(ctl_change *c)
     c->n = c->next = c->n_off = c->next_off = 0;
     c->since_reset = c->latched = 0;
     if (c->record)
-        fprintf(c->record, "reset\n");
+        fprintf(c->record, "reset,%.6g\n", c->scale_px);
+}
+
+void ctl_change_set_scale(ctl_change *c, double motion_px)
+{
+    if (c && isfinite(motion_px) && motion_px > 0)
+        c->scale_px = motion_px;
+}
+
+int ctl_change_frame(ctl_change *c, double moved_px)
+{
+    const int leap = c->p.leap > 0 && isfinite(moved_px) && moved_px > c->p.leap * c->scale_px;
+    const int quiet = c->latched || c->since_reset < c->p.holdoff;
+    if (c->record)
+        fprintf(c->record, "frame,%.6g,%d\n", moved_px, leap && !quiet ? CTL_CHANGE_LEAP : 0);
+    if (quiet || !leap)
+        return CTL_CHANGE_NONE;
+    c->latched = 1;
+    return CTL_CHANGE_LEAP;
 }
 
 const char *ctl_change_str(int why)
@@ -46,6 +73,7 @@ const char *ctl_change_str(int why)
     switch (why) {
     case CTL_CHANGE_COLLAPSE: return "responsiveness collapsed";
     case CTL_CHANGE_TIP_JUMP: return "tip offset jumped";
+    case CTL_CHANGE_LEAP: return "S* jumped";
     default: return "none";
     }
 }
@@ -89,7 +117,7 @@ static int judge(ctl_change *c, double pred_px, double obs_px, int tip_on, const
             sp += c->pred[i];
             so += c->obs[i];
         }
-        if (sp >= c->p.min_pred_px && so < c->p.collapse * sp)
+        if (sp >= c->p.min_pred * c->scale_px && so < c->p.collapse * sp)
             return CTL_CHANGE_COLLAPSE;
     }
     if (!tip_on || !off) {
@@ -110,7 +138,7 @@ static int judge(ctl_change *c, double pred_px, double obs_px, int tip_on, const
      * S newest, which agree with each other */
     const double *before = off_back(c, S), *now = off_back(c, 0);
     const double len = hypot(before[0], before[1]);
-    const double bound = fmax(c->p.jump_px, c->p.jump_rel * len);
+    const double bound = fmax(c->p.jump * c->scale_px, c->p.jump_rel * len);
     for (int k = S + 1; k < 2 * S; k++) {
         const double *e = off_back(c, k);
         if (hypot(e[0] - before[0], e[1] - before[1]) > bound)

@@ -4,15 +4,24 @@
  *
  *  - the live points' responsiveness collapses: over the last `window`
  *    moves the image motion the Jacobian predicted for the actions sent
- *    (|J A| in u, v) adds up to at least min_pred_px, and the points moved
+ *    (|J A| in u, v) adds up to at least min_pred motion scales, and the points moved
  *    less than `collapse` times that (they sit on what was behind the old
  *    tool, or on a surface that no longer follows the arm);
  *  - the tip's offset from the live points jumps and stays: on each of the
- *    last `stay` steps it is farther than jump_px and jump_rel times its
+ *    last `stay` steps it is farther than `jump` motion scales and jump_rel times its
  *    length from its value before them, and within that bound of its newest
  *    value; and that value before had stayed as long (the `stay` steps
  *    before agree with it: hysteresis, so that a walk coming back from a
- *    glitch of fewer than `stay` steps is not a jump).
+ *    glitch of fewer than `stay` steps is not a jump);
+ *  - S* jumps: on one frame, after any action (a probe too: a goal's first
+ *    actions are probes, and a change falls among them as often as not),
+ *    S* moved farther in the image than `leap` motion scales. Nothing the
+ *    arm is sent moves it that far (one 0.2 s action at the 0.3 rad/s cap
+ *    moved S* at most 36 px, 4.1 motion scales, on tuning seeds 1-10, with
+ *    the marker and the pencil); when the tool goes, the live points left
+ *    on the arm and those refound where the tool was carry S* to another
+ *    surface in one frame (49-144 px, 6-17 scales, on 6 of tuning seeds
+ *    1-10 at the swap).
  *
  * Losing the live points (ctl_servo's CTL_END_LOST) is the third sign and
  * is handled where it always was.
@@ -30,20 +39,26 @@
 
 #define CTL_CHANGE_MAX_WINDOW 16
 
+/* Lengths are in motion scales (px / px, scale-free): the motion scale is
+ * recognition's own measure of how far its particles moved per exploration
+ * step in this scene's image (recog_result.motion_px), set by
+ * ctl_change_set_scale; the same arm seen from twice as far moves half as
+ * many px and has half the scale. Before it is set the scale is 1 px. */
 typedef struct {
     int window;         /* moves the responsiveness is summed over (4) */
-    double collapse;    /* observed / predicted motion below this: collapsed (0.25) */
-    double min_pred_px; /* over at least this much predicted motion (8) */
-    double jump_px;     /* a tip offset jump: at least this far (8) */
+    double collapse;    /* observed / predicted motion below this: collapsed (0.25, a ratio) */
+    double min_pred;    /* over at least this much predicted motion, motion scales (1) */
+    double jump;        /* a tip offset jump: at least this far, motion scales (1) */
     double jump_rel;    /* and at least this fraction of the offset's length (0.25) */
     int stay;           /* steps the jumped offset must stay (3) */
     int holdoff;        /* moves after a reset watched but not judged (0: off, the default: 10 made a
                            change 3 moves after a recognition go unseen, test_tool_change) */
+    double leap;        /* S* moved farther than this in one frame: a jump, motion scales (6; 0: off) */
 } ctl_change_params;
 
 ctl_change_params ctl_change_params_default(void);
 
-enum { CTL_CHANGE_NONE = 0, CTL_CHANGE_COLLAPSE = 1, CTL_CHANGE_TIP_JUMP = 2 };
+enum { CTL_CHANGE_NONE = 0, CTL_CHANGE_COLLAPSE = 1, CTL_CHANGE_TIP_JUMP = 2, CTL_CHANGE_LEAP = 3 };
 
 typedef struct {
     ctl_change_params p;
@@ -53,14 +68,23 @@ typedef struct {
     int n_off, next_off;
     int since_reset;    /* moves since the last reset */
     int latched;        /* a change was reported since the last reset */
+    double scale_px;    /* the motion scale, px (ctl_change_set_scale; 1 until set) */
     FILE *record;       /* MV_CHANGE_RECORD=FILE at init: every move's inputs and answer, one CSV line
-                           (pred, obs, tip_on, off_u, off_v, reported), and "reset" lines: a recorded
-                           run for tests (tests/data/tool_change_*.csv); NULL: none */
+                           (pred, obs, tip_on, off_u, off_v, reported), every frame's "frame,moved,reported",
+                           and "reset,scale" lines: a recorded run for tests (tests/data/tool_change_*.csv);
+                           NULL: none */
 } ctl_change;
 
 void ctl_change_init(ctl_change *c, const ctl_change_params *p);
 /* Forget the history (a new seed). */
 void ctl_change_reset(ctl_change *c);
+/* The motion scale (px, > 0; recognition's motion_px) the lengths are in;
+ * kept across resets. Ignored when not finite or not positive. */
+void ctl_change_set_scale(ctl_change *c, double motion_px);
+/* Any executed action's frame (probe or move), before ctl_change_step for
+ * a move: moved_px = |dS| (u, v). Returns CTL_CHANGE_LEAP or NONE (as
+ * ctl_change_step: quiet in the holdoff and once latched). */
+int ctl_change_frame(ctl_change *c, double moved_px);
 /* One control move: pred_px = |J A| (u, v) predicted for the action sent,
  * obs_px = |dS| (u, v) seen; tip_on: off (u, v px) is the tip's offset in
  * use. Returns CTL_CHANGE_* (NONE while nothing is seen, in the holdoff,

@@ -202,6 +202,12 @@ void ctl_servo_set_point(ctl_servo *sr, int kind, int link)
 
 int ctl_servo_reacquired(const ctl_servo *sr) { return sr ? ctl_live_reacquired(sr->live) : 0; }
 
+void ctl_servo_set_change_scale(ctl_servo *sr, double motion_px)
+{
+    if (sr)
+        ctl_change_set_scale(&sr->change, motion_px);
+}
+
 void ctl_servo_lose_point(ctl_servo *sr, int i)
 {
     if (sr)
@@ -244,12 +250,18 @@ static void report(const ctl_cell *cell, const ctl_servo *sr, int step, int goal
     cell->sink.servo_step(cell->sink.ctx, ctl_time_s(cell), &r);
 }
 
-/* detect_change: after a control move, what it should have moved the
- * image (|J A| in u, v, with the J that chose it) against what it did. */
-static int watch_change(ctl_servo *sr, const double *action, const double *S, const double *S_prev)
+/* detect_change: after any action, how far S* moved in the image (a leap,
+ * ctl_change_frame); after a control move also what it should have moved
+ * the image (|J A| in u, v, with the J that chose it) against what it did,
+ * and the tip's offset. */
+static int watch_change(ctl_servo *sr, servo_verdict v, const double *action, const double *S, const double *S_prev)
 {
     if (!sr->p.detect_change || sr->fn)
         return CTL_CHANGE_NONE;
+    const double moved = hypot(S[0] - S_prev[0], S[1] - S_prev[1]);
+    const int leap = ctl_change_frame(&sr->change, moved);
+    if (leap != CTL_CHANGE_NONE || v != SERVO_MOVE)
+        return leap;
     const servo *c = &sr->core;
     double pu = 0, pv = 0;
     for (int j = 0; j < c->d; j++) {
@@ -258,7 +270,7 @@ static int watch_change(ctl_servo *sr, const double *action, const double *S, co
     }
     double off[3];
     const int tip = ctl_live_tip_walked(sr->live, off);
-    return ctl_change_step(&sr->change, hypot(pu, pv), hypot(S[0] - S_prev[0], S[1] - S_prev[1]), tip, off);
+    return ctl_change_step(&sr->change, hypot(pu, pv), moved, tip, off);
 }
 
 /* The live search's guess for the frame after `action` (verdict v): a
@@ -324,7 +336,7 @@ mv_status ctl_servo_goal(ctl_servo *sr, ctl_cell *cell, const double *G, int goa
             finish(cell, sr, s == MV_ERR_STATE ? CTL_END_LOST : CTL_END_ERROR, steps, out);
             return MV_OK;
         }
-        const int why = v == SERVO_MOVE ? watch_change(sr, action, S, S_prev) : CTL_CHANGE_NONE;
+        const int why = watch_change(sr, v, action, S, S_prev);
         if (why != CTL_CHANGE_NONE) {
             finish(cell, sr, CTL_END_CHANGED, steps, out);
             out->change = why;

@@ -117,6 +117,10 @@ void ctl_servo_set_offset(ctl_servo *sr, const double offset[3]);
  * -1); the MRCP (0, -1) until set. */
 void ctl_servo_set_point(ctl_servo *sr, int kind, int link);
 
+/* The motion scale (px: recognition's motion_px) the change monitor's
+ * lengths are in (ctl_change_set_scale); call before ctl_servo_seed. */
+void ctl_servo_set_change_scale(ctl_servo *sr, double motion_px);
+
 /* Live points re-acquired from the image since create (ctl_live.h). */
 int ctl_servo_reacquired(const ctl_servo *sr);
 

@@ -79,6 +79,7 @@ static mv_status recognise(ctl_task *t, ctl_cell *cell)
         return s;
     if (cell->sink.recog)
         cell->sink.recog(cell->sink.ctx, ctl_time_s(cell), &t->p.recog, &t->res);
+    ctl_servo_set_change_scale(t->sr, t->res.motion_px);
     if (t->p.point.kind != CTL_POINT_MRCP) {
         /* The first look takes the point asked for; a later one (the points
          * were lost) the particles nearest where the point was last seen,
