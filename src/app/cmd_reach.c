@@ -24,7 +24,7 @@ static void print_events(const mv_rig *rig, const ctl_task *t)
     for (int i = 0; i < t->n_events; i++)
         printf("%s{\"actions\":%ld,\"why\":\"%s\"}", i ? "," : "", t->events[i].grabs - 1,
                t->events[i].why < 0 ? "points lost" : ctl_change_str(t->events[i].why));
-    printf("]");
+    printf("],\"reseeds\":%d", t->reseeds);
 }
 
 /* ,"steps":[...],"ends":[...],"final_err_px":[...] of the goals' results. */
@@ -286,7 +286,7 @@ static int cmd_reach(int argc, char **argv)
     const char *method = "mavric", *goal = NULL, *between = NULL, *point = "mrcp";
     int goals = 9, max_steps = 150, explore_steps = -1, json = 0, quiet = 0, tip = 1, rerecog = -1;
     int goals_given = 0, radius_given = 0, accept = 0, detect_change = 0, pose = 0, position_only = 0;
-    int reacquire = -1;
+    int reacquire = -1, reseed_lost = -1;
     double pose_tol = -1, pose_depth2 = -1;
     const char *goal_url = NULL;
     double goal_wait_s = 60;
@@ -306,7 +306,8 @@ static int cmd_reach(int argc, char **argv)
         {"--position-only", ARG_FLAG, &position_only, 0, "with --pose: the same goals reached by the tip alone (3-D), judged the same way: the comparison", 0, 0, 0},
         {"--pose-tol", ARG_DOUBLE, &pose_tol, "PX", "with --pose: converged when the 6-D error is at most PX (default 7.07: 5 px for each point in the rms)", 0, 100, 0},
         {"--pose-depth-weight", ARG_DOUBLE, &pose_depth2, "W", "with --pose: the second point's depth error weighs W times the tip's (default 1)", 0.01, 10, 0},
-        {"--detect-tool-change", ARG_FLAG, &detect_change, 0, "stop, recognise again and carry on when the servo sees the end-effector change: the live points stop responding to the actions, or the tip's offset jumps and stays (off by default)", 0, 0, 0},
+        {"--detect-tool-change", ARG_FLAG, &detect_change, 0, "stop, recognise again and carry on when the servo sees the end-effector change: the live points stop responding to the actions, the tip's offset jumps and stays, or S* leaps (off by default)", 0, 0, 0},
+        {"--reseed-lost", ARG_INT, &reseed_lost, "N", "live points lost toward a goal: up to N times per goal undo the last action and seed those of them that look as they did before self-recognition runs again (control/ctl_task.h; default 2 with --detect-tool-change, else 0)", 0, 10, 0},
         {"--tip", ARG_INT, &tip, "0|1", "1: the MRCP is the tip of the top-K particles' surface, found again on every frame (default 1); 0: their mean (the paper's)", 0, 1, 0},
         {"--reacquire", ARG_INT, &reacquire, "0|1", "1: live points lost while servoing are replaced by corners found near the tracked ones (control/ctl_live.h), and a probe's frame is searched without the last motion as a guess; default 1 with --between return or sequence, 0 with reset (the ideal cell's tables)", 0, 1, 0},
         {"--rerecog", ARG_INT, &rerecog, "N", "self-recognitions per goal after the tracked points are lost (default 2)", 0, 10, 0},
@@ -482,6 +483,7 @@ static int cmd_reach(int argc, char **argv)
         tp.max_rerecog = rerecog;
     tp.point = pspec;
     tp.servo.detect_change = detect_change;
+    tp.reseed_lost = reseed_lost >= 0 ? reseed_lost : detect_change ? 2 : 0;
     /* Points that live across goals (no reset) are kept up from the image. */
     tp.servo.live.reacquire = reacquire >= 0 ? reacquire : ro.between != CTL_BETWEEN_RESET || accept;
     tp.servo.probe_no_guess = tp.servo.live.reacquire;

@@ -15,10 +15,10 @@ ctl_change_params ctl_change_params_default(void)
                                .collapse = 0.25,
                                .min_pred = 1.0,
                                .jump = 1.0,
-                               .jump_rel = 0.25,
+                               .jump_rel = 0.4,
                                .stay = 3,
                                .holdoff = 0,
-                               .leap = 6.0};
+                               .leap = 7.0};
 }
 
 void ctl_change_init(ctl_change *c, const ctl_change_params *p)

@@ -49,7 +49,7 @@ typedef struct {
     double collapse;    /* observed / predicted motion below this: collapsed (0.25, a ratio) */
     double min_pred;    /* over at least this much predicted motion, motion scales (1) */
     double jump;        /* a tip offset jump: at least this far, motion scales (1) */
-    double jump_rel;    /* and at least this fraction of the offset's length (0.25) */
+    double jump_rel;    /* and at least this fraction of the offset's length (0.4, a ratio: ctl_change.c) */
     int stay;           /* steps the jumped offset must stay (3) */
     int holdoff;        /* moves after a reset watched but not judged (0: off, the default: 10 made a
                            change 3 moves after a recognition go unseen, test_tool_change) */

@@ -83,6 +83,12 @@ struct ctl_live {
     int reacquired;            /* points added since create */
     corners_detector corners;
     uint8_t *mask;             /* width x height */
+    /* The frame before the last track (ctl_live_reseed_held): its alive
+     * points, their depth and grey there, and the tip's direction. */
+    int held_n;
+    float held_u[RECOG_MAX_TOP_K], held_v[RECOG_MAX_TOP_K], held_depth[RECOG_MAX_TOP_K];
+    uint8_t held_grey[RECOG_MAX_TOP_K];
+    double held_dir[2];
 };
 
 lk_params ctl_live_lk(const recog_params *rp)
@@ -598,12 +604,71 @@ static mv_status reacquire(ctl_live *lm, int slot)
     return MV_OK;
 }
 
+/* The alive points of the current (last tracked) frame, before the next
+ * track may lose them: up to RECOG_MAX_TOP_K, with their depth and grey,
+ * and the tip's direction in use. */
+static void hold_last(ctl_live *lm)
+{
+    const trackset *ts = &lm->ts;
+    const int t = ts->frames - 1;
+    const uint8_t *g = lm->grey[lm->cur];
+    int n = 0;
+    for (int i = 0; t >= 0 && i < ts->n && n < RECOG_MAX_TOP_K; i++) {
+        if (!ts->alive[i])
+            continue;
+        const float u = trackset_u(ts, i)[t], v = trackset_v(ts, i)[t];
+        const int x = (int)lrintf(u), y = (int)lrintf(v);
+        if (!isfinite(u) || !isfinite(v) || x < 0 || y < 0 || x >= lm->width || y >= lm->height)
+            continue;
+        lm->held_u[n] = u;
+        lm->held_v[n] = v;
+        lm->held_depth[n] = trackset_depth_mm(ts, i)[t];
+        lm->held_grey[n] = g[(size_t)y * (size_t)lm->width + (size_t)x];
+        n++;
+    }
+    lm->held_n = n;
+    const double len = lm->tip.on ? hypot(lm->tip.offset[0], lm->tip.offset[1]) : 0.0;
+    lm->held_dir[0] = len > 0 ? lm->tip.offset[0] / len : 0.0;
+    lm->held_dir[1] = len > 0 ? lm->tip.offset[1] / len : 0.0;
+}
+
+mv_status ctl_live_reseed_held(ctl_live *lm, const uint8_t *grey, const uint16_t *depth_mm, double max_depth_mm,
+                               double max_grey_rel, int min_n, int *kept)
+{
+    if (kept)
+        *kept = 0;
+    if (!lm || !grey)
+        return MV_FAIL(MV_ERR_ARG, "need a live MRCP and a frame");
+    float u[RECOG_MAX_TOP_K], v[RECOG_MAX_TOP_K];
+    int n = 0;
+    for (int i = 0; i < lm->held_n; i++) {
+        const size_t at = (size_t)lrintf(lm->held_v[i]) * (size_t)lm->width + (size_t)lrintf(lm->held_u[i]);
+        const double g0 = lm->held_grey[i], g1 = grey[at];
+        if (fabs(g1 - g0) > max_grey_rel * fmax(g0, 1.0))
+            continue;
+        const double d0 = lm->held_depth[i], d1 = depth_mm ? depth_mm[at] : 0.0;
+        if ((d0 > 0) != (d1 > 0) || (d0 > 0 && fabs(d1 - d0) > max_depth_mm))
+            continue;
+        u[n] = lm->held_u[i];
+        v[n] = lm->held_v[i];
+        n++;
+    }
+    if (kept)
+        *kept = n;
+    if (n < 1 || n < min_n)
+        return MV_ERR_STATE;
+    const int tip = lm->held_dir[0] != 0.0 || lm->held_dir[1] != 0.0;
+    const double dir[2] = {lm->held_dir[0], lm->held_dir[1]};
+    return ctl_live_seed(lm, grey, depth_mm, u, v, n, tip ? dir : NULL);
+}
+
 mv_status ctl_live_track(ctl_live *lm, const uint8_t *grey, const uint16_t *depth_mm)
 {
     if (!lm || !grey)
         return MV_FAIL(MV_ERR_ARG, "need a live MRCP and a frame");
     if (!lm->seeded)
         return MV_FAIL(MV_ERR_STATE, "no live MRCP: seed it from self-recognition first");
+    hold_last(lm);
     const int nxt = lm->cur ^ 1;
     mv_status s = take_frame(lm, grey, depth_mm, nxt);
     if (s != MV_OK)

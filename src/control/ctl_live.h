@@ -106,6 +106,18 @@ int ctl_live_tip_walked(const ctl_live *lm, double off[3]);
 /* 1: the tip's offset is held as it is until 0 or the next seed. */
 void ctl_live_hold_tip(ctl_live *lm, int hold);
 
+/* The same points again, where they were (control/ctl_task.c, after a loss
+ * and one action undone, the arm back where they were last tracked): every
+ * track first holds the alive points of the frame it starts from (up to
+ * RECOG_MAX_TOP_K, with their depth and grey there, and the tip's direction
+ * in use); this seeds the live set on the frame grey, depth_mm with those
+ * of them that look as they did there: depth within max_depth_mm (or none
+ * then and now) and grey within max_grey_rel of their grey then (a ratio:
+ * a lighting change scales both). *kept: how many; MV_ERR_STATE (nothing
+ * seeded, the set as it was) when fewer than min_n (at least 1). */
+mv_status ctl_live_reseed_held(ctl_live *lm, const uint8_t *grey, const uint16_t *depth_mm, double max_depth_mm,
+                               double max_grey_rel, int min_n, int *kept);
+
 /* Points re-acquired since create. */
 int ctl_live_reacquired(const ctl_live *lm);
 

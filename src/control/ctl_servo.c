@@ -18,6 +18,7 @@ struct ctl_servo {
     int point_kind, point_link; /* what S* is, for the reports */
     double offset[3];     /* added to the live S* (ctl_servo_set_offset); zero after a seed */
     ctl_change change;    /* detect_change's monitor */
+    double last_action[MV_MAX_DOF]; /* the last action executed toward the goal (ctl_goal_result) */
 };
 
 ctl_servo_params ctl_servo_params_default(void)
@@ -125,6 +126,25 @@ mv_status ctl_servo_seed(ctl_servo *sr, const ctl_cell *cell, const float *u, co
     mv_status s = ctl_live_seed(sr->live, cell->grey, cell->depth_mm, u, v, n, tip_dir);
     if (s != MV_OK)
         return s;
+    servo_restart(&sr->core);
+    return MV_OK;
+}
+
+mv_status ctl_servo_reseed_held(ctl_servo *sr, const ctl_cell *cell, double max_grey_rel, int *kept)
+{
+    int n = 0;
+    if (kept)
+        *kept = 0;
+    if (!sr || !cell || sr->fn)
+        return MV_FAIL(MV_ERR_ARG, "need a servo loop on the live points and a cell");
+    mv_status s = ctl_live_reseed_held(sr->live, cell->grey, cell->depth_mm, sr->p.live.lk.depth_gate_mm,
+                                       max_grey_rel, sr->p.min_points, &n);
+    if (kept)
+        *kept = n;
+    if (s != MV_OK)
+        return s;
+    sr->offset[0] = sr->offset[1] = sr->offset[2] = 0.0;
+    ctl_change_reset(&sr->change);
     servo_restart(&sr->core);
     return MV_OK;
 }
@@ -291,6 +311,7 @@ static void hint_motion(ctl_servo *sr, servo_verdict v)
 static void finish(ctl_cell *cell, ctl_servo *sr, ctl_end end, int steps, ctl_goal_result *out)
 {
     robot_stop(cell->robot);
+    memcpy(out->last_action, sr->last_action, sizeof out->last_action);
     out->end = end;
     out->steps = steps;
     out->reinits = sr->core.reinits;
@@ -304,7 +325,8 @@ mv_status ctl_servo_goal(ctl_servo *sr, ctl_cell *cell, const double *G, int goa
     if (!sr || !cell || !G || !out)
         return MV_FAIL(MV_ERR_ARG, "need a servo loop, a cell, a goal and an output");
     memset(out, 0, sizeof *out);
-    double S[3], S_prev[3], action[MV_MAX_DOF];
+    memset(sr->last_action, 0, sizeof sr->last_action);
+    double S[3], S_prev[3], action[MV_MAX_DOF] = {0};
     ctl_servo_last(sr, S, NULL);
     int steps = 0, have_prev = 0;
     for (;;) {
@@ -320,6 +342,7 @@ mv_status ctl_servo_goal(ctl_servo *sr, ctl_cell *cell, const double *G, int goa
             finish(cell, sr, v == SERVO_CONVERGED ? CTL_END_CONVERGED : CTL_END_GAVE_UP, steps, out);
             return MV_OK;
         }
+        memcpy(sr->last_action, action, sizeof sr->last_action);
         if (ctl_act(cell, steps, action, sr->p.step_s) != MV_OK || ctl_grab(cell) != MV_OK) {
             finish(cell, sr, CTL_END_FAULT, steps + 1, out);
             return MV_OK;

@@ -66,6 +66,7 @@ typedef struct {
     double S[3];         /* S* at the end */
     int points;          /* points tracked at the end */
     int change;          /* CTL_END_CHANGED: what was seen (CTL_CHANGE_*) */
+    double last_action[MV_MAX_DOF]; /* the last action executed (rad/s for step_s; zero: none) */
 } ctl_goal_result;
 
 typedef struct ctl_servo ctl_servo;
@@ -80,6 +81,12 @@ servo *ctl_servo_core(ctl_servo *sr);
  * current frame and starts the servo afresh. */
 mv_status ctl_servo_seed(ctl_servo *sr, const ctl_cell *cell, const float *u, const float *v, int n,
                          const double *tip_dir);
+/* MAVRIC's source, after a loss: seeds the live set again with the points
+ * held from the frame before it (ctl_live_reseed_held: those that look as
+ * they did there, depth within the live tracker's depth gate, grey within
+ * max_grey_rel) on the cell's current frame and starts the servo afresh.
+ * MV_ERR_STATE when fewer than min_points of them do (nothing changed). */
+mv_status ctl_servo_reseed_held(ctl_servo *sr, const ctl_cell *cell, double max_grey_rel, int *kept);
 /* Starts the servo afresh (a new Jacobian for a new goal) and keeps the
  * live points as they are. */
 void ctl_servo_restart(ctl_servo *sr);

@@ -21,6 +21,12 @@ void ctl_task_params_default(ctl_task_params *p)
      * two (the bare fingers lose their points on some high goals). */
     p->max_rerecog = 2;
     p->point_max_px = 8.0;
+    /* A quarter of a point's grey: the same surface seen again after the
+     * arm went back one action differs by the sensor's noise and a slight
+     * turn of its shading; another surface (the table where a tool was, a
+     * new tool: the cell's blue marker and yellow pencil differ by half)
+     * by more. A ratio, so a darker or brighter cell scales both. */
+    p->reseed_grey_rel = 0.25;
 }
 
 void ctl_task_destroy(ctl_task *t)
@@ -282,10 +288,45 @@ mv_status ctl_task_carry_on(ctl_task *t, ctl_cell *cell)
     return MV_OK;
 }
 
+/* reseed_lost: the live points were lost on the last action's frame. The
+ * action is undone (the arm goes back to where they were last tracked) and
+ * those of them that look as they did there are seeded again: the same
+ * points on the same end-effector, no exploration. 1 when seeded (S* on
+ * the new frame measured); 0 when too few look the same (a tool taken off
+ * leaves the table or another tool there), or the undo failed: the caller
+ * recognises again. */
+static int reseed(ctl_task *t, ctl_cell *cell, const ctl_goal_result *out, int *steps)
+{
+    const ctl_servo_params *sp = ctl_servo_get_params(t->sr);
+    double back[MV_MAX_DOF] = {0};
+    int any = 0;
+    for (int j = 0; j < cell->dof; j++) {
+        back[j] = -out->last_action[j];
+        any |= back[j] != 0.0;
+    }
+    if (any) {
+        const mv_status s = ctl_act(cell, *steps, back, sp->step_s);
+        if (s == MV_OK)
+            (*steps)++;
+        if (s != MV_OK || ctl_grab(cell) != MV_OK || robot_stop(cell->robot) != MV_OK)
+            return 0;
+    }
+    int kept = 0;
+    if (ctl_servo_reseed_held(t->sr, cell, t->p.reseed_grey_rel, &kept) != MV_OK) {
+        fprintf(stderr, "mavric: the live points were lost: one action undone, %d of them look as they did: "
+                        "too few\n", kept);
+        return 0;
+    }
+    t->reseeds++;
+    fprintf(stderr, "mavric: the live points were lost: one action undone, %d of them seeded again where they "
+                    "were\n", kept);
+    return 1;
+}
+
 mv_status ctl_task_goal(ctl_task *t, ctl_cell *cell, const double *G, int goal_index, ctl_step_fn fn, void *ctx,
                         ctl_goal_result *out)
 {
-    int steps = 0, rerecog = 0, changed = 0;
+    int steps = 0, rerecog = 0, changed = 0, reseeds = 0;
     for (;;) {
         mv_status s = ctl_servo_goal(t->sr, cell, G, goal_index, fn, ctx, out);
         if (s != MV_OK)
@@ -301,6 +342,10 @@ mv_status ctl_task_goal(ctl_task *t, ctl_cell *cell, const double *G, int goal_i
             fprintf(stderr, "mavric: goal %d: the end-effector changed (%s): robot stopped, running "
                             "self-recognition again\n", goal_index, ctl_change_str(out->change));
             ctl_report_fault(cell, "servo", "end-effector changed: self-recognition again");
+        } else if (out->end == CTL_END_LOST && reseeds < t->p.reseed_lost && !t->p.point.kind &&
+                   reseed(t, cell, out, &steps)) {
+            reseeds++;
+            continue;
         } else if (out->end == CTL_END_LOST && rerecog < t->p.max_rerecog) {
             rerecog++;
             fprintf(stderr, "mavric: goal %d: only %d of the top-K points still tracked: robot stopped, "

@@ -28,6 +28,11 @@ typedef struct {
     ctl_point_spec point;  /* the point servoed (control/ctl_point.h); zeroed: the MRCP */
     double point_max_px;   /* a pixel point: a control point within this many motion scales of
                               the pixel (recog_result.motion_px) (8) */
+    int reseed_lost;       /* live points lost toward a goal: up to this many times per goal the last
+                              action is undone and the points held from the frame before the loss are
+                              seeded again where they look as they did (ctl_servo_reseed_held), before
+                              self-recognition runs again (0, the default: never) */
+    double reseed_grey_rel;/* ... a point's grey within this fraction of its grey then (0.25) */
 } ctl_task_params;
 
 /* The recog and servo defaults, the default plan, two re-recognitions; the
@@ -55,6 +60,7 @@ typedef struct {
         int why;
     } events[CTL_TASK_MAX_EVENTS];
     double recog_ms;              /* wall time of the first recog_run */
+    int reseeds;                  /* lost points seeded again without recognition (reseed_lost) */
 } ctl_task;
 
 mv_status ctl_task_create(const ctl_task_params *p, const ctl_cell *cell, ctl_task **out);

@@ -1,5 +1,5 @@
 /* Noticing a tool change (control/ctl_change.h, scenario [robot]
- * tool_change_at_step): the monitor's two signs on made-up steps, and on
+ * tool_change_at_step): the monitor's three signs on made-up steps, and on
  * the simulated cell a marker swapped for a pencil mid-goal is noticed
  * within ten steps, self-recognition runs again once, and the goal is
  * reached with the new tool. */
@@ -19,6 +19,7 @@ static void test_that_a_collapse_of_responsiveness_is_seen_and_normal_moves_are_
     ctl_change_params p = ctl_change_params_default();
     ctl_change c;
     ctl_change_init(&c, &p);
+    ctl_change_set_scale(&c, 8.0); /* px per motion scale */
     const double off[2] = {40, 30};
     /* the points follow the predictions within 30% for 50 moves: nothing */
     for (int i = 0; i < 50; i++)
@@ -41,6 +42,7 @@ static void test_that_a_tip_offset_that_jumps_and_stays_is_seen_and_a_turning_on
     ctl_change_params p = ctl_change_params_default();
     ctl_change c;
     ctl_change_init(&c, &p);
+    ctl_change_set_scale(&c, 8.0);
     /* a part turning 2 degrees a step: the offset swings, no jump */
     for (int i = 0; i < 60; i++) {
         const double a = 0.035 * i, off[2] = {60 * cos(a), 60 * sin(a)};
@@ -70,6 +72,7 @@ static void test_that_one_change_is_reported_once_and_a_glitch_coming_back_is_no
     p.holdoff = 6; /* off by default */
     ctl_change c;
     ctl_change_init(&c, &p);
+    ctl_change_set_scale(&c, 8.0);
     const double base[2] = {60, 0}, glitch[2] = {30, 0}, longer[2] = {90, 10};
     /* a walk that slips to half the tool for stay - 1 steps and comes back:
      * before the hysteresis the return itself looked like a jump that stays */
@@ -94,14 +97,43 @@ static void test_that_one_change_is_reported_once_and_a_glitch_coming_back_is_no
     assert_int_equal(ctl_change_step(&c, 10, 0.1, 1, longer), CTL_CHANGE_COLLAPSE);
 }
 
+static void test_that_a_leap_of_s_star_is_seen_in_motion_scales_and_ordinary_frames_are_not(void **state)
+{
+    ctl_change_params p = ctl_change_params_default();
+    ctl_change c;
+    ctl_change_init(&c, &p);
+    /* a scene whose exploration moved its particles 6 px a step: frames up
+     * to the largest ordinary one measured (5.7 scales) are no leap */
+    ctl_change_set_scale(&c, 6.0);
+    for (int i = 0; i < 40; i++)
+        assert_int_equal(ctl_change_frame(&c, 6.0 * 5.7 * (i % 5) / 4.0), CTL_CHANGE_NONE);
+    assert_int_equal(ctl_change_frame(&c, 6.0 * (p.leap + 0.5)), CTL_CHANGE_LEAP);
+    /* latched until the next reset */
+    assert_int_equal(ctl_change_frame(&c, 500), CTL_CHANGE_NONE);
+    ctl_change_reset(&c);
+    /* the same image motion in a scene seen from twice as far (half the
+     * scale) is twice as many scales: a leap there, none here */
+    ctl_change_set_scale(&c, 12.0);
+    assert_int_equal(ctl_change_frame(&c, 6.0 * (p.leap + 0.5)), CTL_CHANGE_NONE);
+    ctl_change_set_scale(&c, 3.0);
+    assert_int_equal(ctl_change_frame(&c, 6.0 * (p.leap - 0.5)), CTL_CHANGE_LEAP);
+    /* a bad scale is ignored */
+    ctl_change_reset(&c);
+    ctl_change_set_scale(&c, NAN);
+    ctl_change_set_scale(&c, -1.0);
+    assert_int_equal(ctl_change_frame(&c, 3.0 * (p.leap - 0.5)), CTL_CHANGE_NONE);
+    assert_int_equal(ctl_change_frame(&c, 3.0 * (p.leap + 0.5)), CTL_CHANGE_LEAP);
+}
+
 /* A recorded run (MV_CHANGE_RECORD, ctl_change.h): the monitor's inputs on
- * every control move of `reach --between sequence --detect-tool-change` on
- * scenarios/tool-change.ini, tuning seed SEED (see the file's first line),
- * the marker swapped for a pencil at robot action 170. Replayed through a
- * fresh monitor with the default parameters: the change is reported exactly
- * once, within the 10 moves after the first one whose live points no longer
- * follow the arm (marked "# swap" in the file: the first move after the
- * swap), and never before it. */
+ * every servo action of `reach --between sequence --detect-tool-change` on
+ * scenarios/tool-change.ini, tuning seed SEED (see the file's first lines),
+ * the marker swapped for a pencil at robot action 170: "reset,SCALE" at a
+ * seed (the motion scale, px), "frame,MOVED,..." after every action,
+ * "PRED,OBS,TIP,OFF_U,OFF_V,..." after a control move's frame. Replayed
+ * through a fresh monitor with the default parameters: the change is
+ * reported exactly once, within the 10 actions from the first frame after
+ * the swap (marked "# swap" in the file), and never before it. */
 static void test_that_the_change_is_detected_once_on_a_recorded_run(void **state)
 {
     FILE *f = fopen("tests/data/tool_change_recorded.csv", "r");
@@ -110,32 +142,42 @@ static void test_that_the_change_is_detected_once_on_a_recorded_run(void **state
     ctl_change c;
     ctl_change_init(&c, &p);
     char line[256];
-    int move = 0, swap_at = -1, reports = 0, first_report = -1;
+    int frame = 0, swap_at = -1, reports = 0, first_report = -1, moves = 0;
     while (fgets(line, sizeof line, f)) {
         if (!strncmp(line, "# swap", 6)) {
-            swap_at = move;
+            swap_at = frame;
             continue;
         }
         if (line[0] == '#')
             continue;
+        int why = CTL_CHANGE_NONE;
+        double scale, moved;
         if (!strncmp(line, "reset", 5)) {
+            assert_int_equal(sscanf(line, "reset,%lf", &scale), 1);
+            ctl_change_set_scale(&c, scale);
             ctl_change_reset(&c);
             continue;
         }
-        double pred, obs, off[2];
-        int tip, rec;
-        assert_int_equal(sscanf(line, "%lf,%lf,%d,%lf,%lf,%d", &pred, &obs, &tip, &off[0], &off[1], &rec), 6);
-        const int why = ctl_change_step(&c, pred, obs, tip, off);
+        if (!strncmp(line, "frame", 5)) {
+            assert_int_equal(sscanf(line, "frame,%lf", &moved), 1);
+            why = ctl_change_frame(&c, moved);
+            frame++;
+        } else {
+            double pred, obs, off[2];
+            int tip, rec;
+            assert_int_equal(sscanf(line, "%lf,%lf,%d,%lf,%lf,%d", &pred, &obs, &tip, &off[0], &off[1], &rec), 6);
+            why = ctl_change_step(&c, pred, obs, tip, off);
+            moves++;
+        }
         if (why != CTL_CHANGE_NONE) {
             reports++;
             if (first_report < 0)
-                first_report = move;
+                first_report = frame - 1;
         }
-        move++;
     }
     fclose(f);
-    print_message("recorded run: %d moves, the swap before move %d, %d report(s), the first at move %d\n", move,
-                  swap_at, reports, first_report);
+    print_message("recorded run: %d frames (%d control moves), the swap before frame %d, %d report(s), the first "
+                  "at frame %d\n", frame, moves, swap_at, reports, first_report);
     assert_true(swap_at > 0);
     assert_int_equal(reports, 1);
     assert_true(first_report >= swap_at && first_report < swap_at + 10);
@@ -203,6 +245,7 @@ int main(void)
         cmocka_unit_test(test_that_a_collapse_of_responsiveness_is_seen_and_normal_moves_are_not),
         cmocka_unit_test(test_that_a_tip_offset_that_jumps_and_stays_is_seen_and_a_turning_one_is_not),
         cmocka_unit_test(test_that_one_change_is_reported_once_and_a_glitch_coming_back_is_not_a_change),
+        cmocka_unit_test(test_that_a_leap_of_s_star_is_seen_in_motion_scales_and_ordinary_frames_are_not),
         cmocka_unit_test(test_that_the_change_is_detected_once_on_a_recorded_run),
         cmocka_unit_test(test_that_a_tool_change_mid_goal_is_noticed_and_the_goal_reached_with_the_new_tool),
     };
