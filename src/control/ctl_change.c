@@ -7,10 +7,15 @@
 
 ctl_change_params ctl_change_params_default(void)
 {
-    /* window, collapse, jump_rel, stay: first guesses, not tuned (four 0.2 s
-     * moves at the 0.3 rad/s cap move a tool 40-60 px; a live set on the
-     * table moves under 1 px). min_pred and jump: the first guesses' 8 px
-     * in motion scales (LEAP_TUNING in ctl_change.c). leap: ctl_change.h. */
+    /* window, collapse, stay: first guesses, not tuned (four 0.2 s moves at
+     * the 0.3 rad/s cap move a tool 40-60 px; a live set on the table moves
+     * under 1 px). min_pred and jump: the first guesses' 8 px, in motion
+     * scales (4.8-8.4 px on tuning seeds 1-10): 1. jump_rel 0.4 (a ratio of
+     * the offset's length): on the tuning seeds' records the tip jumps that
+     * were the change lengthened the offset by 0.49-0.74 of it, the false
+     * ones (the walk on the thin pencil shortening) moved it by 0.26-0.48.
+     * leap 7: between the largest ordinary frame (5.7 scales) and the
+     * smallest swap (8.1), ctl_change.h. */
     return (ctl_change_params){.window = 4,
                                .collapse = 0.25,
                                .min_pred = 1.0,

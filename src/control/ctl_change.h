@@ -16,12 +16,12 @@
  *  - S* jumps: on one frame, after any action (a probe too: a goal's first
  *    actions are probes, and a change falls among them as often as not),
  *    S* moved farther in the image than `leap` motion scales. Nothing the
- *    arm is sent moves it that far (one 0.2 s action at the 0.3 rad/s cap
- *    moved S* at most 36 px, 4.1 motion scales, on tuning seeds 1-10, with
- *    the marker and the pencil); when the tool goes, the live points left
+ *    arm is sent moves it that far: one 0.2 s action at the 0.3 rad/s cap
+ *    moved S* at most 5.7 motion scales (36 px) on tuning seeds 1-10, with
+ *    the marker and the pencil; when the tool goes, the live points left
  *    on the arm and those refound where the tool was carry S* to another
- *    surface in one frame (49-144 px, 6-17 scales, on 6 of tuning seeds
- *    1-10 at the swap).
+ *    surface in one frame (8.1-21.9 scales, 63-144 px, on 6 of tuning seeds
+ *    1-10 at the swap; the other 3 lost their points there).
  *
  * Losing the live points (ctl_servo's CTL_END_LOST) is the third sign and
  * is handled where it always was.
@@ -53,7 +53,7 @@ typedef struct {
     int stay;           /* steps the jumped offset must stay (3) */
     int holdoff;        /* moves after a reset watched but not judged (0: off, the default: 10 made a
                            change 3 moves after a recognition go unseen, test_tool_change) */
-    double leap;        /* S* moved farther than this in one frame: a jump, motion scales (6; 0: off) */
+    double leap;        /* S* moved farther than this in one frame: a jump, motion scales (7; 0: off) */
 } ctl_change_params;
 
 ctl_change_params ctl_change_params_default(void);
