@@ -18,6 +18,7 @@ struct ctl_servo {
     int point_kind, point_link; /* what S* is, for the reports */
     double offset[3];     /* added to the live S* (ctl_servo_set_offset); zero after a seed */
     ctl_change change;    /* detect_change's monitor */
+    double last_action[MV_MAX_DOF]; /* the last action executed toward the goal (ctl_goal_result) */
 };
 
 ctl_servo_params ctl_servo_params_default(void)
@@ -129,6 +130,25 @@ mv_status ctl_servo_seed(ctl_servo *sr, const ctl_cell *cell, const float *u, co
     return MV_OK;
 }
 
+mv_status ctl_servo_reseed_held(ctl_servo *sr, const ctl_cell *cell, double max_grey_rel, int *kept)
+{
+    int n = 0;
+    if (kept)
+        *kept = 0;
+    if (!sr || !cell || sr->fn)
+        return MV_FAIL(MV_ERR_ARG, "need a servo loop on the live points and a cell");
+    mv_status s = ctl_live_reseed_held(sr->live, cell->grey, cell->depth_mm, sr->p.live.lk.depth_gate_mm,
+                                       max_grey_rel, sr->p.min_points, &n);
+    if (kept)
+        *kept = n;
+    if (s != MV_OK)
+        return s;
+    sr->offset[0] = sr->offset[1] = sr->offset[2] = 0.0;
+    ctl_change_reset(&sr->change);
+    servo_restart(&sr->core);
+    return MV_OK;
+}
+
 void ctl_servo_restart(ctl_servo *sr)
 {
     if (sr)
@@ -202,6 +222,12 @@ void ctl_servo_set_point(ctl_servo *sr, int kind, int link)
 
 int ctl_servo_reacquired(const ctl_servo *sr) { return sr ? ctl_live_reacquired(sr->live) : 0; }
 
+void ctl_servo_set_change_scale(ctl_servo *sr, double motion_px)
+{
+    if (sr)
+        ctl_change_set_scale(&sr->change, motion_px);
+}
+
 void ctl_servo_lose_point(ctl_servo *sr, int i)
 {
     if (sr)
@@ -244,12 +270,18 @@ static void report(const ctl_cell *cell, const ctl_servo *sr, int step, int goal
     cell->sink.servo_step(cell->sink.ctx, ctl_time_s(cell), &r);
 }
 
-/* detect_change: after a control move, what it should have moved the
- * image (|J A| in u, v, with the J that chose it) against what it did. */
-static int watch_change(ctl_servo *sr, const double *action, const double *S, const double *S_prev)
+/* detect_change: after any action, how far S* moved in the image (a leap,
+ * ctl_change_frame); after a control move also what it should have moved
+ * the image (|J A| in u, v, with the J that chose it) against what it did,
+ * and the tip's offset. */
+static int watch_change(ctl_servo *sr, servo_verdict v, const double *action, const double *S, const double *S_prev)
 {
     if (!sr->p.detect_change || sr->fn)
         return CTL_CHANGE_NONE;
+    const double moved = hypot(S[0] - S_prev[0], S[1] - S_prev[1]);
+    const int leap = ctl_change_frame(&sr->change, moved);
+    if (leap != CTL_CHANGE_NONE || v != SERVO_MOVE)
+        return leap;
     const servo *c = &sr->core;
     double pu = 0, pv = 0;
     for (int j = 0; j < c->d; j++) {
@@ -258,7 +290,7 @@ static int watch_change(ctl_servo *sr, const double *action, const double *S, co
     }
     double off[3];
     const int tip = ctl_live_tip_walked(sr->live, off);
-    return ctl_change_step(&sr->change, hypot(pu, pv), hypot(S[0] - S_prev[0], S[1] - S_prev[1]), tip, off);
+    return ctl_change_step(&sr->change, hypot(pu, pv), moved, tip, off);
 }
 
 /* The live search's guess for the frame after `action` (verdict v): a
@@ -279,6 +311,7 @@ static void hint_motion(ctl_servo *sr, servo_verdict v)
 static void finish(ctl_cell *cell, ctl_servo *sr, ctl_end end, int steps, ctl_goal_result *out)
 {
     robot_stop(cell->robot);
+    memcpy(out->last_action, sr->last_action, sizeof out->last_action);
     out->end = end;
     out->steps = steps;
     out->reinits = sr->core.reinits;
@@ -292,7 +325,8 @@ mv_status ctl_servo_goal(ctl_servo *sr, ctl_cell *cell, const double *G, int goa
     if (!sr || !cell || !G || !out)
         return MV_FAIL(MV_ERR_ARG, "need a servo loop, a cell, a goal and an output");
     memset(out, 0, sizeof *out);
-    double S[3], S_prev[3], action[MV_MAX_DOF];
+    memset(sr->last_action, 0, sizeof sr->last_action);
+    double S[3], S_prev[3], action[MV_MAX_DOF] = {0};
     ctl_servo_last(sr, S, NULL);
     int steps = 0, have_prev = 0;
     for (;;) {
@@ -308,6 +342,7 @@ mv_status ctl_servo_goal(ctl_servo *sr, ctl_cell *cell, const double *G, int goa
             finish(cell, sr, v == SERVO_CONVERGED ? CTL_END_CONVERGED : CTL_END_GAVE_UP, steps, out);
             return MV_OK;
         }
+        memcpy(sr->last_action, action, sizeof sr->last_action);
         if (ctl_act(cell, steps, action, sr->p.step_s) != MV_OK || ctl_grab(cell) != MV_OK) {
             finish(cell, sr, CTL_END_FAULT, steps + 1, out);
             return MV_OK;
@@ -324,7 +359,7 @@ mv_status ctl_servo_goal(ctl_servo *sr, ctl_cell *cell, const double *G, int goa
             finish(cell, sr, s == MV_ERR_STATE ? CTL_END_LOST : CTL_END_ERROR, steps, out);
             return MV_OK;
         }
-        const int why = v == SERVO_MOVE ? watch_change(sr, action, S, S_prev) : CTL_CHANGE_NONE;
+        const int why = watch_change(sr, v, action, S, S_prev);
         if (why != CTL_CHANGE_NONE) {
             finish(cell, sr, CTL_END_CHANGED, steps, out);
             out->change = why;

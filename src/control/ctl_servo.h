@@ -66,6 +66,7 @@ typedef struct {
     double S[3];         /* S* at the end */
     int points;          /* points tracked at the end */
     int change;          /* CTL_END_CHANGED: what was seen (CTL_CHANGE_*) */
+    double last_action[MV_MAX_DOF]; /* the last action executed (rad/s for step_s; zero: none) */
 } ctl_goal_result;
 
 typedef struct ctl_servo ctl_servo;
@@ -80,6 +81,12 @@ servo *ctl_servo_core(ctl_servo *sr);
  * current frame and starts the servo afresh. */
 mv_status ctl_servo_seed(ctl_servo *sr, const ctl_cell *cell, const float *u, const float *v, int n,
                          const double *tip_dir);
+/* MAVRIC's source, after a loss: seeds the live set again with the points
+ * held from the frame before it (ctl_live_reseed_held: those that look as
+ * they did there, depth within the live tracker's depth gate, grey within
+ * max_grey_rel) on the cell's current frame and starts the servo afresh.
+ * MV_ERR_STATE when fewer than min_points of them do (nothing changed). */
+mv_status ctl_servo_reseed_held(ctl_servo *sr, const ctl_cell *cell, double max_grey_rel, int *kept);
 /* Starts the servo afresh (a new Jacobian for a new goal) and keeps the
  * live points as they are. */
 void ctl_servo_restart(ctl_servo *sr);
@@ -116,6 +123,10 @@ void ctl_servo_set_offset(ctl_servo *sr, const double offset[3]);
 /* Names the point S* is for the reports (ctl_point_kind, link number or
  * -1); the MRCP (0, -1) until set. */
 void ctl_servo_set_point(ctl_servo *sr, int kind, int link);
+
+/* The motion scale (px: recognition's motion_px) the change monitor's
+ * lengths are in (ctl_change_set_scale); call before ctl_servo_seed. */
+void ctl_servo_set_change_scale(ctl_servo *sr, double motion_px);
 
 /* Live points re-acquired from the image since create (ctl_live.h). */
 int ctl_servo_reacquired(const ctl_servo *sr);
