@@ -16,7 +16,8 @@ ctl_pose_select_params ctl_pose_select_params_default(void)
 ctl_pose_params ctl_pose_params_default(void)
 {
     /* Each point within the paper's 5 px in the rms: |e| over both <= 5 sqrt 2 */
-    return (ctl_pose_params){.m = CTL_POSE_M, .tol_px = 5.0 * M_SQRT2, .weight2 = 1.0, .depth2 = 1.0};
+    return (ctl_pose_params){
+        .m = CTL_POSE_M, .tol_px = 5.0 * M_SQRT2, .weight2 = 1.0, .depth2 = 1.0, .fit_length = 1};
 }
 
 #define MAX_FRAMES 1024
@@ -339,14 +340,55 @@ int ctl_pose_last(const ctl_pose *ps, const ctl_servo *sr, double *S)
     return stacked(ps, sr, S);
 }
 
+void ctl_pose_fit(const servo *core, const double *S, const double *G, double *out)
+{
+    const int m = core->m;
+    memmove(out, S, sizeof(double) * (size_t)m);
+    if (m != CTL_POSE_M)
+        return;
+    double ls = 0, lg = 0;
+    for (int i = 0; i < 3; i++) {
+        const double w = core->p.weight[i], a = w * (S[3 + i] - S[i]), b = w * (G[3 + i] - G[i]);
+        ls += a * a;
+        lg += b * b;
+    }
+    ls = sqrt(ls);
+    lg = sqrt(lg);
+    if (!(ls >= 1.0) || !(lg >= 1.0) || !isfinite(ls) || !isfinite(lg))
+        return;
+    const double f = lg / ls;
+    for (int i = 0; i < 3; i++)
+        out[3 + i] = S[i] + f * (S[3 + i] - S[i]);
+}
+
+mv_status ctl_pose_step(servo *core, int fit, const double *S, const double *G, double *Sfit, double *action,
+                        servo_verdict *verdict)
+{
+    if (!core || !S || !G || !action || !verdict)
+        return MV_FAIL(MV_ERR_ARG, "NULL argument");
+    double F[BROYDEN_MAX_M];
+    if (fit)
+        ctl_pose_fit(core, S, G, F);
+    else
+        memcpy(F, S, sizeof(double) * (size_t)core->m);
+    if (Sfit)
+        memcpy(Sfit, F, sizeof(double) * (size_t)core->m);
+    return servo_step(core, F, G, action, verdict);
+}
+
+/* Telemetry carries S as measured; the trace adds what was servoed (F). */
 static void report(const ctl_cell *cell, const ctl_pose *ps, int step, int goal_index, const double *G,
-                   const double *S, const double *S_prev, const double *action, servo_verdict v, int n_points)
+                   const double *S, const double *F, const double *S_prev, const double *action, servo_verdict v,
+                   int n_points)
 {
     const servo *c = &ps->core;
     if (ps->trace) {
         fprintf(stderr, "trace pose g%d s%d v%d S", goal_index, step, (int)v);
         for (int i = 0; i < c->m; i++)
             fprintf(stderr, " %.1f", S[i]);
+        fprintf(stderr, " F");
+        for (int i = c->m / 2; i < c->m; i++)
+            fprintf(stderr, " %.1f", F[i]);
         fprintf(stderr, " G");
         for (int i = 0; i < c->m; i++)
             fprintf(stderr, " %.1f", G[i]);
@@ -395,18 +437,18 @@ mv_status ctl_pose_goal(ctl_pose *ps, ctl_servo *sr, ctl_cell *cell, const doubl
     if (!ps || !sr || !cell || !G || !out)
         return MV_FAIL(MV_ERR_ARG, "need a pose servo, a servo loop, a cell, a goal and an output");
     memset(out, 0, sizeof *out);
-    double S[CTL_POSE_M], S_prev[CTL_POSE_M], action[MV_MAX_DOF];
+    double S[CTL_POSE_M], F[CTL_POSE_M], S_prev[CTL_POSE_M], action[MV_MAX_DOF];
     int n_points = stacked(ps, sr, S);
     int steps = 0, have_prev = 0;
     for (;;) {
         servo_verdict v;
-        if (servo_step(&ps->core, S, G, action, &v) != MV_OK) {
+        if (ctl_pose_step(&ps->core, ps->p.fit_length, S, G, F, action, &v) != MV_OK) {
             memset(action, 0, sizeof action);
-            report(cell, ps, steps, goal_index, G, S, have_prev ? S_prev : NULL, action, SERVO_GAVE_UP, n_points);
+            report(cell, ps, steps, goal_index, G, S, F, have_prev ? S_prev : NULL, action, SERVO_GAVE_UP, n_points);
             finish(cell, ps, sr, CTL_END_ERROR, steps, out);
             return MV_OK;
         }
-        report(cell, ps, steps, goal_index, G, S, have_prev ? S_prev : NULL, action, v, n_points);
+        report(cell, ps, steps, goal_index, G, S, F, have_prev ? S_prev : NULL, action, v, n_points);
         if (v == SERVO_CONVERGED || v == SERVO_GAVE_UP) {
             finish(cell, ps, sr, v == SERVO_CONVERGED ? CTL_END_CONVERGED : CTL_END_GAVE_UP, steps, out);
             return MV_OK;

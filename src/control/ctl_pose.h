@@ -73,10 +73,14 @@ double ctl_pose_bend(const recog *rec, const recog_result *res, int k);
 typedef struct {
     int m;               /* 6: (u, v, depth) of each point (reach --pose); 4: (u, v) of each, in the
                             image (follow --keep-direction) (6) */
-    double tol_px;       /* converged when |W (G - S)| over all 6 features is at most this: 5 sqrt 2, the
-                            paper's 5 px for each point in the rms (7.07) */
+    double tol_px;       /* converged when |W (G - S)| over all 6 features (S as fitted, fit_length) is
+                            at most this: 5 sqrt 2, the paper's 5 px for each point in the rms (7.07) */
     double weight2;      /* the second point's weight against the tip's (1) */
     double depth2;       /* and its depth's, further (1) */
+    int fit_length;      /* m = 6: servo the tip and the direction, not the second point itself: the
+                            measured pair is stretched to the goal pair's length (ctl_pose_fit) before
+                            each step, so a tip measured off the true one along the tool (the live
+                            MRCP's bias) does not leave a residual no action removes (1) */
 } ctl_pose_params;
 
 ctl_pose_params ctl_pose_params_default(void);
@@ -103,6 +107,22 @@ void ctl_pose_second_last(const ctl_pose *ps, double S2[3], int *n_points);
  * bad arguments. The robot is stopped on every return. */
 mv_status ctl_pose_goal(ctl_pose *ps, ctl_servo *sr, ctl_cell *cell, const double *G, int goal_index,
                         ctl_goal_result *out);
+
+/* The measurement the 6-D servo sees (m = 6; m = 4 is copied as it is):
+ * the tip as measured, and the second point moved along the measured
+ * direction to the goal pair's distance from the tip,
+ *     S2' = S_tip + (|W (G_2 - G_tip)| / |W (S_2 - S_tip)|) (S_2 - S_tip),
+ * W the tip's feature weights (u, v px; depth px per mm), so only the tip's
+ * position and the tool's direction are asked for: |W (G - S')| is the
+ * tip's error and the second point's from its goal re-placed at the goal's
+ * length, both px. S as it is when either length is under 1 px. */
+void ctl_pose_fit(const servo *core, const double *S, const double *G, double *out);
+
+/* One step of the pose servo: servo_step(core) on ctl_pose_fit's S when
+ * fit is set, on S itself when not; Sfit (m values, may be NULL) gets what
+ * was servoed. Never allocates. */
+mv_status ctl_pose_step(servo *core, int fit, const double *S, const double *G, double *Sfit, double *action,
+                        servo_verdict *verdict);
 
 /* The last stacked measurement (m values) and the fewer points tracked of the two. */
 int ctl_pose_last(const ctl_pose *ps, const ctl_servo *sr, double *S);
