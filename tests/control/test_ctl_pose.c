@@ -103,7 +103,7 @@ static void test_that_the_fit_keeps_the_tip_and_direction_and_takes_the_goals_le
     ctl_pose_fit(&s, S, G, F);
     for (int i = 0; i < 3; i++)
         assert_true(F[i] == S[i]);
-    /* goal length |W (G2 - G_tip)| = 90; measured 100, the same way in the weighted space */
+    /* the goal pair 90 long (|W (G_2 - G_tip)|), the measured one 107.7: kept in its direction */
     double lf = 0, cr[3], a[3], b[3];
     for (int i = 0; i < 3; i++) {
         a[i] = s.p.weight[i] * (F[3 + i] - F[i]);
