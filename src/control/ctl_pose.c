@@ -10,18 +10,25 @@
 ctl_pose_select_params ctl_pose_select_params_default(void)
 {
     return (ctl_pose_select_params){
-        .min_frac = 0.2, .min_score_rel = 0.9, .max_bend_scales = 1.0, .n = 8, .min_n = 4, .radius_scales = 3.0};
+        .min_frac = 0.2,
+        .min_score_rel = 0.9,
+        .min_score_floor = 0.8,
+        .max_bend_scales = 1.0,
+        .n = 8,
+        .min_n = 4,
+        .radius_scales = 3.0};
 }
 
 ctl_pose_params ctl_pose_params_default(void)
 {
     /* Each point within the paper's 5 px in the rms: |e| over both <= 5 sqrt 2 */
     return (ctl_pose_params){
-        .m = CTL_POSE_M, .tol_px = 5.0 * M_SQRT2, .weight2 = 1.0, .depth2 = 1.0, .fit_length = 1};
+        .m = CTL_POSE_M, .tol_px = 5.0 * M_SQRT2, .weight2 = 1.0, .depth2 = 1.0, .fit_length = 1, .reacquire = 1};
 }
 
 #define MAX_FRAMES 1024
 #define REF_N 5
+#define SCORE_STEP 0.05
 
 /* The top K's mean on frame t of their tracks; 0 when none has a position. */
 static int top_mean_at(const recog *rec, const recog_result *res, int t, double *u, double *v)
@@ -174,20 +181,14 @@ double ctl_pose_bend(const recog *rec, const recog_result *res, int k)
     return bend_px(&g_sel, k);
 }
 
-mv_status ctl_pose_select(const recog *rec, const recog_result *res, const ctl_pose_select_params *p,
-                          ctl_pose_second *out)
+/* Passes 1-3 at p's score threshold: the seed (-1 when none), out filled. */
+static int select_at(const sel_ctx *c, const recog_result *res, const ctl_pose_select_params *p, ctl_pose_second *out)
 {
-    if (!rec || !res || !p || !out)
-        return MV_FAIL(MV_ERR_ARG, "need a recognition, parameters and an output");
-    memset(out, 0, sizeof *out);
-    sel_ctx *c = &g_sel;
-    if (!sel_setup(c, rec, res, p))
-        return MV_FAIL(MV_ERR_STATE, "no second point: too few responsive control points near the tip to tell "
-                                     "the end part's turn");
     const int n_max = p->n < 1 ? 1 : p->n > RECOG_MAX_TOP_K ? RECOG_MAX_TOP_K : p->n;
     const double scale = res->motion_px > 0 ? res->motion_px : 5.0;
     const double tu = res->mrcp0[0], tv = res->mrcp0[1];
     const double max_bend = p->max_bend_scales * scale;
+    memset(out, 0, sizeof *out);
     /* Pass 1: the end part's length, from the particles that pass score and rigidity. */
     double length = 0;
     int cand = 0;
@@ -200,6 +201,7 @@ mv_status ctl_pose_select(const recog *rec, const recog_result *res, const ctl_p
     }
     out->candidates = cand;
     out->length_px = length;
+    out->score_rel = p->min_score_rel;
     /* Pass 2: the seed, farthest weighted by score, at least min_frac of the
      * length away, with at least min_n qualifying particles around it (a
      * lone corner is lost at its first miss). */
@@ -224,12 +226,11 @@ mv_status ctl_pose_select(const recog *rec, const recog_result *res, const ctl_p
         seed = k;
         seed_bend = bend_px(c, k);
     }
+    if (getenv("MV_POSE_DEBUG"))
+        fprintf(stderr, "pose-select score %.2f: %d candidates, length %.1f px, seed %d\n", p->min_score_rel, cand,
+                length, seed);
     if (seed < 0)
-        return MV_FAIL(MV_ERR_STATE,
-                       "no second point: none of %d coarse particles scores within %.0f%% of the best, turns "
-                       "with the tip and lies %.0f%% of the end part's length from it",
-                       res->particles_coarse, 100 * p->min_score_rel, 100 * p->min_frac);
-    (void)tu;
+        return -1;
     /* Pass 3: the qualifying particles around the seed, best first (rank order). */
     const recog_particle *sq = &res->coarse[seed];
     double su = 0, sv = 0;
@@ -247,7 +248,35 @@ mv_status ctl_pose_select(const recog *rec, const recog_result *res, const ctl_p
     }
     out->dist0_px = hypot(su / out->n - tu, sv / out->n - tv);
     out->bend_px = seed_bend;
-    return MV_OK;
+    return seed;
+}
+
+mv_status ctl_pose_select(const recog *rec, const recog_result *res, const ctl_pose_select_params *p,
+                          ctl_pose_second *out)
+{
+    if (!rec || !res || !p || !out)
+        return MV_FAIL(MV_ERR_ARG, "need a recognition, parameters and an output");
+    memset(out, 0, sizeof *out);
+    sel_ctx *c = &g_sel;
+    if (!sel_setup(c, rec, res, p))
+        return MV_FAIL(MV_ERR_STATE, "no second point: too few responsive control points near the tip to tell "
+                                     "the end part's turn");
+    /* The score threshold from min_score_rel down to min_score_floor in
+     * steps of SCORE_STEP, the first that gives a point (the reference turn
+     * stays min_score_rel's). */
+    ctl_pose_select_params q = *p;
+    const double floor_rel = fmin(p->min_score_floor, p->min_score_rel);
+    for (int i = 0;; i++) {
+        q.min_score_rel = p->min_score_rel - i * SCORE_STEP;
+        if (q.min_score_rel < floor_rel - 1e-9)
+            break;
+        if (select_at(c, res, &q, out) >= 0)
+            return MV_OK;
+    }
+    return MV_FAIL(MV_ERR_STATE,
+                   "no second point: none of %d coarse particles scores within %.0f%% of the best, turns "
+                   "with the tip and lies %.0f%% of the end part's length from it, with %d such around it",
+                   res->particles_coarse, 100 * floor_rel, 100 * p->min_frac, p->min_n);
 }
 
 struct ctl_pose {
@@ -292,8 +321,11 @@ mv_status ctl_pose_create(const ctl_pose_params *p, const ctl_servo *sr, const c
         core.weight[h + i] = p->weight2 * core.weight[i] * (i == 2 ? p->depth2 : 1.0);
     core.tol_px = p->tol_px;
     mv_status s = servo_init(&ps->core, &core, p->m, cell->dof);
+    ctl_live_params lp = sp->live;
+    if (p->m == CTL_POSE_M) /* follow --keep-direction (m = 4) keeps the tip's */
+        lp.reacquire = p->reacquire;
     if (s == MV_OK)
-        s = ctl_live_create(&sp->live, cell->width, cell->height, &ps->live);
+        s = ctl_live_create(&lp, cell->width, cell->height, &ps->live);
     if (s != MV_OK) {
         ctl_pose_destroy(ps);
         return s;
@@ -392,7 +424,10 @@ static void report(const ctl_cell *cell, const ctl_pose *ps, int step, int goal_
         fprintf(stderr, " G");
         for (int i = 0; i < c->m; i++)
             fprintf(stderr, " %.1f", G[i]);
-        fprintf(stderr, " err %.2f a", c->err_px);
+        double b[3];
+        int n2;
+        ctl_live_get(ps->live, b, &n2);
+        fprintf(stderr, " n %d/%d err %.2f a", n_points, n2, c->err_px);
         for (int j = 0; j < c->d; j++)
             fprintf(stderr, " %.3f", action[j]);
         fputc('\n', stderr);

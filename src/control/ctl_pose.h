@@ -38,6 +38,7 @@
 typedef struct {
     double min_frac;      /* at least this fraction of the end part's image length from the tip (0.2) */
     double min_score_rel; /* score at least this fraction of the best coarse score (0.9) */
+    double min_score_floor; /* when none qualifies, min_score_rel is lowered in steps of 0.05 down to this */
     double max_bend_scales; /* turns with the end part: ctl_pose_bend at most this many motion scales (1) */
     int n;                /* particles in the second point at most (8) */
     int min_n;            /* and at least (4) */
@@ -54,6 +55,7 @@ typedef struct {
     double length_px;  /* the end part's image length (see above) */
     double bend_px;    /* the seed's bend (see ctl_pose_bend) */
     int candidates;    /* particles that passed the score and rigidity tests */
+    double score_rel;  /* the score threshold it was found at (min_score_rel, or lower) */
 } ctl_pose_second;
 
 /* The second point from recognition `res` of `rec` (its coarse tracks and
@@ -81,6 +83,8 @@ typedef struct {
                             measured pair is stretched to the goal pair's length (ctl_pose_fit) before
                             each step, so a tip measured off the true one along the tool (the live
                             MRCP's bias) does not leave a residual no action removes (1) */
+    int reacquire;       /* the second point's live set re-acquires points from the image when it thins
+                            out (ctl_live_params.reacquire; it holds 4-8 points, the tip's more) (1) */
 } ctl_pose_params;
 
 ctl_pose_params ctl_pose_params_default(void);
