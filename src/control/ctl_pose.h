@@ -4,13 +4,17 @@
  *     S = (u_tip, v_tip, depth_tip, u_2, v_2, depth_2)
  * and servoed by one batched Broyden Jacobian (6 x d, src/servo), so that a
  * goal fixes where the tip is and which way the tool points: with 5 joints,
- * the tip's position and a 2-D direction (the distance between the two
- * points is fixed by the body, so reachable goals lie on a 5-D set).
+ * the tip's position and a 2-D direction. The second point is not asked to
+ * be at its goal, only along the goal direction: each step the measured
+ * pair is stretched to the goal pair's length (ctl_pose_fit), so a measured
+ * tip off the true one along the tool does not leave a residual no action
+ * removes.
  *
  * The second point (ctl_pose_select) is chosen from self-recognition's
  * coarse particles, no model and no calibration:
  *  - highly responsive: its score at least min_score_rel of the best coarse
- *    score;
+ *    score (when no particle passes all the tests, the threshold is lowered
+ *    in steps of 0.05 down to min_score_floor);
  *  - on the end part: it turned about the tip with the end part during the
  *    exploration (ctl_pose_bend below, at most max_bend_scales motion
  *    scales): a point of another link turns otherwise when the joints
