@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Tables and plots for `mavric eval`: reads DIR/jobs.tsv and DIR/json/<i>.json
 (one result line per run, as the commands print with --json) and writes
-DIR/tables.md and DIR/{reach,ablation,explore_len,pr}.png.
+DIR/tables.md and DIR/{reach,ablation,explore_len,pr}.png; the tables of
+control of any point come from tools/point_tables.py.
 
 usage: tools/plot-eval.py DIR"""
 import csv
@@ -15,6 +16,9 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import point_tables  # noqa: E402
 
 
 def load(d):
@@ -176,6 +180,30 @@ def pr(rows, out):
     out.append("\n![precision-recall](pr.png)\n")
 
 
+def any_point(rows, out):
+    pts = [r for r in rows if r["experiment"] == "point"]
+    changes = [r["res"] for r in rows if r["experiment"] == "tool_change" and r["res"]]
+    if not pts and not changes:
+        return
+    out.append("## Control of any point (README \"Control of any point\")\n")
+    out.append("Reaching with the control points of the last two discovered links, and the tool's tip and direction "
+               "(`--pose`) against the tip alone (`--position-only`) on the same goals: median error over every goal "
+               "of every seed, median direction error, ETR.\n")
+    out += point_tables.POINT_HEADER
+    keys = []
+    for r in pts:
+        if (r["x"], r["label"]) not in keys:
+            keys.append((r["x"], r["label"]))
+    for scene, point in keys:
+        res = [r["res"] for r in pts if r["x"] == scene and r["label"] == point and r["res"]]
+        out.append(point_tables.point_row(scene, point, res))
+    if changes:
+        out.append("\nA tool change, marker to pencil after 170 actions (`scenarios/tool-change.ini`, "
+                   "`--between sequence --detect-tool-change`):\n")
+        out += point_tables.CHANGE_HEADER + point_tables.change_lines(changes)
+    out.append("")
+
+
 if __name__ == "__main__":
     if len(sys.argv) != 2:
         sys.exit(__doc__)
@@ -183,7 +211,7 @@ if __name__ == "__main__":
     rows = load(D)
     done = sum(r["res"] is not None for r in rows)
     out = [f"# MAVRIC-C evaluation ({done} of {len(rows)} runs gave a result)\n"]
-    for f in (reach_table, recog_table, ablation, explore_len, pr):
+    for f in (reach_table, recog_table, ablation, explore_len, pr, any_point):
         f(rows, out)
     with open(os.path.join(D, "tables.md"), "w") as f:
         f.write("\n".join(out) + "\n")

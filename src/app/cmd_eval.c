@@ -3,7 +3,8 @@
  * tool), self-recognition across the shipped scenarios (MAVRIC and
  * Max-motion), the ablations (1 vs 2 stages, noise variance, K), error
  * against exploration length, and the control-point precision-recall curve
- * with and without outlier removal. Every run is this binary's own `reach`
+ * with and without outlier removal, and control of any point (link control
+ * points, tip and direction, a tool change). Every run is this binary's own `reach`
  * or `recognize` command (so the numbers are those the commands print),
  * run in parallel; tools/plot-eval.py turns their JSON into Markdown tables
  * and PNG plots. */
@@ -55,12 +56,12 @@ static const char *TOOLS[] = {"no-tool", "wrench", "pliers", "pencil", "marker"}
 static const char *SCENARIOS[] = {"default", "no-tool", "pencil", "marker", "wrench", "pliers",
                                   "amputated", "handheld", "distractor"};
 
-static void plan(int quick, int seeds)
+static void plan(int quick, int first, int seeds)
 {
     const int ntools = 5, nsc = 9;
     const char *rsteps = quick ? " --steps 30" : "";
     char x[32];
-    for (int s = 1; s <= seeds; s++) {
+    for (int s = first; s < first + seeds; s++) {
         for (int t = 0; t < ntools; t++) {
             add_job("reach", "mavric", TOOLS[t], "reach --scenario scenarios/%s.ini --method mavric --seed %d --json --quiet --no-log%s",
                     TOOLS[t], s, quick ? " --goals 3 --explore-steps 50" : "");
@@ -96,6 +97,23 @@ static void plan(int quick, int seeds)
                         TOOLS[t], STEPS[k], s);
             }
         }
+        /* Control of any point (README "Control of any point"): the last
+         * two links' control points, tip and direction against the tip
+         * alone, and a tool change in the middle of a reach (quick: one
+         * link and one pose run of 3 goals, no tool change). */
+        static const char *POINT_TOOLS[] = {"no-tool", "pencil", "marker"};
+        for (int t = quick ? 2 : 0; t < 3; t++)
+            for (int l = 1; l <= (quick ? 1 : 2); l++) {
+                snprintf(x, sizeof x, "link:-%d", l);
+                add_job("point", x, POINT_TOOLS[t], "reach --scenario scenarios/%s.ini --point link:-%d --seed %d --json --quiet --no-log%s",
+                        POINT_TOOLS[t], l, s, quick ? " --goals 3 --explore-steps 50" : "");
+            }
+        for (int t = 1; t < (quick ? 2 : 3); t++)
+            for (int o = 0; o < (quick ? 1 : 2); o++)
+                add_job("point", o ? "position-only" : "pose", POINT_TOOLS[t], "reach --scenario scenarios/%s.ini --pose%s --seed %d --json --quiet --no-log%s",
+                        POINT_TOOLS[t], o ? " --position-only" : "", s, quick ? " --goals 3" : "");
+        if (!quick)
+            add_job("tool_change", "marker to pencil", "tool-change", "reach --scenario scenarios/tool-change.ini --between sequence --detect-tool-change --seed %d --json --quiet --no-log", s);
         /* Precision-recall of the control points: the threshold delta swept,
          * with the variance outlier test (default) and without (0 px^2). */
         static const double DELTA[] = {0.05, 0.1, 0.25, 0.5, 0.7, 1.0, 1.5, 2.0};
@@ -189,13 +207,14 @@ int eval_run_all(const char *self, const char *dir, int jobs)
 
 static int cmd_eval(int argc, char **argv)
 {
-    int quick = 0, seeds = 0, jobs = 0, random = 0, robustness = 0, tip = -1;
+    int quick = 0, seeds = 0, first = 1, jobs = 0, random = 0, robustness = 0, tip = -1;
     uint64_t seed = 1;
     const char *out = NULL, *task = "recognize", *cell = NULL;
     const arg_spec specs[] = {
         {"--quick", ARG_FLAG, &quick, 0, "one seed, short explorations, 3 goals: under 2 minutes", 0, 0, 0},
         {"--out", ARG_STRING, &out, "DIR", "where results, tables.md and the plots go (default runs/eval)", 0, 0, 0},
         {"--seeds", ARG_INT, &seeds, "N", "seeds 1..N (default 10; --quick: 1)", 1, 100, 0},
+        {"--first-seed", ARG_INT, &first, "F", "the tables' seeds start at F instead: F..F+N-1 (11 with the default 10 gives the README's reporting seeds; 1-10 are the tuning seeds)", 1, 1000000, 0},
         {"--jobs", ARG_INT, &jobs, "J", "runs in parallel (default: the processors online)", 1, 256, 0},
         {"--random", ARG_INT, &random, "N", "instead: N scenes drawn from the documented random distribution (scenarios/README.md), one CSV row each and a summary JSON line", 1, 10000, 0},
         {"--seed", ARG_U64, &seed, "S", "with --random: the first scene's seed (default 1; tuning 1-100, reporting 1001-1200)", 0, 0, 0},
@@ -212,8 +231,10 @@ static int cmd_eval(int argc, char **argv)
         "self-recognition table on every shipped scenario (MAVRIC and Max-motion), the ablations\n"
         "(1 vs 2 stages; noise variance 0, 0.4, 0.8, 1.6, 3.2; K 1, 5, 15), error against\n"
         "exploration length (10, 20, 30, 50, 100 steps) and the control-point precision-recall\n"
-        "curve with and without outlier removal. Writes DIR/jobs.tsv, DIR/json/*.json (one per\n"
-        "run), and, through tools/plot-eval.py, DIR/tables.md and DIR/*.png.\n"
+        "curve with and without outlier removal, and control of any point (the last two links'\n"
+        "control points; tip and direction against the tip alone; a tool change mid-reach).\n"
+        "Writes DIR/jobs.tsv, DIR/json/*.json (one per run), and, through tools/plot-eval.py,\n"
+        "DIR/tables.md and DIR/*.png.\n"
         "With --random N: N scenes drawn from seeds S..S+N-1 (camera anywhere on a shell around\n"
         "the arm, five image sizes, every tool and amputation, light, noise, shake, distractor,\n"
         "clutter and exploration length; draws whose end-effector is out of view or hidden at\n"
@@ -233,6 +254,10 @@ static int cmd_eval(int argc, char **argv)
     }
     if (random && robustness) {
         fprintf(stderr, "mavric: eval: --random and --robustness are two different plans: give one\n");
+        return 2;
+    }
+    if (first != 1 && (random || robustness)) {
+        fprintf(stderr, "mavric: eval: --first-seed is for the tables' plan (--random takes --seed; --robustness its own seeds)\n");
         return 2;
     }
     if ((tip >= 0 || cell) && !random) {
@@ -267,7 +292,7 @@ static int cmd_eval(int argc, char **argv)
         return eval_random_cmd(self, out, random, seed, task, tip < 0 ? 1 : tip, cell ? cell : "ideal", jobs);
     if (robustness)
         return eval_robust_cmd(self, out, quick, seeds, jobs);
-    plan(quick, seeds);
+    plan(quick, first, seeds);
     if (eval_write_jobs(out))
         return 1;
     FILE *f;

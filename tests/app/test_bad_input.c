@@ -299,6 +299,8 @@ static void test_that_bad_flags_are_refused_naming_the_flag(void **state)
         {"render --scenario scenarios/default.ini --steps 99999999999", "--steps"},
         {"eval --seeds 0", "--seeds"},
         {"eval --jobs -1", "--jobs"},
+        {"eval --first-seed 0", "--first-seed"},
+        {"eval --random 3 --first-seed 11", "--first-seed"},
         {"track --frames @/run --corners 0", "--corners"},
         {"track --frames @/run --corners 5 --win 4", "--win"},
         {"track --frames @/run --corners 5 --levels 99", "--levels"},
