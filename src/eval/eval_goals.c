@@ -38,3 +38,8 @@ int eval_goal_in_image(int width, int height, const double cam[3], double margin
     return cam[0] >= margin_px && cam[1] >= margin_px && cam[0] <= width - 1 - margin_px &&
            cam[1] <= height - 1 - margin_px && cam[2] > 0;
 }
+
+double eval_dist_cm(const double a[3], const double b[3])
+{
+    return 100.0 * sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2]));
+}

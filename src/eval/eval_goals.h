@@ -29,4 +29,8 @@ void eval_goal_make(const eval_world *w, const sim_point *ee, int k, double radi
  * spare, with a depth. */
 int eval_goal_in_image(int width, int height, const double cam[3], double margin_px);
 
+/* The distance between two 3-D points given in metres, in centimetres: how
+ * every reaching evaluation states its errors. */
+double eval_dist_cm(const double a[3], const double b[3]);
+
 #endif

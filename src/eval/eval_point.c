@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "common/mv_clock.h"
+#include "eval/eval_goals.h"
 #include "common/mv_rng.h"
 #include "eval/eval_reach.h"
 #include "eval/eval_recog.h"
@@ -35,11 +36,6 @@ void eval_point_true(const eval_world *w, const sim_anchor *a, int n, double wor
         cam[1] += p.v / n;
         cam[2] += 1e3 * p.depth_m / n;
     }
-}
-
-static double dist_cm(const double *a, const double *b)
-{
-    return 100.0 * sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2]));
 }
 
 /* The surface a particle at (u, v) follows: a corner lies on a silhouette,
@@ -146,13 +142,13 @@ mv_status eval_point(ctl_task *t, ctl_cell *cell, eval_world *w, const eval_poin
                 dq[j] = mv_rng_range(&rng, -o->joint_rad, o->joint_rad);
             if ((s = drive_to(w, a, na, dq, cell->dof, g->world, g->cam)) != MV_OK)
                 return s;
-            ok = dist_cm(g->world, start_world) >= 100.0 * o->min_dist_m &&
+            ok = eval_dist_cm(g->world, start_world) >= 100.0 * o->min_dist_m &&
                  eval_goal_in_image(cell->width, cell->height, g->cam, 0.0);
         }
         if (!ok)
             return MV_FAIL(MV_ERR_STATE, "goal %d: no pose in %d draws moved the point %.0f cm in view", k,
                            EVAL_POINT_DRAWS, 100.0 * o->min_dist_m);
-        r->goal_dist_cm[k] = dist_cm(g->world, start_world);
+        r->goal_dist_cm[k] = eval_dist_cm(g->world, start_world);
     }
 
     for (int k = 0; k < r->n; k++) {
@@ -168,7 +164,7 @@ mv_status eval_point(ctl_task *t, ctl_cell *cell, eval_world *w, const eval_poin
             return MV_ERR_DEVICE;
         double now_world[3], now_cam[3];
         eval_point_true(w, a, na, now_world, now_cam);
-        r->error_cm[k] = dist_cm(now_world, r->goal[k].world);
+        r->error_cm[k] = eval_dist_cm(now_world, r->goal[k].world);
         if (t->p.progress)
             fprintf(stderr, "reach: point goal %d/%d (%.1f cm away): %s after %d steps, error %.2f cm\n", k + 1, r->n,
                     r->goal_dist_cm[k], ctl_end_str(r->res[k].end), r->res[k].steps, r->error_cm[k]);

@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "common/mv_clock.h"
+#include "eval/eval_goals.h"
 #include "common/mv_rng.h"
 #include "eval/eval_point.h"
 #include "eval/eval_reach.h"
@@ -54,11 +55,6 @@ static mv_status pose_now(const eval_world *w, const sim_anchor *a, int n, true_
     for (int k = 0; k < 3; k++)
         p->dir[k] = p->tip_world[k] - p->sec_world[k];
     return MV_OK;
-}
-
-static double dist_cm(const double *a, const double *b)
-{
-    return 100.0 * sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2]));
 }
 
 static mv_status drive_to(eval_world *w, const sim_anchor *a, int n, const double *dq, int dof, true_pose *p)
@@ -118,7 +114,7 @@ mv_status eval_pose(ctl_task *t, ctl_cell *cell, eval_world *w, const eval_pose_
     true_pose start;
     if ((s = pose_now(w, a, na, &start)) != MV_OK)
         goto out;
-    r->lever_cm = dist_cm(start.tip_world, start.sec_world);
+    r->lever_cm = eval_dist_cm(start.tip_world, start.sec_world);
 
     /* The goals, each a pose the arm reached. */
     true_pose goal[EVAL_MAX_GOALS];
@@ -133,7 +129,7 @@ mv_status eval_pose(ctl_task *t, ctl_cell *cell, eval_world *w, const eval_pose_
                 dq[j] = mv_rng_range(&rng, -o->joint_rad, o->joint_rad);
             if ((s = drive_to(w, a, na, dq, cell->dof, &goal[k])) != MV_OK)
                 goto out;
-            ok = dist_cm(goal[k].tip_world, start.tip_world) >= 100.0 * o->min_dist_m &&
+            ok = eval_dist_cm(goal[k].tip_world, start.tip_world) >= 100.0 * o->min_dist_m &&
                  eval_pose_angle_deg(goal[k].dir, start.dir) >= o->min_turn_deg &&
                  eval_goal_in_image(cell->width, cell->height, goal[k].tip_cam, 0.0) &&
                  eval_goal_in_image(cell->width, cell->height, goal[k].sec_cam, 0.0);
@@ -145,7 +141,7 @@ mv_status eval_pose(ctl_task *t, ctl_cell *cell, eval_world *w, const eval_pose_
         }
         memcpy(r->goal_tip_cam[k], goal[k].tip_cam, sizeof goal[k].tip_cam);
         memcpy(r->goal_second_cam[k], goal[k].sec_cam, sizeof goal[k].sec_cam);
-        r->goal_dist_cm[k] = dist_cm(goal[k].tip_world, start.tip_world);
+        r->goal_dist_cm[k] = eval_dist_cm(goal[k].tip_world, start.tip_world);
         r->goal_turn_deg[k] = eval_pose_angle_deg(goal[k].dir, start.dir);
     }
 
@@ -175,7 +171,7 @@ mv_status eval_pose(ctl_task *t, ctl_cell *cell, eval_world *w, const eval_pose_
         true_pose now;
         if ((s = pose_now(w, a, na, &now)) != MV_OK)
             goto out;
-        r->error_cm[k] = dist_cm(now.tip_world, goal[k].tip_world);
+        r->error_cm[k] = eval_dist_cm(now.tip_world, goal[k].tip_world);
         r->dir_error_deg[k] = eval_pose_angle_deg(now.dir, goal[k].dir);
         if (t->p.progress)
             fprintf(stderr, "reach: pose goal %d/%d (%.1f cm, %.1f deg away): %s after %d steps, tip %.2f cm, "

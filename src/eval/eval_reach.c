@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "common/mv_clock.h"
+#include "eval/eval_goals.h"
 #include "common/mv_median.h"
 
 double eval_median(const double *x, int n)
@@ -16,11 +17,6 @@ double eval_median(const double *x, int n)
         if (isfinite(x[i]))
             tmp[m++] = x[i];
     return m ? mv_median_sort(tmp, m) : NAN;
-}
-
-static double dist_cm(const double *a, const double *b)
-{
-    return 100.0 * sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2]));
 }
 
 /* MV_REACH_TRACE set (read once per run): one line per servo step on
@@ -117,7 +113,7 @@ mv_status eval_reach(ctl_task *t, ctl_cell *cell, eval_world *w, const eval_reac
             return s;
         sim_point here;
         if (o->between == CTL_BETWEEN_RETURN && w->sim && eval_world_ee(w, &here) == MV_OK)
-            r->start_error_cm[k] = dist_cm(here.world, ee0.world);
+            r->start_error_cm[k] = eval_dist_cm(here.world, ee0.world);
         eval_goal *g = &r->goal[k];
         if (o->has_goal) {
             memset(g, 0, sizeof *g);
@@ -145,7 +141,7 @@ mv_status eval_reach(ctl_task *t, ctl_cell *cell, eval_world *w, const eval_reac
         sim_point ee;
         r->s_off_px[k] = r->s_off_depth_mm[k] = NAN;
         if (w->sim && !o->has_goal && eval_world_ee(w, &ee) == MV_OK) {
-            r->error_cm[k] = dist_cm(ee.world, g->world);
+            r->error_cm[k] = eval_dist_cm(ee.world, g->world);
             if (r->res[k].end != CTL_END_LOST) {
                 r->s_off_px[k] = hypot(r->res[k].S[0] - ee.u, r->res[k].S[1] - ee.v);
                 r->s_off_depth_mm[k] = r->res[k].S[2] - 1e3 * ee.depth_m;
