@@ -15,54 +15,14 @@
 
 #include "common/mv_rng.h"
 #include "control/ctl_pose.h"
+#include "pose_arm.h"
 
 enum { M = 6, D = 5 };
 
-/* Pinhole camera 1 m away, f = 1500 px (the end part's 0.10 m lever some
- * 150 px long, as the shipped scenes' second point), centre (320, 240):
- * (u, v, depth mm). */
-static void project(const double p[3], double *S)
-{
-    const double depth = 1.0 + p[1];
-    S[0] = 320 + 1500 * p[0] / depth;
-    S[1] = 240 - 1500 * (p[2] - 0.1) / depth;
-    S[2] = 1000 * depth;
-}
-
-/* Base yaw, three pitch joints (0.30, 0.25 m, an end part of 0.15 m), a
- * roll about the end part carrying a point 0.10 m back and 0.02 m off its
- * axis. S: the tip measured `bias` m back along the end part, then the
- * second point; dir: the true direction second -> tip. */
-static void features(const double *q, double bias, double *S, double dir[3])
-{
-    const double L[2] = {0.30, 0.25}, E = 0.15, back = 0.10, off = 0.02;
-    double r = 0, z = 0, th = 0;
-    for (int i = 0; i < 2; i++) {
-        th += q[i + 1];
-        r += L[i] * cos(th);
-        z += L[i] * sin(th);
-    }
-    th += q[3];
-    const double c0 = cos(q[0]), s0 = sin(q[0]);
-    const double ax[3] = {cos(th) * c0, cos(th) * s0, sin(th)};
-    const double n1[3] = {-sin(th) * c0, -sin(th) * s0, cos(th)}, n2[3] = {-s0, c0, 0};
-    double tip[3], seen[3], sec[3];
-    for (int k = 0; k < 3; k++) {
-        tip[k] = r * (k == 0 ? c0 : k == 1 ? s0 : 0) + (k == 2 ? z : 0) + E * ax[k];
-        seen[k] = tip[k] - bias * ax[k];
-        sec[k] = tip[k] - back * ax[k] + off * (cos(q[4]) * n1[k] + sin(q[4]) * n2[k]);
-        if (dir)
-            dir[k] = tip[k] - sec[k];
-    }
-    project(seen, S);
-    project(sec, S + 3);
-}
-
-static double angle_deg(const double a[3], const double b[3])
-{
-    const double cx = a[1] * b[2] - a[2] * b[1], cy = a[2] * b[0] - a[0] * b[2], cz = a[0] * b[1] - a[1] * b[0];
-    return atan2(sqrt(cx * cx + cy * cy + cz * cz), a[0] * b[0] + a[1] * b[1] + a[2] * b[2]) * 180 / M_PI;
-}
+/* The synthetic arm (tests/support/pose_arm.h) seen with f = 1500 px: the
+ * end part's 0.10 m lever some 150 px long, as the shipped scenes' second
+ * point. */
+static void features(const double *q, double bias, double *S, double dir[3]) { tu_pose_arm(q, 1500, bias, S, dir); }
 
 /* The pose servo's core as ctl_pose_create sets it up: the paper's 150
  * steps, 5 px per point in the rms, bounded joint steps. */
@@ -154,7 +114,7 @@ static void test_that_a_biased_tip_reaches_tip_and_direction_with_the_fit_only(v
         double Sn[M];
         features(q, bias, Sn, dn);
         const double tip = hypot(Sn[0] - G[0], Sn[1] - G[1]);
-        const double turned = angle_deg(d0, dg), left = angle_deg(dn, dg);
+        const double turned = tu_angle_deg(d0, dg), left = tu_angle_deg(dn, dg);
         print_message("goal %d: measured tip %.2f px from the goal, the tool turned %.1f deg, %.2f deg left\n", g,
                       tip, turned, left);
         assert_true(tip <= ctl_pose_params_default().tol_px + 1);

@@ -11,54 +11,13 @@
 
 #include "common/mv_rng.h"
 #include "servo/servo.h"
+#include "pose_arm.h"
 
 enum { M = 6, D = 5 };
 
-/* A 5-joint arm: base yaw, three pitch joints (0.30, 0.25 m, then an end
- * part of 0.15 m), and a roll about the end part's axis that carries an
- * offset point; 1 m in front of a pinhole camera (f = 500 px, centre
- * (320, 240)). Features: the tip (u, v, depth mm) and a second point 0.10 m
- * back along the end part and 0.02 m off its axis (so the roll moves it). */
-static void project(const double p[3], double *S)
-{
-    const double depth = 1.0 + p[1];
-    S[0] = 320 + 500 * p[0] / depth;
-    S[1] = 240 - 500 * (p[2] - 0.1) / depth;
-    S[2] = 1000 * depth;
-}
-
-static void pose_features(const double *q, double *S, double dir[3])
-{
-    const double L[2] = {0.30, 0.25}, E = 0.15, back = 0.10, off = 0.02;
-    double r = 0, z = 0, th = 0;
-    for (int i = 0; i < 2; i++) {
-        th += q[i + 1];
-        r += L[i] * cos(th);
-        z += L[i] * sin(th);
-    }
-    th += q[3];
-    const double c0 = cos(q[0]), s0 = sin(q[0]);
-    /* the end part's axis, and a unit normal in the arm's plane, rolled by q[4] about the axis */
-    const double ax[3] = {cos(th) * c0, cos(th) * s0, sin(th)};
-    const double n1[3] = {-sin(th) * c0, -sin(th) * s0, cos(th)}, n2[3] = {-s0, c0, 0};
-    const double w[3] = {r * c0, r * s0, z}; /* the wrist */
-    double tip[3], sec[3];
-    for (int k = 0; k < 3; k++) {
-        tip[k] = w[k] + E * ax[k];
-        sec[k] = tip[k] - back * ax[k] + off * (cos(q[4]) * n1[k] + sin(q[4]) * n2[k]);
-    }
-    project(tip, S);
-    project(sec, S + 3);
-    if (dir)
-        for (int k = 0; k < 3; k++)
-            dir[k] = tip[k] - sec[k];
-}
-
-static double angle_deg(const double a[3], const double b[3])
-{
-    const double cx = a[1] * b[2] - a[2] * b[1], cy = a[2] * b[0] - a[0] * b[2], cz = a[0] * b[1] - a[1] * b[0];
-    return atan2(sqrt(cx * cx + cy * cy + cz * cz), a[0] * b[0] + a[1] * b[1] + a[2] * b[2]) * 180 / M_PI;
-}
+/* The synthetic arm (tests/support/pose_arm.h), seen with f = 500 px, its
+ * tip measured where it is. */
+static void pose_features(const double *q, double *S, double dir[3]) { tu_pose_arm(q, 500, 0.0, S, dir); }
 
 static servo_params pose_params(void)
 {
@@ -150,7 +109,7 @@ static void test_that_the_6d_servo_reaches_poses_tip_and_direction(void **state)
             tip2 += (Sn[i] - G[i]) * (Sn[i] - G[i]);
         assert_true(sqrt(tip2) < sp.tol_px + 2);
         /* the direction: within 5 deg of the goal's (the acceptance bound), closer than it started */
-        const double turned = angle_deg(d0, dg), left = angle_deg(dn, dg);
+        const double turned = tu_angle_deg(d0, dg), left = tu_angle_deg(dn, dg);
         print_message("goal %d: %d steps, the tool turned %.1f deg, %.2f deg left\n", g, calls, turned, left);
         assert_true(left < 5.0);
         assert_true(left < turned);
