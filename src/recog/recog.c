@@ -615,6 +615,38 @@ static double depth_noise_mm(const recog *r, int frames)
     return n ? sqrt(s2 / n / 2.0) : 0;
 }
 
+/* The gap the walk steps over (tip_params.gap_px): a camera that loses
+ * readings on a dark or shiny surface (the real look's black brackets)
+ * leaves a fraction q of the pixels around the top-K particles without
+ * depth, and a 4-neighbour walk does not cross them (a square lattice
+ * with half its sites missing has no path across it). With holes
+ * independent, a run of g or more of them has probability q^g: the gap is
+ * the smallest g making that 5% or less, 0 when the particles' 9 x 9
+ * neighbourhoods at frame t have every reading (the ideal camera). */
+static int hole_gap_px(const recog *r, const recog_result *res, int t)
+{
+    mv_image_u16 d = frame_store_depth(&r->frames, t);
+    if (!d.data)
+        return 0;
+    long n = 0, holes = 0;
+    for (int i = 0; i < res->top_n; i++) {
+        const int x0 = (int)lround(t == 0 ? res->top[i].u0_px : res->top[i].u_px),
+                  y0 = (int)lround(t == 0 ? res->top[i].v0_px : res->top[i].v_px);
+        for (int y = y0 - 4; y <= y0 + 4; y++)
+            for (int x = x0 - 4; x <= x0 + 4; x++)
+                if (x >= 0 && y >= 0 && x < d.width && y < d.height) {
+                    n++;
+                    holes += d.data[(size_t)y * d.stride + x] == 0;
+                }
+    }
+    if (n == 0 || holes == 0)
+        return 0;
+    double q = (double)holes / n;
+    q = q < 0.9 ? q : 0.9;
+    const int g = (int)ceil(log(0.05) / log(q));
+    return g < 1 ? 1 : g > 8 ? 8 : g;
+}
+
 /* The walk's parameters for this scene: its pixel lengths (radius, the
  * smallest radius, the band) scaled by the exploration's motion scale
  * against the cell they were set in, its depth tolerances (step, seed
@@ -642,6 +674,7 @@ static void set_walk(recog *r, recog_result *out, int frames)
         w.step_mm *= k;
         w.seed_tol_mm *= k;
     }
+    w.gap_px = hole_gap_px(r, out, frames - 1);
     r->walk = w;
 }
 
@@ -732,6 +765,35 @@ static mv_status coarse_with_lag(recog *r, int nc, int steps, int *n_coarse, int
 done:
     *lag_out = best;
     return s;
+}
+
+/* Half the side of a fine grid, px: how far the fine stage looks around a
+ * candidate. */
+static double grid_reach_px(const recog *r) { return (r->p.grid_side / 2) * r->p.grid_spacing_px; }
+
+/* Whether fewer than 3 fine survivors come from the grid of the best coarse
+ * particle (the first candidate: its grid is all its own). */
+static int best_grid_lost(const recog *r, const recog_particle *fine, int n_fine, const recog_particle *coarse)
+{
+    int own = 0;
+    for (int i = 0; i < n_fine && own < 3; i++)
+        own += r->fine_parent[fine[i].track] == coarse[0].track;
+    return own < 3;
+}
+
+/* The best coarse particle and the responsive ones (at least rel times its
+ * score) within reach_px of it at frame 0, in score order, at most k, into
+ * top[]; returns the count (at least 1). */
+static int near_best(const recog_particle *coarse, int n, int k, double rel, double reach_px, recog_particle *top)
+{
+    int m = 0;
+    for (int i = 0; i < n && m < k; i++) {
+        if (i > 0 && rel > 0 && !(coarse[i].score >= rel * coarse[0].score))
+            break;
+        if (hypot(coarse[i].u0_px - coarse[0].u0_px, coarse[i].v0_px - coarse[0].v0_px) <= reach_px)
+            top[m++] = coarse[i];
+    }
+    return m;
 }
 
 mv_status recog_run(recog *r, recog_result *out)
@@ -831,11 +893,21 @@ mv_status recog_run(recog *r, recog_result *out)
     }
     if (n_resp >= 1 && n_resp < n_last)
         n_last = n_resp;
-
     /* MRCP: the mean of the top K (paper, "Handling tracking failures"). */
-    out->top_n = n_last < r->p.top_k ? n_last : r->p.top_k;
-    memcpy(out->top, last, (size_t)out->top_n * sizeof *out->top);
-    out->top_n = trim_top(out->top, out->top_n, r->p.mrcp_trim, &out->top_trimmed);
+    if (r->p.method == RECOG_MAVRIC && last == r->fine && best_grid_lost(r, r->fine, out->particles_fine, r->coarse)) {
+        /* The most responsive coarse particle's own grid was lost: on a
+         * dark, nearly featureless end link (the real look's black
+         * brackets) no 2 px grid point there lasts the exploration, and
+         * the fine survivors are the other candidates', farther back on
+         * the arm. The top K are then that particle and the responsive
+         * coarse ones within its grid. */
+        out->top_n = near_best(r->coarse, n_coarse, r->p.top_k, rel, grid_reach_px(r), out->top);
+        out->top_stage = 1;
+    } else {
+        out->top_n = n_last < r->p.top_k ? n_last : r->p.top_k;
+        memcpy(out->top, last, (size_t)out->top_n * sizeof *out->top);
+        out->top_n = trim_top(out->top, out->top_n, r->p.mrcp_trim, &out->top_trimmed);
+    }
     mrcp_of(out->top, out->top_n, out->mean0, out->mean, r->p.mrcp_axis);
     memcpy(out->mrcp0, out->mean0, sizeof out->mrcp0);
     memcpy(out->mrcp, out->mean, sizeof out->mrcp);
