@@ -615,38 +615,6 @@ static double depth_noise_mm(const recog *r, int frames)
     return n ? sqrt(s2 / n / 2.0) : 0;
 }
 
-/* The gap the walk steps over (tip_params.gap_px): a camera that loses
- * readings on a dark or shiny surface (the real look's black brackets)
- * leaves a fraction q of the pixels around the top-K particles without
- * depth, and a 4-neighbour walk does not cross them (a square lattice
- * with half its sites missing has no path across it). With holes
- * independent, a run of g or more of them has probability q^g: the gap is
- * the smallest g making that 5% or less, 0 when the particles' 9 x 9
- * neighbourhoods at frame t have every reading (the ideal camera). */
-static int hole_gap_px(const recog *r, const recog_result *res, int t)
-{
-    mv_image_u16 d = frame_store_depth(&r->frames, t);
-    if (!d.data)
-        return 0;
-    long n = 0, holes = 0;
-    for (int i = 0; i < res->top_n; i++) {
-        const int x0 = (int)lround(t == 0 ? res->top[i].u0_px : res->top[i].u_px),
-                  y0 = (int)lround(t == 0 ? res->top[i].v0_px : res->top[i].v_px);
-        for (int y = y0 - 4; y <= y0 + 4; y++)
-            for (int x = x0 - 4; x <= x0 + 4; x++)
-                if (x >= 0 && y >= 0 && x < d.width && y < d.height) {
-                    n++;
-                    holes += d.data[(size_t)y * d.stride + x] == 0;
-                }
-    }
-    if (n == 0 || holes == 0)
-        return 0;
-    double q = (double)holes / n;
-    q = q < 0.9 ? q : 0.9;
-    const int g = (int)ceil(log(0.05) / log(q));
-    return g < 1 ? 1 : g > 8 ? 8 : g;
-}
-
 /* The walk's parameters for this scene: its pixel lengths (radius, the
  * smallest radius, the band) scaled by the exploration's motion scale
  * against the cell they were set in, its depth tolerances (step, seed
@@ -674,7 +642,6 @@ static void set_walk(recog *r, recog_result *out, int frames)
         w.step_mm *= k;
         w.seed_tol_mm *= k;
     }
-    w.gap_px = hole_gap_px(r, out, frames - 1);
     r->walk = w;
 }
 
