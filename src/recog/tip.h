@@ -54,7 +54,8 @@ typedef struct {
                            axis, to the first pixel with one within this many pixels, which joins
                            by the step rule (a dark surface whose readings are lost one pixel in
                            two does not connect through 4-neighbours); 0: holes end the surface
-                           (0; the recogniser sets it from the holes it measures) */
+                           (0, and the recogniser keeps 0: on the real cell it cost the amputated
+                           arm more than it gave, README "Results in the real cell") */
 } tip_params;
 
 tip_params tip_params_default(void);
