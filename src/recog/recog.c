@@ -734,6 +734,35 @@ done:
     return s;
 }
 
+/* Half the side of a fine grid, px: how far the fine stage looks around a
+ * candidate. */
+static double grid_reach_px(const recog *r) { return (r->p.grid_side / 2) * r->p.grid_spacing_px; }
+
+/* Whether fewer than 3 fine survivors come from the grid of the best coarse
+ * particle (the first candidate: its grid is all its own). */
+static int best_grid_lost(const recog *r, const recog_particle *fine, int n_fine, const recog_particle *coarse)
+{
+    int own = 0;
+    for (int i = 0; i < n_fine && own < 3; i++)
+        own += r->fine_parent[fine[i].track] == coarse[0].track;
+    return own < 3;
+}
+
+/* The best coarse particle and the responsive ones (at least rel times its
+ * score) within reach_px of it at frame 0, in score order, at most k, into
+ * top[]; returns the count (at least 1). */
+static int near_best(const recog_particle *coarse, int n, int k, double rel, double reach_px, recog_particle *top)
+{
+    int m = 0;
+    for (int i = 0; i < n && m < k; i++) {
+        if (i > 0 && rel > 0 && !(coarse[i].score >= rel * coarse[0].score))
+            break;
+        if (hypot(coarse[i].u0_px - coarse[0].u0_px, coarse[i].v0_px - coarse[0].v0_px) <= reach_px)
+            top[m++] = coarse[i];
+    }
+    return m;
+}
+
 mv_status recog_run(recog *r, recog_result *out)
 {
     if (!r || !out)
@@ -831,11 +860,21 @@ mv_status recog_run(recog *r, recog_result *out)
     }
     if (n_resp >= 1 && n_resp < n_last)
         n_last = n_resp;
-
     /* MRCP: the mean of the top K (paper, "Handling tracking failures"). */
-    out->top_n = n_last < r->p.top_k ? n_last : r->p.top_k;
-    memcpy(out->top, last, (size_t)out->top_n * sizeof *out->top);
-    out->top_n = trim_top(out->top, out->top_n, r->p.mrcp_trim, &out->top_trimmed);
+    if (r->p.method == RECOG_MAVRIC && last == r->fine && best_grid_lost(r, r->fine, out->particles_fine, r->coarse)) {
+        /* The most responsive coarse particle's own grid was lost: on a
+         * dark, nearly featureless end link (the real look's black
+         * brackets) no 2 px grid point there lasts the exploration, and
+         * the fine survivors are the other candidates', farther back on
+         * the arm. The top K are then that particle and the responsive
+         * coarse ones within its grid. */
+        out->top_n = near_best(r->coarse, n_coarse, r->p.top_k, rel, grid_reach_px(r), out->top);
+        out->top_stage = 1;
+    } else {
+        out->top_n = n_last < r->p.top_k ? n_last : r->p.top_k;
+        memcpy(out->top, last, (size_t)out->top_n * sizeof *out->top);
+        out->top_n = trim_top(out->top, out->top_n, r->p.mrcp_trim, &out->top_trimmed);
+    }
     mrcp_of(out->top, out->top_n, out->mean0, out->mean, r->p.mrcp_axis);
     memcpy(out->mrcp0, out->mean0, sizeof out->mrcp0);
     memcpy(out->mrcp, out->mean, sizeof out->mrcp);
