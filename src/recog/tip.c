@@ -12,7 +12,7 @@
 tip_params tip_params_default(void)
 {
     return (tip_params){.step_mm = 6.0, .radius_px = 160.0, .band_px = 8.0, .seed_tol_mm = 15.0, .leak_frac = 0.5, .min_radius_px = 40.0,
-                        .slope_steps = 0.0, .gap_px = 0};
+                        .slope_steps = 0.0};
 }
 
 mv_status tip_init(tip_finder *tf, const tip_params *p, int max_width, int max_height)
@@ -51,29 +51,6 @@ void tip_destroy(tip_finder *tf)
     memset(tf, 0, sizeof *tf);
 }
 
-/* The pixel a particle at (u, v) seeds from: its own, or with gap_px > 0
- * and no reading there, the nearest one with a reading within gap_px
- * (rings of growing Chebyshev radius, in row order within a ring). 0 when
- * there is none (*x, *y set to its own pixel). */
-static int seed_pixel(const mv_image_u16 *depth, int gap, double u, double v, int *x, int *y)
-{
-    const int x0 = (int)lround(u), y0 = (int)lround(v), w = depth->width, h = depth->height;
-    *x = x0;
-    *y = y0;
-    for (int r = 0; r <= gap; r++)
-        for (int Y = y0 - r; Y <= y0 + r; Y++)
-            for (int X = x0 - r; X <= x0 + r; X++) {
-                if ((abs(X - x0) != r && abs(Y - y0) != r) || X < 0 || Y < 0 || X >= w || Y >= h)
-                    continue;
-                if (depth->data[(size_t)Y * depth->stride + X] > 0) {
-                    *x = X;
-                    *y = Y;
-                    return 1;
-                }
-            }
-    return 0;
-}
-
 /* The region of the surface the seeds are on, within radius r of (cu, cv),
  * into tf->queue[0..*count); every taken pixel is marked in tf->seen.
  * Returns 0 when it grew past `limit` pixels (a leak: it stopped there). */
@@ -87,8 +64,7 @@ static int grow(tip_finder *tf, const tip_params *P, const mv_image_u16 *depth, 
 #define INSIDE(x, y) ((x) >= 0 && (y) >= 0 && (x) < w && (y) < h && ((x) - cu) * ((x) - cu) + ((y) - cv) * ((y) - cv) <= r2)
     int head = 0, tail = 0;
     for (int i = 0; i < n; i++) {
-        int x, y;
-        seed_pixel(depth, P->gap_px, u[i], v[i], &x, &y);
+        int x = (int)lround(u[i]), y = (int)lround(v[i]);
         if (!INSIDE(x, y) || DEPTH(x, y) == 0 || tf->seen[(size_t)y * w + x] ||
             abs((int)DEPTH(x, y) - dmed) > P->seed_tol_mm)
             continue;
@@ -104,24 +80,9 @@ static int grow(tip_finder *tf, const tip_params *P, const mv_image_u16 *depth, 
             const int X = x + NX[k], Y = y + NY[k];
             if (!INSIDE(X, Y) || tf->seen[(size_t)Y * w + X])
                 continue;
-            int D = DEPTH(X, Y);
-            if (D == 0) {
-                /* A hole: step over it along the same axis (gap_px). */
-                int j = 2, JX = X, JY = Y;
-                D = 0;
-                for (; j <= P->gap_px + 1 && D == 0; j++) {
-                    JX = x + j * NX[k];
-                    JY = y + j * NY[k];
-                    if (!INSIDE(JX, JY) || tf->seen[(size_t)JY * w + JX])
-                        break;
-                    D = DEPTH(JX, JY);
-                }
-                if (D == 0 || abs(D - d) > step)
-                    continue;
-                tf->seen[(size_t)JY * w + JX] = 1;
-                tf->queue[tail++] = JY * w + JX;
+            const int D = DEPTH(X, Y);
+            if (D == 0)
                 continue;
-            }
             if (abs(D - d) > step) {
                 /* A surface seen obliquely (a pencil end-on) changes depth
                  * by more than a step per pixel, but evenly: the pixel
@@ -172,8 +133,7 @@ static mv_status walk(tip_finder *tf, const tip_params *P, const mv_image_u16 *d
     uint16_t sd[TIP_MAX_SEEDS];
     int ns = 0;
     for (int i = 0; i < n && ns < TIP_MAX_SEEDS; i++) {
-        int x, y;
-        seed_pixel(depth, P->gap_px, u[i], v[i], &x, &y);
+        int x = (int)lround(u[i]), y = (int)lround(v[i]);
         if (x >= 0 && y >= 0 && x < w && y < h && depth->data[(size_t)y * depth->stride + x] > 0)
             sd[ns++] = depth->data[(size_t)y * depth->stride + x];
     }
@@ -222,7 +182,7 @@ mv_status tip_find_info(tip_finder *tf, const mv_image_u16 *depth, const float *
     if (tf && !p)
         p = &tf->p;
     if (tf && p && !(p->radius_px >= 1 && p->radius_px <= tf->p.radius_px && p->step_mm > 0 && p->band_px >= 0 &&
-                     p->leak_frac > 0 && p->leak_frac <= 1 && p->min_radius_px >= 1 && p->slope_steps >= 0 && p->gap_px >= 0))
+                     p->leak_frac > 0 && p->leak_frac <= 1 && p->min_radius_px >= 1 && p->slope_steps >= 0))
         return MV_FAIL(MV_ERR_ARG, "tip: a walk's radius must be in 1..%g px (the finder's) and its other "
                                    "parameters as tip_init's (radius %g)", tf->p.radius_px, p->radius_px);
     if (!tf || !tf->seen || !depth || !depth->data || !u || !v || !dir || !tip || depth->width > tf->max_width ||

@@ -50,12 +50,6 @@ typedef struct {
                            predicts it within step_mm (an evenly sloping surface, a pencil seen
                            end-on) and that slope is at most slope_steps steps per pixel (steeper
                            is an edge); 0: steps alone (0; the recogniser sets 4) */
-    int gap_px;         /* > 0: a neighbour with no depth reading is stepped over, along the same
-                           axis, to the first pixel with one within this many pixels, which joins
-                           by the step rule (a dark surface whose readings are lost one pixel in
-                           two does not connect through 4-neighbours); 0: holes end the surface
-                           (0, and the recogniser keeps 0: on the real cell it cost the amputated
-                           arm more than it gave, README "Results in the real cell") */
 } tip_params;
 
 tip_params tip_params_default(void);

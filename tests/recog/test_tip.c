@@ -262,57 +262,6 @@ static void test_no_depth_or_no_direction_is_no_tip(void **state)
     tip_destroy(&tf); /* a zeroed finder */
 }
 
-/* A dark rod whose readings are lost one pixel in two (a fixed pseudo-random
- * pattern, as the real camera's dark-surface loss): through 4-neighbours the
- * walk stays in a small patch near the particles; stepping over holes of up
- * to gap_px it reaches the rod's end, and does not leave the rod for the
- * table 200 mm behind. A particle on a hole seeds from the nearest reading. */
-static void test_holes_on_a_dark_rod_are_stepped_over(void **state)
-{
-    (void)state;
-    const double x0 = 30, y0 = 40, x1 = 190, y1 = 130;
-    scene(x0, y0, x1, y1);
-    uint32_t rng = 12345;
-    int holes = 0, on = 0;
-    for (int i = 0; i < W * H; i++) {
-        rng = rng * 1664525u + 1013904223u;
-        if (depth[i] < 900) {
-            on++;
-            if (rng >> 31) {
-                depth[i] = 0;
-                holes++;
-            }
-        }
-    }
-    assert_true(holes > on / 3 && holes < 2 * on / 3);
-    float u[15], v[15];
-    particles_on_rod(x0, y0, x1, y1, u, v, 15);
-    depth[(int)lroundf(v[0]) * W + (int)lroundf(u[0])] = 0; /* a particle on a hole */
-    mv_image_u16 d = mv_image_u16_view(depth, W, H, W);
-    const double dir[2] = {x1 - x0, y1 - y0};
-    double tip[3];
-    int region = 0;
-    tip_finder tf;
-    tip_params p = tip_params_default();
-    p.band_px = 2;
-    assert_int_equal(tip_init(&tf, &p, W, H), MV_OK);
-    assert_int_equal(tip_find(&tf, &d, u, v, 15, dir, 0, tip, &region), MV_OK);
-    const double plain = hypot(tip[0] - x1, tip[1] - y1);
-    tip_destroy(&tf);
-    p.gap_px = 5;
-    assert_int_equal(tip_init(&tf, &p, W, H), MV_OK);
-    unsigned long before = alloc_count();
-    assert_int_equal(tip_find(&tf, &d, u, v, 15, dir, 0, tip, &region), MV_OK);
-    assert_int_equal(alloc_count(), before);
-    if (!(plain > 40.0))
-        fail_msg("without stepping over holes the walk reached %.1f px from the end", plain);
-    if (!(hypot(tip[0] - x1, tip[1] - y1) <= 4.0))
-        fail_msg("tip at (%.1f, %.1f), the rod ends at (%.0f, %.0f)", tip[0], tip[1], x1, y1);
-    assert_true(region > 250 && region < 1000); /* the rod's readings (about half of 7 x 180), not the table */
-    assert_near(tip[2], 800 - 0.2 * hypot(x1 - x0, y1 - y0), 3.0);
-    tip_destroy(&tf);
-}
-
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -323,7 +272,6 @@ int main(void)
         cmocka_unit_test(test_an_evenly_sloping_rod_is_followed_to_its_end),
         cmocka_unit_test(test_the_outline_gives_a_rounded_parts_axis_depth),
         cmocka_unit_test(test_no_depth_or_no_direction_is_no_tip),
-        cmocka_unit_test(test_holes_on_a_dark_rod_are_stepped_over),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
