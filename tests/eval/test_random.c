@@ -6,11 +6,31 @@
 
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
 
 #include "app/scenario.h"
 #include "eval/eval_random.h"
+
+/* Writes drawn scene s (seed) as the INI the commands get and loads it back
+ * into sc, as a run would. */
+static void write_and_load(uint64_t seed, const eval_random_scene *s, mv_scenario *sc)
+{
+    char path[] = "/tmp/mv-test-random-XXXXXX";
+    const int fd = mkstemp(path);
+    assert_true(fd >= 0);
+    FILE *f = fdopen(fd, "w");
+    assert_non_null(f);
+    eval_random_write_ini(f, seed, s);
+    assert_int_equal(fclose(f), 0);
+    char err[600];
+    scenario_default(sc);
+    const mv_status st = scenario_load(path, sc, err, sizeof err);
+    unlink(path);
+    if (st != MV_OK)
+        fail_msg("%s", err);
+}
 
 static void test_the_same_seed_draws_the_same_scene(void **state)
 {
@@ -70,8 +90,6 @@ static void test_draws_stay_in_the_documented_ranges(void **state)
 
 static void test_a_written_scene_loads_back_and_its_visibility_is_judged(void **state)
 {
-    char path[128];
-    snprintf(path, sizeof path, "/tmp/mv-test-random-%d.ini", (int)getpid());
     mv_rng r;
     mv_rng_seed2(&r, 3, 13);
     eval_random_scene s;
@@ -88,14 +106,8 @@ static void test_a_written_scene_loads_back_and_its_visibility_is_judged(void **
     s.width = 320;
     s.height = 240;
     s.f_px = 300;
-    FILE *f = fopen(path, "w");
-    assert_non_null(f);
-    eval_random_write_ini(f, 3, &s);
-    fclose(f);
     mv_scenario sc;
-    char err[600];
-    scenario_default(&sc);
-    assert_int_equal(scenario_load(path, &sc, err, sizeof err), MV_OK);
+    write_and_load(3, &s, &sc);
     assert_int_equal(sc.sim.camera.width, 320);
     assert_near(sc.sim.camera.fx, 300, 1e-3);
     assert_near(sc.sim.camera.cx, 160, 1e-9);
@@ -114,7 +126,6 @@ static void test_a_written_scene_loads_back_and_its_visibility_is_judged(void **
     sc.sim.clutter = 16;
     assert_int_equal(eval_random_visible(&sc.sim, &visible), MV_OK);
     assert_int_equal(visible, 0);
-    unlink(path);
 }
 
 /* --cell (issue 14): the realistic cell's keys are written and load back;
@@ -122,8 +133,6 @@ static void test_a_written_scene_loads_back_and_its_visibility_is_judged(void **
  * stream, so the ideal draws stay the scenes they were. */
 static void test_the_realistic_cell_is_drawn_and_written(void **state)
 {
-    char path[128];
-    snprintf(path, sizeof path, "/tmp/mv-test-random-cell-%d.ini", (int)getpid());
     mv_rng a, b, c;
     mv_rng_seed2(&a, 5, 13);
     mv_rng_seed2(&b, 5, 13);
@@ -146,20 +155,13 @@ static void test_the_realistic_cell_is_drawn_and_written(void **state)
     assert_int_equal(real, 400);
     assert_true(sr300 > 150 && sr300 < 250 && mixed > 150 && mixed < 250);
     eval_random_draw_cell(&c, EVAL_CELL_REAL, &x);
-    FILE *f = fopen(path, "w");
-    assert_non_null(f);
-    eval_random_write_ini(f, 5, &x);
-    fclose(f);
     mv_scenario sc;
-    char err[600];
-    scenario_default(&sc);
-    assert_int_equal(scenario_load(path, &sc, err, sizeof err), MV_OK);
+    write_and_load(5, &x, &sc);
     assert_int_equal((int)sc.sim.camera.profile, strcmp(x.profile, "sr300") == 0 ? SIM_CAM_SR300 : SIM_CAM_D435);
     assert_int_equal((int)sc.sim.look, SIM_LOOK_REAL);
     assert_int_equal(sc.sim.shadows, 1);
     assert_int_equal((int)sc.sim.arm.servo_model, SIM_SERVO_POSITION);
     assert_near(sc.sim.camera.depth_noise_mm, x.depth_noise_mm, 1e-3); /* the drawn key stays over the profile */
-    unlink(path);
 }
 
 int main(void)
