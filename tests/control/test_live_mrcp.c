@@ -8,32 +8,16 @@
 #include <math.h>
 #include <stdio.h>
 
-#include "../recog/synth_scene.h"
-#include "control/ctl_live.h"
+#include "live_grid.h"
 
 static uint8_t grey[SYN_W * SYN_H];
 static uint16_t depth[SYN_W * SYN_H];
 
-#define N_PTS 15
+#define N_PTS LIVE_GRID_N
 static float pu[N_PTS], pv[N_PTS];
 
-/* A 5 x 3 grid on the arm patch (which starts at 34, 45 and is 28 px wide),
- * row by row: point 5 r + c is in row r, column c. */
-static ctl_live *seeded(syn_scene *s)
-{
-    syn_init(s, 7);
-    syn_render(s, grey, depth);
-    for (int r = 0; r < 3; r++)
-        for (int c = 0; c < 5; c++) {
-            pu[5 * r + c] = 38.0f + 5.0f * c;
-            pv[5 * r + c] = 49.0f + 5.0f * r;
-        }
-    ctl_live_params p = {.lk = ctl_live_lk(&(recog_params){.lk = lk_params_default()}), .tip = tip_params_default()};
-    ctl_live *lm = NULL;
-    assert_int_equal(ctl_live_create(&p, SYN_W, SYN_H, &lm), MV_OK);
-    assert_int_equal(ctl_live_seed(lm, grey, depth, pu, pv, N_PTS, NULL), MV_OK);
-    return lm;
-}
+/* The 5 x 3 grid on the arm patch, seeded (live_grid.h: point 5 r + c in row r, column c). */
+static ctl_live *seeded(syn_scene *s) { return live_grid_seeded(s, grey, depth, pu, pv); }
 
 static void test_that_at_the_seed_it_is_the_points_mean(void **state)
 {

@@ -10,31 +10,20 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "../recog/synth_scene.h"
 #include "alloc_count.h"
-#include "control/ctl_live.h"
+#include "live_grid.h"
 
 static uint8_t grey[SYN_W * SYN_H], grey0[SYN_W * SYN_H];
 static uint16_t depth[SYN_W * SYN_H], depth0[SYN_W * SYN_H];
 
-#define N_PTS 15
+#define N_PTS LIVE_GRID_N
 static float pu[N_PTS], pv[N_PTS];
 
-/* A 5 x 3 grid on the arm patch, seeded, then one frame tracked after an
- * action: the held points are the seed's. */
+/* The grid seeded (live_grid.h), then one frame tracked after an action:
+ * the held points are the seed's. */
 static ctl_live *seeded_and_moved(syn_scene *s)
 {
-    syn_init(s, 7);
-    syn_render(s, grey0, depth0);
-    for (int r = 0; r < 3; r++)
-        for (int c = 0; c < 5; c++) {
-            pu[5 * r + c] = 38.0f + 5.0f * c;
-            pv[5 * r + c] = 49.0f + 5.0f * r;
-        }
-    ctl_live_params p = {.lk = ctl_live_lk(&(recog_params){.lk = lk_params_default()}), .tip = tip_params_default()};
-    ctl_live *lm = NULL;
-    assert_int_equal(ctl_live_create(&p, SYN_W, SYN_H, &lm), MV_OK);
-    assert_int_equal(ctl_live_seed(lm, grey0, depth0, pu, pv, N_PTS, NULL), MV_OK);
+    ctl_live *lm = live_grid_seeded(s, grey0, depth0, pu, pv);
     const double a[SYN_DOF] = {0.1, 0.05, 0.0}; /* 2.2, 2.0 px */
     syn_step(s, a);
     syn_render(s, grey, depth);
