@@ -342,7 +342,7 @@ mv_status ctl_task_goal(ctl_task *t, ctl_cell *cell, const double *G, int goal_i
             fprintf(stderr, "mavric: goal %d: the end-effector changed (%s): robot stopped, running "
                             "self-recognition again\n", goal_index, ctl_change_str(out->change));
             ctl_report_fault(cell, "servo", "end-effector changed: self-recognition again");
-        } else if (out->end == CTL_END_LOST && reseeds < t->p.reseed_lost && !t->p.point.kind &&
+        } else if (out->end == CTL_END_LOST && reseeds < t->p.reseed_lost && t->p.point.kind == CTL_POINT_MRCP &&
                    reseed(t, cell, out, &steps)) {
             reseeds++;
             continue;
