@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "cmd_run.h"
+#include "tmp_file.h"
 
 static const char *const scenarios[] = {"default", "no-tool", "pencil", "marker", "wrench",
                                         "pliers", "amputated", "handheld", "distractor"};
@@ -36,26 +37,25 @@ static void test_that_mi_gives_the_reference_estimate(void **state)
     assert_near(strtod(p + 10, NULL), 0.25890261264343112, 1e-9);
 }
 
-static void write_file(const char *path, const char *text)
+/* r's stderr names path:line. */
+static void assert_err_names(const cmd_result *r, const char *path, int line)
 {
-    FILE *f = fopen(path, "w");
-    assert_non_null(f);
-    fputs(text, f);
-    fclose(f);
+    char where[128];
+    snprintf(where, sizeof where, "%s:%d", path, line);
+    if (!strstr(r->err, where))
+        fail_msg("stderr does not name %s: %s", where, r->err);
 }
 
 static void test_that_mi_refuses_bad_input_naming_the_line(void **state)
 {
     cmd_result r;
-    write_file("/tmp/mavric-test-mi-bad.csv", "1,2\n3,4\n5,x\n7,8\n9,10\n");
-    cmd_run(&r, "mi /tmp/mavric-test-mi-bad.csv --dx 1");
+    const char *csv = tu_tmp_text("1,2\n3,4\n5,x\n7,8\n9,10\n");
+    cmd_runf(&r, "mi %s --dx 1", csv);
     assert_int_equal(r.status, 2);
-    assert_non_null(strstr(r.err, "/tmp/mavric-test-mi-bad.csv:3"));
-    write_file("/tmp/mavric-test-mi-few.csv", "1,2\n3,4\n");
-    cmd_run(&r, "mi /tmp/mavric-test-mi-few.csv --dx 1 --k 3");
+    assert_err_names(&r, csv, 3);
+    cmd_runf(&r, "mi %s --dx 1 --k 3", tu_tmp_text("1,2\n3,4\n"));
     assert_int_equal(r.status, 2);
-    write_file("/tmp/mavric-test-mi-nan.csv", "1,2\n3,4\n5,nan\n7,8\n9,10\n11,12\n");
-    cmd_run(&r, "mi /tmp/mavric-test-mi-nan.csv --dx 1");
+    cmd_runf(&r, "mi %s --dx 1", tu_tmp_text("1,2\n3,4\n5,nan\n7,8\n9,10\n11,12\n"));
     assert_int_equal(r.status, 2);
     cmd_run(&r, "mi tests/data/ksg_gauss_n50_k3.csv");
     assert_int_equal(r.status, 2);
@@ -70,21 +70,23 @@ static void test_that_mi_refuses_bad_input_naming_the_line(void **state)
 static void test_that_track_follows_a_rendered_sequence_and_refuses_bad_points(void **state)
 {
     cmd_result r;
-    cmd_run(&r, "render --scenario scenarios/default.ini --steps 3 --no-log --out /tmp/mavric-test-trk");
+    char dir[64];
+    tu_tmpdir(dir, sizeof dir, "test-trk");
+    cmd_runf(&r, "render --scenario scenarios/default.ini --steps 3 --no-log --out %s", dir);
     assert_int_equal(r.status, 0);
-    cmd_run(&r, "track --frames /tmp/mavric-test-trk --corners 50 --out /tmp/mavric-test-trk/tracks.csv --json");
+    cmd_runf(&r, "track --frames %s --corners 50 --out %s/tracks.csv --json", dir, dir);
     if (r.status != 0)
         fail_msg("exit %d: %s", r.status, r.err);
     assert_non_null(strstr(r.out, "\"frames\":4"));
-    write_file("/tmp/mavric-test-trk-bad.csv", "u,v\n100,100\n100;100\n");
-    cmd_run(&r, "track --frames /tmp/mavric-test-trk --points /tmp/mavric-test-trk-bad.csv");
+    const char *bad = tu_tmp_text("u,v\n100,100\n100;100\n");
+    cmd_runf(&r, "track --frames %s --points %s", dir, bad);
     assert_int_equal(r.status, 2);
-    assert_non_null(strstr(r.err, "/tmp/mavric-test-trk-bad.csv:3"));
-    write_file("/tmp/mavric-test-trk-out.csv", "u,v\n100,100\n9999,100\n");
-    cmd_run(&r, "track --frames /tmp/mavric-test-trk --points /tmp/mavric-test-trk-out.csv");
+    assert_err_names(&r, bad, 3);
+    cmd_runf(&r, "track --frames %s --points %s", dir, tu_tmp_text("u,v\n100,100\n9999,100\n"));
     assert_int_equal(r.status, 2);
     cmd_run(&r, "track --frames /nonexistent-dir --corners 10");
     assert_int_equal(r.status, 2);
+    tu_rmdir(dir);
 }
 
 static void test_that_version_names_the_backends_and_refuses_flags(void **state)

@@ -9,6 +9,7 @@
 #include <sys/stat.h>
 
 #include "cmd_run.h"
+#include "tmp_file.h"
 
 static int file_size(const char *path)
 {
@@ -19,8 +20,10 @@ static int file_size(const char *path)
 static void test_that_the_oracle_draws_the_c_within_three_pixels(void **state)
 {
     cmd_result r;
-    cmd_run(&r, "follow --scenario scenarios/default.ini --shape C --method oracle --json --quiet --no-log "
-                "--out /tmp/mavric-test-follow");
+    char dir[64], png[96];
+    tu_tmpdir(dir, sizeof dir, "test-follow");
+    cmd_runf(&r, "follow --scenario scenarios/default.ini --shape C --method oracle --json --quiet --no-log "
+                 "--out %s", dir);
     if (r.status != 0)
         fail_msg("exit %d: %s", r.status, r.err);
     assert_non_null(strstr(r.out, "\"command\":\"follow\""));
@@ -28,14 +31,18 @@ static void test_that_the_oracle_draws_the_c_within_three_pixels(void **state)
     assert_true(rms >= 0 && rms <= 3.0);
     assert_true(mx >= rms);
     assert_true(json_field(r.out, "waypoints") > 10);
-    assert_true(file_size("/tmp/mavric-test-follow/follow.png") > 1000);
+    snprintf(png, sizeof png, "%s/follow.png", dir);
+    assert_true(file_size(png) > 1000);
+    tu_rmdir(dir);
 }
 
 static void test_that_imitation_follows_the_source_path_in_the_target_view(void **state)
 {
     cmd_result r;
-    cmd_run(&r, "imitate --source scenarios/default.ini --target scenarios/imitate-target.ini --explore-steps 30 "
-                "--json --quiet --no-log --out /tmp/mavric-test-imitate");
+    char dir[64], png[96];
+    tu_tmpdir(dir, sizeof dir, "test-imitate");
+    cmd_runf(&r, "imitate --source scenarios/default.ini --target scenarios/imitate-target.ini --explore-steps 30 "
+                 "--json --quiet --no-log --out %s", dir);
     if (r.status != 0)
         fail_msg("exit %d: %s", r.status, r.err);
     assert_non_null(strstr(r.out, "\"command\":\"imitate\""));
@@ -44,7 +51,9 @@ static void test_that_imitation_follows_the_source_path_in_the_target_view(void 
     /* The target's MRCP follows what it was commanded. */
     double mrcp = json_field(r.out, "rms_mrcp_px");
     assert_true(mrcp >= 0 && mrcp <= 5.0);
-    assert_true(file_size("/tmp/mavric-test-imitate/imitate.png") > 1000);
+    snprintf(png, sizeof png, "%s/imitate.png", dir);
+    assert_true(file_size(png) > 1000);
+    tu_rmdir(dir);
 }
 
 static void test_that_bad_follow_imitate_and_eval_flags_are_named(void **state)

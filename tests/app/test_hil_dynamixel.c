@@ -25,7 +25,20 @@
 #include "drivers/dxl_proto.h"
 #include "sim_ode/sim.h"
 
-static const char *const hil_ini = "/tmp/mavric-hil-widowx.ini";
+static char hil_ini[128];
+
+/* This binary's run directory under /tmp (made before the tests, removed
+ * after them), and paths in it. */
+static char run_dir[64];
+
+static const char *run_path(const char *name)
+{
+    static char ring[8][128];
+    static int next;
+    char *p = ring[next++ % 8];
+    snprintf(p, sizeof ring[0], "%s/%s", run_dir, name);
+    return p;
+}
 
 typedef struct {
     sim_world *world;
@@ -78,7 +91,7 @@ static void test_that_recognize_finds_the_end_effector_through_the_dynamixel_dri
     hil_write_widowx_ini(hil_ini);
     char out[16384];
     char *argv[] = {"recognize", "--scenario", "scenarios/default.ini", "--steps", "40", "--hardware",
-                    (char *)hil_ini, "--no-log", "--no-pictures", "--out", "/tmp/mavric-hil-recog", "--json"};
+                    (char *)hil_ini, "--no-log", "--no-pictures", "--out", (char *)run_path("recog"), "--json"};
     int status = hil_run_command(out, sizeof out, NULL, 0, (int)(sizeof argv / sizeof *argv), argv);
     if (status != 0)
         fail_msg("recognize exit %d: %s", status, out);
@@ -98,7 +111,7 @@ static void test_that_reach_servoes_through_the_dynamixel_driver(void **state)
     char out[16384];
     char *argv[] = {"reach", "--scenario", "scenarios/default.ini", "--explore-steps", "40", "--goals", "2",
                     "--max-steps", "80", "--hardware", (char *)hil_ini, "--no-log", "--quiet",
-                    "--out", "/tmp/mavric-hil-reach", "--json"};
+                    "--out", (char *)run_path("reach"), "--json"};
     int status = hil_run_command(out, sizeof out, NULL, 0, (int)(sizeof argv / sizeof *argv), argv);
     if (status != 0)
         fail_msg("reach exit %d: %s", status, out);
@@ -268,6 +281,23 @@ static void test_that_an_overload_bit_mid_reach_stops_the_arm(void **state)
     expect_bus_fault(inject_overload, "overload", "reports: overload");
 }
 
+static int setup(void **state)
+{
+    (void)state;
+    tu_tmpdir(run_dir, sizeof run_dir, "hil");
+    if (!run_dir[0])
+        return -1;
+    snprintf(hil_ini, sizeof hil_ini, "%s", run_path("widowx.ini"));
+    return 0;
+}
+
+static int teardown(void **state)
+{
+    (void)state;
+    tu_rmdir(run_dir);
+    return 0;
+}
+
 int main(void)
 {
     unsetenv("LCM_DEFAULT_URL");
@@ -281,5 +311,5 @@ int main(void)
         cmocka_unit_test(test_that_truncated_replies_mid_reach_stop_the_arm),
         cmocka_unit_test(test_that_an_overload_bit_mid_reach_stops_the_arm),
     };
-    return cmocka_run_group_tests(tests, NULL, NULL);
+    return cmocka_run_group_tests(tests, setup, teardown);
 }

@@ -20,6 +20,7 @@
 #include "../drivers/emu_oni.h"
 #include "cmd_run.h"
 #include "hil_servos.h"
+#include "tmp_file.h"
 #include "app/commands.h"
 #include "app/rig.h"
 #include "app/scenario.h"
@@ -27,8 +28,21 @@
 #include "eval/eval_goals.h"
 #include "sim_ode/sim.h"
 
-static const char *const hil_ini = "/tmp/mavric-hil-ni-widowx.ini";
-static const char *const cam_ini = "/tmp/mavric-hil-ni-camera.ini";
+static char hil_ini[128];
+static char cam_ini[128];
+
+/* This binary's run directory under /tmp (made before the tests, removed
+ * after them), and paths in it. */
+static char run_dir[64];
+
+static const char *run_path(const char *name)
+{
+    static char ring[8][128];
+    static int next;
+    char *p = ring[next++ % 8];
+    snprintf(p, sizeof ring[0], "%s/%s", run_dir, name);
+    return p;
+}
 #define LATENCY_S 0.040
 
 typedef struct {
@@ -171,7 +185,7 @@ static void test_that_recognize_runs_on_the_real_cell_with_no_scenario(void **st
     write_files(1);
     new_world();
     char *argv[] = {"recognize", "--hardware", (char *)hil_ini, "--camera", (char *)cam_ini, "--steps", "40",
-                    "--no-log", "--no-pictures", "--out", "/tmp/mavric-hil-ni-recog", "--json"};
+                    "--no-log", "--no-pictures", "--out", (char *)run_path("recog"), "--json"};
     int status = hil_run_command(g_out, sizeof g_out, g_err, sizeof g_err, (int)(sizeof argv / sizeof *argv), argv);
     if (status != 0)
         fail_msg("recognize exit %d: %s\n%s", status, g_out, g_err);
@@ -208,7 +222,7 @@ static void test_that_reach_gets_to_a_3d_and_an_image_goal_on_the_real_cell(void
             snprintf(goal, sizeof goal, "%.1f,%.1f", g.cam[0], g.cam[1]);
         char *argv[] = {"reach", "--hardware", (char *)hil_ini, "--camera", (char *)cam_ini, "--goal", goal,
                         "--explore-steps", "40", "--max-steps", "100", "--no-log", "--quiet", "--out",
-                        "/tmp/mavric-hil-ni-reach", "--json"};
+                        (char *)run_path("reach"), "--json"};
         int status = hil_run_command(g_out, sizeof g_out, g_err, sizeof g_err, (int)(sizeof argv / sizeof *argv), argv);
         if (status != 0)
             fail_msg("reach --goal %s (depth %d) exit %d: %s\n%s", goal, depth, status, g_out, g_err);
@@ -243,7 +257,7 @@ static void test_that_a_3d_goal_without_depth_is_refused_before_moving(void **st
     fprintf(out, "[camera]\nbackend = openni2\ndevice = emu://oni0\ndepth = off\n");
     fclose(out);
     char *argv[] = {"reach", "--hardware", (char *)hil_ini, "--camera", (char *)cam_ini, "--goal", "320,240,600",
-                    "--no-log", "--out", "/tmp/mavric-hil-ni-reach3"};
+                    "--no-log", "--out", (char *)run_path("reach3")};
     int status = hil_run_command(g_out, sizeof g_out, g_err, sizeof g_err, (int)(sizeof argv / sizeof *argv), argv);
     assert_int_equal(status, 2);
     if (!strstr(g_err, "3-D goal and the camera gives no depth"))
@@ -262,8 +276,9 @@ static void test_that_a_missing_port_or_camera_is_exit_2_naming_it(void **state)
     new_world();
     /* The arm's port is not there: the rig gets that far and says so. */
     char *argv[] = {"recognize", "--hardware", (char *)hil_ini, "--camera", (char *)cam_ini, "--no-log", "--out",
-                    "/tmp/mavric-hil-ni-noport"};
-    char moved[] = "/tmp/mavric-hil-ni-moved.ini";
+                    (char *)run_path("noport")};
+    char moved[128];
+    snprintf(moved, sizeof moved, "%s", run_path("moved.ini"));
     FILE *in = fopen(hil_ini, "r"), *out = fopen(moved, "w");
     char line[512];
     while (fgets(line, sizeof line, in))
@@ -284,7 +299,7 @@ static void test_that_a_missing_port_or_camera_is_exit_2_naming_it(void **state)
     assert_non_null(strstr(g_err, "--goals needs the simulator"));
     /* camera-check on a device that is not plugged in. */
     g_refuse_camera = 1;
-    char *cc[] = {"camera-check", "--camera", (char *)cam_ini, "--out", "/tmp/mavric-hil-ni-cc"};
+    char *cc[] = {"camera-check", "--camera", (char *)cam_ini, "--out", (char *)run_path("cc")};
     status = hil_run_command(g_out, sizeof g_out, g_err, sizeof g_err, 5, cc);
     g_refuse_camera = 0;
     assert_int_equal(status, 2);
@@ -297,7 +312,7 @@ static void test_that_camera_check_reports_rate_depth_and_latency(void **state)
     write_files(1);
     new_world();
     char *argv[] = {"camera-check", "--camera", (char *)cam_ini, "--hardware", (char *)hil_ini, "--frames", "50",
-                    "--out", "/tmp/mavric-hil-ni-cc", "--json"};
+                    "--out", (char *)run_path("cc"), "--json"};
     int status = hil_run_command(g_out, sizeof g_out, g_err, sizeof g_err, (int)(sizeof argv / sizeof *argv), argv);
     if (status != 0)
         fail_msg("camera-check exit %d: %s\n%s", status, g_out, g_err);
@@ -315,8 +330,8 @@ static void test_that_camera_check_reports_rate_depth_and_latency(void **state)
      * 100 ms (27 ms when written). */
     assert_true(lat > 0 && lat < 100);
     assert_true(arr >= lat + LATENCY_S * 1e3 - 1);
-    assert_int_equal(access("/tmp/mavric-hil-ni-cc/colour.png", R_OK), 0);
-    assert_int_equal(access("/tmp/mavric-hil-ni-cc/depth.png", R_OK), 0);
+    assert_int_equal(access(run_path("cc/colour.png"), R_OK), 0);
+    assert_int_equal(access(run_path("cc/depth.png"), R_OK), 0);
 }
 
 static void test_that_servo_check_offers_reboot_only_where_it_exists(void **state)
@@ -333,11 +348,23 @@ static void test_that_servo_check_offers_reboot_only_where_it_exists(void **stat
     assert_int_equal(emu_bus_stats().reboots, 0);
 }
 
+static int setup(void **state)
+{
+    (void)state;
+    tu_tmpdir(run_dir, sizeof run_dir, "hil-ni");
+    if (!run_dir[0])
+        return -1;
+    snprintf(hil_ini, sizeof hil_ini, "%s", run_path("widowx.ini"));
+    snprintf(cam_ini, sizeof cam_ini, "%s", run_path("camera.ini"));
+    return 0;
+}
+
 static int teardown(void **state)
 {
     (void)state;
     sim_destroy(hil.world);
     hil.world = NULL;
+    tu_rmdir(run_dir);
     return 0;
 }
 
@@ -351,5 +378,5 @@ int main(void)
         cmocka_unit_test(test_that_camera_check_reports_rate_depth_and_latency),
         cmocka_unit_test(test_that_servo_check_offers_reboot_only_where_it_exists),
     };
-    return cmocka_run_group_tests(tests, NULL, teardown);
+    return cmocka_run_group_tests(tests, setup, teardown);
 }

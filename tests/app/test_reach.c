@@ -4,17 +4,34 @@
 #include "mv_test.h"
 
 #include <lcm/lcm.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "cmd_run.h"
+#include "tmp_file.h"
 #include "mavric/mavric_goal_t.h"
+
+/* One run directory for this binary's runs, removed at the end. */
+static char run_dir[64];
+
+static int make_run_dir(void **state)
+{
+    tu_tmpdir(run_dir, sizeof run_dir, "test-reach");
+    return run_dir[0] ? 0 : -1;
+}
+
+static int remove_run_dir(void **state)
+{
+    tu_rmdir(run_dir);
+    return 0;
+}
 
 static void test_that_a_goal_outside_the_image_is_refused_before_moving(void **state)
 {
     cmd_result r;
-    cmd_run(&r, "reach --scenario scenarios/default.ini --method oracle --goal 2000,100,600 --no-log "
-                "--out /tmp/mavric-test-reach-out");
+    cmd_runf(&r, "reach --scenario scenarios/default.ini --method oracle --goal 2000,100,600 --no-log "
+                 "--out %s/reach-out", run_dir);
     assert_int_equal(r.status, 2);
     assert_non_null(strstr(r.err, "--goal"));
     assert_non_null(strstr(r.err, "outside"));
@@ -24,8 +41,8 @@ static void test_that_a_goal_outside_the_workspace_ends_with_the_robot_stopped(v
 {
     cmd_result r;
     /* In the image, but 3 m deep: no pose of the arm is there. */
-    cmd_run(&r, "reach --scenario scenarios/default.ini --method oracle --goal 320,240,3000 --max-steps 25 "
-                "--quiet --no-log --out /tmp/mavric-test-reach-ws");
+    cmd_runf(&r, "reach --scenario scenarios/default.ini --method oracle --goal 320,240,3000 --max-steps 25 "
+                 "--quiet --no-log --out %s/reach-ws", run_dir);
     assert_int_equal(r.status, 1);
     assert_non_null(strstr(r.err, "not reached"));
     assert_non_null(strstr(r.err, "robot stopped"));
@@ -36,8 +53,8 @@ static void test_that_a_goal_outside_the_workspace_ends_with_the_robot_stopped(v
 static void test_that_an_image_goal_is_reported_in_pixels(void **state)
 {
     cmd_result r;
-    cmd_run(&r, "reach --scenario scenarios/default.ini --method oracle --goal 300,250 --no-log "
-                "--out /tmp/mavric-test-reach-px");
+    cmd_runf(&r, "reach --scenario scenarios/default.ini --method oracle --goal 300,250 --no-log "
+                 "--out %s/reach-px", run_dir);
     assert_int_equal(r.status, 0);
     if (!strstr(r.out, "median image error") || !strstr(r.err, "px from it in the image"))
         fail_msg("no image error in: %s%s", r.out, r.err);
@@ -62,8 +79,9 @@ static void test_that_bad_reach_flags_name_the_flag(void **state)
  * stop message ends the run. */
 static void test_that_accepted_goals_come_from_mavric_goal_and_only_with_the_flag(void **state)
 {
-    const char *log = "/tmp/mavric-test-goals.lcm";
-    lcm_t *lcm = lcm_create("file:///tmp/mavric-test-goals.lcm?mode=w");
+    char url[128];
+    snprintf(url, sizeof url, "file://%s/goals.lcm?mode=w", run_dir);
+    lcm_t *lcm = lcm_create(url);
     assert_non_null(lcm);
     mavric_goal_t g3 = {.utime = 1, .u_px = 330, .v_px = 200, .depth_mm = 700};
     mavric_goal_t g2 = {.utime = 2, .u_px = 300, .v_px = 220, .depth_mm = 0};
@@ -72,11 +90,11 @@ static void test_that_accepted_goals_come_from_mavric_goal_and_only_with_the_fla
     assert_int_equal(mavric_goal_t_publish(lcm, "MAVRIC_GOAL", &g2), 0);
     assert_int_equal(mavric_goal_t_publish(lcm, "MAVRIC_GOAL", &stop), 0);
     lcm_destroy(lcm);
-    (void)log;
     cmd_result r;
-    cmd_run(&r, "reach --scenario scenarios/default.ini --accept-goals "
-                "--goal-url 'file:///tmp/mavric-test-goals.lcm?speed=0' --explore-steps 20 --max-steps 5 "
-                "--goal-wait 5 --no-log --quiet --json --out /tmp/mavric-test-reach-accept");
+    cmd_runf(&r, "reach --scenario scenarios/default.ini --accept-goals "
+                 "--goal-url 'file://%s/goals.lcm?speed=0' --explore-steps 20 --max-steps 5 "
+                 "--goal-wait 5 --no-log --quiet --json --out %s/reach-accept",
+             run_dir, run_dir);
     if (r.status != 0)
         fail_msg("exit %d: %s", r.status, r.err);
     assert_int_equal((int)json_field(r.out, "accepted"), 1);
@@ -102,5 +120,5 @@ int main(void)
         cmocka_unit_test(test_that_an_image_goal_is_reported_in_pixels),
         cmocka_unit_test(test_that_bad_reach_flags_name_the_flag),
     };
-    return cmocka_run_group_tests(tests, NULL, NULL);
+    return cmocka_run_group_tests(tests, make_run_dir, remove_run_dir);
 }

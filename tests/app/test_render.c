@@ -8,6 +8,7 @@
 #include <sys/stat.h>
 
 #include "cmd_run.h"
+#include "tmp_file.h"
 
 static int count_lines(const char *path)
 {
@@ -30,47 +31,59 @@ static int file_size(const char *path)
 static void test_that_render_writes_frames_actions_ground_truth_and_a_log(void **state)
 {
     cmd_result r;
-    (void)system("rm -rf /tmp/mavric-test-render");
-    cmd_run(&r, "render --scenario scenarios/pencil.ini --steps 3 --out /tmp/mavric-test-render --json");
+    char dir[64], p[128];
+    tu_tmpdir(dir, sizeof dir, "test-render");
+    cmd_runf(&r, "render --scenario scenarios/pencil.ini --steps 3 --out %s --json", dir);
     if (r.status != 0)
         fail_msg("exit %d: %s", r.status, r.err);
     assert_non_null(strstr(r.out, "\"command\":\"render\""));
     assert_non_null(strstr(r.out, "\"frames\":4"));
     for (int t = 0; t <= 3; t++) {
-        char p[128];
-        snprintf(p, sizeof p, "/tmp/mavric-test-render/rgb_%04d.png", t);
+        snprintf(p, sizeof p, "%s/rgb_%04d.png", dir, t);
         assert_true(file_size(p) > 1000);
-        snprintf(p, sizeof p, "/tmp/mavric-test-render/depth_%04d.png", t);
+        snprintf(p, sizeof p, "%s/depth_%04d.png", dir, t);
         assert_true(file_size(p) > 1000);
     }
-    assert_int_equal(count_lines("/tmp/mavric-test-render/actions.csv"), 1 + 3);
-    assert_int_equal(count_lines("/tmp/mavric-test-render/groundtruth.csv"), 1 + 4);
-    assert_true(file_size("/tmp/mavric-test-render/log.lcm") > 0);
+    snprintf(p, sizeof p, "%s/actions.csv", dir);
+    assert_int_equal(count_lines(p), 1 + 3);
+    snprintf(p, sizeof p, "%s/groundtruth.csv", dir);
+    assert_int_equal(count_lines(p), 1 + 4);
+    snprintf(p, sizeof p, "%s/log.lcm", dir);
+    assert_true(file_size(p) > 0);
+    tu_rmdir(dir);
 }
 
 static void test_that_the_same_seed_renders_the_same_bytes(void **state)
 {
     cmd_result r;
-    cmd_run(&r, "render --scenario scenarios/default.ini --steps 2 --seed 9 --out /tmp/mavric-test-seed-a --no-log");
+    char a[64], b[64], cmp[512];
+    tu_tmpdir(a, sizeof a, "test-seed-a");
+    tu_tmpdir(b, sizeof b, "test-seed-b");
+    cmd_runf(&r, "render --scenario scenarios/default.ini --steps 2 --seed 9 --out %s --no-log", a);
     assert_int_equal(r.status, 0);
-    cmd_run(&r, "render --scenario scenarios/default.ini --steps 2 --seed 9 --out /tmp/mavric-test-seed-b --no-log");
+    cmd_runf(&r, "render --scenario scenarios/default.ini --steps 2 --seed 9 --out %s --no-log", b);
     assert_int_equal(r.status, 0);
-    int same = system("cmp -s /tmp/mavric-test-seed-a/rgb_0002.png /tmp/mavric-test-seed-b/rgb_0002.png && "
-                      "cmp -s /tmp/mavric-test-seed-a/depth_0002.png /tmp/mavric-test-seed-b/depth_0002.png && "
-                      "cmp -s /tmp/mavric-test-seed-a/actions.csv /tmp/mavric-test-seed-b/actions.csv");
-    assert_int_equal(same, 0);
+    snprintf(cmp, sizeof cmp,
+             "cmp -s %s/rgb_0002.png %s/rgb_0002.png && cmp -s %s/depth_0002.png %s/depth_0002.png && "
+             "cmp -s %s/actions.csv %s/actions.csv",
+             a, b, a, b, a, b);
+    assert_int_equal(system(cmp), 0);
+    tu_rmdir(a);
+    tu_rmdir(b);
 }
 
 static void test_that_a_bad_scenario_is_exit_2_naming_file_and_line(void **state)
 {
-    FILE *f = fopen("/tmp/mavric-test-bad.ini", "w");
-    fputs("[robot]\ntool = pencil\ntoool = marker\n", f);
-    fclose(f);
+    const char *ini = tu_tmp_text("[robot]\ntool = pencil\ntoool = marker\n");
+    char where[96], dir[64];
+    tu_tmpdir(dir, sizeof dir, "test-bad");
     cmd_result r;
-    cmd_run(&r, "render --scenario /tmp/mavric-test-bad.ini --steps 1 --out /tmp/mavric-test-bad");
+    cmd_runf(&r, "render --scenario %s --steps 1 --out %s", ini, dir);
     assert_int_equal(r.status, 2);
-    assert_non_null(strstr(r.err, "/tmp/mavric-test-bad.ini:3:"));
+    snprintf(where, sizeof where, "%s:3:", ini);
+    assert_non_null(strstr(r.err, where));
     assert_non_null(strstr(r.err, "toool"));
+    tu_rmdir(dir);
 }
 
 static void test_that_bad_flags_are_exit_2_naming_the_flag(void **state)

@@ -267,11 +267,14 @@ static void test_that_a_full_disk_neither_stops_nor_slows_a_control_loop(void **
 {
     /* The same loop into a working file log, for comparison. */
     mv_telemetry *t;
-    assert_int_equal(telemetry_open("file:///tmp/mavric-test-telemetry-ok.lcm?mode=w", &t), MV_OK);
+    char dir[64], url[128];
+    tu_tmpdir(dir, sizeof dir, "telemetry-ok");
+    snprintf(url, sizeof url, "file://%s/ok.lcm?mode=w", dir);
+    assert_int_equal(telemetry_open(url, &t), MV_OK);
     double p90_ok, total_ok;
     control_loop(t, 100, &p90_ok, &total_ok);
     telemetry_close(t);
-    unlink("/tmp/mavric-test-telemetry-ok.lcm");
+    tu_rmdir(dir);
 
     assert_int_equal(telemetry_open("file:///dev/full?mode=w", &t), MV_OK);
     double p90, total;

@@ -14,6 +14,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "tmp_file.h"
+
 /* The binary under test: $MAVRIC_BIN (tools/run-tests.sh sets it), else build/mavric. */
 static inline const char *tu_bin(void)
 {
@@ -32,24 +34,6 @@ static inline const char *tu_build(void)
     else
         snprintf(dir, sizeof dir, ".");
     return dir;
-}
-
-/* A fresh directory under /tmp for one test; removed by tu_rmdir. */
-static inline void tu_tmpdir(char *dir, size_t n, const char *tag)
-{
-    snprintf(dir, n, "/tmp/mavric-%s-XXXXXX", tag);
-    if (!mkdtemp(dir))
-        dir[0] = '\0';
-}
-
-static inline void tu_rmdir(const char *dir)
-{
-    char cmd[600];
-    if (dir[0] && strncmp(dir, "/tmp/mavric-", 12) == 0) {
-        snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
-        if (system(cmd) != 0)
-            fprintf(stderr, "could not remove %s\n", dir);
-    }
 }
 
 /* Runs a shell command line; returns its exit status (-1 if it died). */

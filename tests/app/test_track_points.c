@@ -9,26 +9,26 @@
 #include <string.h>
 
 #include "app/track_points.h"
+#include "tmp_file.h"
 
-static const char *write_points(const char *name, const char *first, int n)
+/* A points file of `first` (if any) and then n lines "u,v"; its path is valid
+ * until the next call. */
+static const char *write_points(const char *first, int n)
 {
-    static char path[128];
-    snprintf(path, sizeof path, "/tmp/mavric-test-%s.csv", name);
-    FILE *f = fopen(path, "w");
-    assert_non_null(f);
-    if (first)
-        fputs(first, f);
-    for (int i = 0; i < n; i++)
-        fprintf(f, "%d,%d\n", i % 600, i / 600);
-    fclose(f);
-    return path;
+    static char text[16 * 4096];
+    size_t len = (size_t)snprintf(text, sizeof text, "%s", first ? first : "");
+    for (int i = 0; i < n; i++) {
+        assert_true(len + 16 < sizeof text);
+        len += (size_t)snprintf(text + len, sizeof text - len, "%d,%d\n", i % 600, i / 600);
+    }
+    return tu_tmp_file(text, len);
 }
 
 static void test_that_a_header_line_is_skipped(void **state)
 {
     float *u = NULL, *v = NULL;
     int n = 0;
-    assert_int_equal(track_read_points(write_points("trk-header", "u,v\n", 3), &u, &v, &n), 0);
+    assert_int_equal(track_read_points(write_points("u,v\n", 3), &u, &v, &n), 0);
     assert_int_equal(n, 3);
     assert_true(u[2] == 2.0f && v[2] == 0.0f);
     free(u);
@@ -41,11 +41,11 @@ static void test_that_a_malformed_first_line_is_an_error_not_a_header(void **sta
     int n = 0;
     /* A first line that starts as a point but is not one: a damaged file,
      * which a header rule must not swallow. */
-    assert_int_equal(track_read_points(write_points("trk-bad-first", "12;40\n", 3), &u, &v, &n), 2);
+    assert_int_equal(track_read_points(write_points("12;40\n", 3), &u, &v, &n), 2);
     free(u);
     free(v);
     u = v = NULL;
-    assert_int_equal(track_read_points(write_points("trk-bad-first2", "12,abc\n", 3), &u, &v, &n), 2);
+    assert_int_equal(track_read_points(write_points("12,abc\n", 3), &u, &v, &n), 2);
     free(u);
     free(v);
 }
@@ -54,7 +54,7 @@ static void test_that_a_malformed_first_line_is_an_error_not_a_header(void **sta
  * moves it: v sits right after it), #4 fails on v. */
 static void test_that_a_failed_second_realloc_frees_nothing_twice(void **state)
 {
-    const char *path = write_points("trk-many", NULL, 300);
+    const char *path = write_points(NULL, 300);
     float *u = NULL, *v = NULL;
     int n = 0;
     alloc_fail_realloc(4);

@@ -2,6 +2,7 @@
 
 #include "mv_test.h"
 
+#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -35,6 +36,18 @@ void cmd_run(cmd_result *r, const char *args)
     r->status = WIFEXITED(s) ? WEXITSTATUS(s) : -1;
     slurp(out_path, r->out, sizeof r->out);
     slurp(err_path, r->err, sizeof r->err);
+}
+
+void cmd_runf(cmd_result *r, const char *fmt, ...)
+{
+    char args[3072];
+    va_list ap;
+    va_start(ap, fmt);
+    int n = vsnprintf(args, sizeof args, fmt, ap);
+    va_end(ap);
+    if (n < 0 || (size_t)n >= sizeof args)
+        fail_msg("command line too long: %s", fmt);
+    cmd_run(r, args);
 }
 
 double json_field(const char *json, const char *key)

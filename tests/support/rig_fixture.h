@@ -5,14 +5,26 @@
 #define MV_TEST_RIG_FIXTURE_H
 
 #include <math.h>
+#include <stdlib.h>
+
+#include "tmp_file.h"
 
 #include "app/rig.h"
 #include "sim_ode/sim.h"
 
-/* Opens `scenario` with no telemetry, its run directory under /tmp. */
+static char fixture_rig_dir[64];
+static inline void fixture_remove_rig_dir(void) { tu_rmdir(fixture_rig_dir); }
+
+/* Opens `scenario` with no telemetry, its run directory one of this test
+ * binary's own under /tmp (made on the first call, removed at exit). */
 static inline int fixture_open_rig(mv_rig *rig, const char *scenario)
 {
-    rig_options o = {.scenario = scenario, .no_log = 1, .out_dir = "/tmp/mavric-test-rig"};
+    if (!fixture_rig_dir[0]) {
+        tu_tmpdir(fixture_rig_dir, sizeof fixture_rig_dir, "test-rig");
+        if (!fixture_rig_dir[0] || atexit(fixture_remove_rig_dir) != 0)
+            return -1;
+    }
+    rig_options o = {.scenario = scenario, .no_log = 1, .out_dir = fixture_rig_dir};
     return rig_open("test", &o, rig);
 }
 

@@ -33,3 +33,20 @@ const char *tu_tmp_file(const void *data, size_t len)
 }
 
 const char *tu_tmp_text(const char *text) { return tu_tmp_file(text, strlen(text)); }
+
+void tu_tmpdir(char *dir, size_t n, const char *tag)
+{
+    snprintf(dir, n, "/tmp/mavric-%s-XXXXXX", tag);
+    if (!mkdtemp(dir))
+        dir[0] = '\0';
+}
+
+void tu_rmdir(const char *dir)
+{
+    char cmd[600];
+    if (dir[0] && strncmp(dir, "/tmp/mavric-", 12) == 0 && !strchr(dir, '\'')) {
+        snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
+        if (system(cmd) != 0)
+            fprintf(stderr, "could not remove %s\n", dir);
+    }
+}

@@ -1,5 +1,6 @@
-/* Files a test writes for the code under test to read: each under /tmp with a
- * name of its own (mkstemp), so that tests run side by side do not collide. */
+/* Files and directories a test writes for the code under test: each under
+ * /tmp with a name of its own (mkstemp, mkdtemp), so that tests run side by
+ * side do not collide. */
 #ifndef TU_TMP_FILE_H
 #define TU_TMP_FILE_H
 
@@ -12,5 +13,12 @@ const char *tu_tmp_file(const void *data, size_t len);
 
 /* tu_tmp_file of a NUL-terminated text. */
 const char *tu_tmp_text(const char *text);
+
+/* A fresh directory /tmp/mavric-TAG-XXXXXX (mkdtemp) for one test, in dir
+ * (n bytes); dir is "" if it cannot be made. */
+void tu_tmpdir(char *dir, size_t n, const char *tag);
+/* Removes a directory tu_tmpdir made, and all in it; anything not under
+ * /tmp/mavric- is left alone. */
+void tu_rmdir(const char *dir);
 
 #endif
