@@ -502,8 +502,11 @@ static double resp_at(const recog_result *res, int first, double u, double v, do
  * frames: the fraction of (pixel, frame) pairs over its 3 x 3 neighbourhood
  * whose depth differs from frame t's by more than change_mm. A part the
  * actions move leaves its pixels; the static scene and the body near the
- * base stay. */
-static double moving_frac(const recog *r, int t, double u, double v, double change_mm)
+ * base stay. A pixel without a reading in frame k counts as left, or with
+ * holes_unknown (a walk across a dark body's lost readings, where about
+ * half the pixels of the static base have none in any frame) is not
+ * counted. */
+static double moving_frac(const recog *r, int t, double u, double v, double change_mm, int holes_unknown)
 {
     const int frames = frame_store_count(&r->frames), x0 = (int)lround(u), y0 = (int)lround(v);
     mv_image_u16 dt = frame_store_depth(&r->frames, t);
@@ -517,13 +520,57 @@ static double moving_frac(const recog *r, int t, double u, double v, double chan
                 if (x < 0 || y < 0 || x >= dt.width || y >= dt.height)
                     continue;
                 const int a = dt.data[(size_t)y * dt.stride + x], b = frame_store_depth_at(&r->frames, k, x, y);
-                if (a == 0)
+                if (a == 0 || (b == 0 && holes_unknown))
                     continue;
                 n++;
                 moved += b == 0 || abs(a - b) > change_mm;
             }
     }
     return n ? (double)moved / n : 0;
+}
+
+/* The tests of a walk from the top K (u[], v[], mean mrcp[]) that ended at
+ * tip[] (info), walked along dir (length dl) from the body's centre (ru,
+ * rv): RECOG_TIP_* reasons not to trust it (0: trusted); sets *resp, *gain,
+ * dir_out[] and r's tip_move and top_move. holes_unknown: moving_frac's. */
+static int judge_walk(recog *r, const recog_result *res, int t, const float *u, const float *v, const double mrcp[3],
+                      const double tip[3], const tip_info *info, double ru, double rv, const double dir[2], double dl,
+                      int holes_unknown, double dir_out[2], double *resp, double *gain)
+{
+    const int first = t == 0;
+    *resp = resp_at(res, first, tip[0], tip[1], tip[2], 2.0 * r->walk.seed_tol_mm);
+    *gain = (hypot(tip[0] - ru, tip[1] - rv) - dl) / dl;
+    /* How often the tip's pixels and the particles' own are left by their
+     * surface over the exploration (moving_frac), with the walk's noise-scaled
+     * notion of another surface: 20 mm at the reference noise, the
+     * tracker's depth gate. */
+    const double change_mm = 20.0 * r->walk.step_mm / r->p.tip.step_mm;
+    double mean_move = 0;
+    for (int i = 0; i < res->top_n; i++)
+        mean_move += moving_frac(r, t, u[i], v[i], change_mm, holes_unknown);
+    mean_move /= res->top_n;
+    const double tip_move = moving_frac(r, t, tip[0], tip[1], change_mm, holes_unknown);
+    r->tip_move = tip_move;
+    r->top_move = mean_move;
+    /* The servo's direction: towards where the tip was found, or the
+     * body's when the tip is the mean itself. */
+    double moved = hypot(tip[0] - mrcp[0], tip[1] - mrcp[1]);
+    dir_out[0] = moved > 1.0 ? (tip[0] - mrcp[0]) / moved : dir[0] / dl;
+    dir_out[1] = moved > 1.0 ? (tip[1] - mrcp[1]) / moved : dir[1] / dl;
+    int why = 0;
+    /* Leaked: still filling its disc at the smallest radius, or longer
+     * than any part of an arm (tip_max_walk motion scales). */
+    if (info->leaked || (r->p.tip_max_walk > 0 && moved > r->p.tip_max_walk * res->motion_px))
+        why |= RECOG_TIP_LEAK;
+    /* Turned back: nearer the body's centre than the mean. */
+    if (*gain < 0)
+        why |= RECOG_TIP_BACK;
+    /* Responsiveness grows along a moving part towards its end, so the end
+     * leaves its pixels at least as often as the particles behind it do;
+     * a walk onto the static body or scene does not. */
+    if (tip_move < r->p.tip_min_move * mean_move)
+        why |= RECOG_TIP_STILL;
+    return why;
 }
 
 /* tip_extend at frame t (0 or the last): from the top-K particles' mean
@@ -552,43 +599,52 @@ static int walk_to_tip(recog *r, const recog_result *res, int t, const double mr
         u[i] = first ? res->top[i].u0_px : res->top[i].u_px;
         v[i] = first ? res->top[i].v0_px : res->top[i].v_px;
     }
-    double dir[2] = {mrcp[0] - ru, mrcp[1] - rv};
+    const double dir[2] = {mrcp[0] - ru, mrcp[1] - rv};
     const double dl = hypot(dir[0], dir[1]);
-    if (dl < 2.0 || tip_find_info(&r->tip, &d, u, v, res->top_n, dir, &r->walk, tip, info) != MV_OK)
+    const int walked = dl >= 2.0 && tip_find_info(&r->tip, &d, u, v, res->top_n, dir, &r->walk, tip, info) == MV_OK;
+    /* Where the walk stopped among holes (a dark end's lost readings, or
+     * none at the particles), it is walked again across them
+     * (recog_hole_gap_px). Across the holes it can run the length of the
+     * dark links, so its direction then matters far more than on the few
+     * pixels it reached: on such a body few particles last the
+     * exploration, and most of the best tip_ref are the static scene's
+     * (real cell, tuning seeds 1-5 of no-tool, marker and amputated: 30 of
+     * the best 60 on the table, 15 on the clutter), which turn the
+     * direction from the body's centre 21-132 degrees (median 65) off the
+     * one from the top K to the true end. The centre is then
+     * recog_responsive_centre's (weights in nats over the static scene's
+     * level: no length): 2-54 degrees off (median 18) on the same 15 runs,
+     * and 112 and 156 on two whose top K are off the end. The walk across
+     * holes is kept when it ends more than the tip band beyond where the
+     * plain walk ended (it crossed something) and passes the tests
+     * (judge_walk, with lost readings not counted as motion: half the
+     * static base's pixels have none); else the plain walk is judged as
+     * before. */
+    tip_params wg = r->walk;
+    wg.gap_px = walked ? recog_hole_gap_px(&d, tip[0], tip[1]) : recog_hole_gap_px(&d, mrcp[0], mrcp[1]);
+    r->gap_px = wg.gap_px;
+    const int kept = res->particles_coarse - r->bg_rejected[0];
+    double c[2];
+    if (wg.gap_px > 0 && kept > 0 && recog_responsive_centre(res->coarse, res->particles_coarse, kept, first, c)) {
+        double tg[3], dg[2] = {mrcp[0] - c[0], mrcp[1] - c[1]}, rg, gg, og[2];
+        tip_info ig;
+        const double dlg = hypot(dg[0], dg[1]);
+        if (dlg >= 2.0 && tip_find_info(&r->tip, &d, u, v, res->top_n, dg, &wg, tg, &ig) == MV_OK &&
+            (!walked || hypot(tg[0] - tip[0], tg[1] - tip[1]) > r->walk.band_px) &&
+            judge_walk(r, res, t, u, v, mrcp, tg, &ig, c[0], c[1], dg, dlg, 1, og, &rg, &gg) == 0) {
+            memcpy(tip, tg, sizeof tg);
+            memcpy(dir_out, og, sizeof og);
+            *info = ig;
+            *resp = rg;
+            *gain = gg;
+            return 0;
+        }
+    }
+    if (!walked) {
+        memset(info, 0, sizeof *info);
         return RECOG_TIP_NO_WALK;
-    *resp = resp_at(res, first, tip[0], tip[1], tip[2], 2.0 * r->walk.seed_tol_mm);
-    *gain = (hypot(tip[0] - ru, tip[1] - rv) - dl) / dl;
-    /* How often the tip's pixels and the particles' own are left by their
-     * surface over the exploration (moving_frac), with the walk's noise-scaled
-     * notion of another surface: 20 mm at the reference noise, the
-     * tracker's depth gate. */
-    const double change_mm = 20.0 * r->walk.step_mm / r->p.tip.step_mm;
-    double mean_move = 0;
-    for (int i = 0; i < res->top_n; i++)
-        mean_move += moving_frac(r, t, u[i], v[i], change_mm);
-    mean_move /= res->top_n;
-    const double tip_move = moving_frac(r, t, tip[0], tip[1], change_mm);
-    r->tip_move = tip_move;
-    r->top_move = mean_move;
-    /* The servo's direction: towards where the tip was found, or the
-     * body's when the tip is the mean itself. */
-    double moved = hypot(tip[0] - mrcp[0], tip[1] - mrcp[1]);
-    dir_out[0] = moved > 1.0 ? (tip[0] - mrcp[0]) / moved : dir[0] / dl;
-    dir_out[1] = moved > 1.0 ? (tip[1] - mrcp[1]) / moved : dir[1] / dl;
-    int why = 0;
-    /* Leaked: still filling its disc at the smallest radius, or longer
-     * than any part of an arm (tip_max_walk motion scales). */
-    if (info->leaked || (r->p.tip_max_walk > 0 && moved > r->p.tip_max_walk * res->motion_px))
-        why |= RECOG_TIP_LEAK;
-    /* Turned back: nearer the body's centre than the mean. */
-    if (*gain < 0)
-        why |= RECOG_TIP_BACK;
-    /* Responsiveness grows along a moving part towards its end, so the end
-     * leaves its pixels at least as often as the particles behind it do;
-     * a walk onto the static body or scene does not. */
-    if (tip_move < r->p.tip_min_move * mean_move)
-        why |= RECOG_TIP_STILL;
-    return why;
+    }
+    return judge_walk(r, res, t, u, v, mrcp, tip, info, ru, rv, dir, dl, 0, dir_out, resp, gain);
 }
 
 /* The depth noise of the static scene, mm: the RMS difference of frames 0
@@ -738,31 +794,6 @@ done:
  * candidate. */
 static double grid_reach_px(const recog *r) { return (r->p.grid_side / 2) * r->p.grid_spacing_px; }
 
-/* Whether fewer than 3 fine survivors come from the grid of the best coarse
- * particle (the first candidate: its grid is all its own). */
-static int best_grid_lost(const recog *r, const recog_particle *fine, int n_fine, const recog_particle *coarse)
-{
-    int own = 0;
-    for (int i = 0; i < n_fine && own < 3; i++)
-        own += r->fine_parent[fine[i].track] == coarse[0].track;
-    return own < 3;
-}
-
-/* The best coarse particle and the responsive ones (at least rel times its
- * score) within reach_px of it at frame 0, in score order, at most k, into
- * top[]; returns the count (at least 1). */
-static int near_best(const recog_particle *coarse, int n, int k, double rel, double reach_px, recog_particle *top)
-{
-    int m = 0;
-    for (int i = 0; i < n && m < k; i++) {
-        if (i > 0 && rel > 0 && !(coarse[i].score >= rel * coarse[0].score))
-            break;
-        if (hypot(coarse[i].u0_px - coarse[0].u0_px, coarse[i].v0_px - coarse[0].v0_px) <= reach_px)
-            top[m++] = coarse[i];
-    }
-    return m;
-}
-
 mv_status recog_run(recog *r, recog_result *out)
 {
     if (!r || !out)
@@ -861,14 +892,14 @@ mv_status recog_run(recog *r, recog_result *out)
     if (n_resp >= 1 && n_resp < n_last)
         n_last = n_resp;
     /* MRCP: the mean of the top K (paper, "Handling tracking failures"). */
-    if (r->p.method == RECOG_MAVRIC && last == r->fine && best_grid_lost(r, r->fine, out->particles_fine, r->coarse)) {
+    if (r->p.method == RECOG_MAVRIC && last == r->fine && recog_best_grid_lost(r->fine_parent, r->fine, out->particles_fine, r->coarse[0].track)) {
         /* The most responsive coarse particle's own grid was lost: on a
          * dark, nearly featureless end link (the real look's black
          * brackets) no 2 px grid point there lasts the exploration, and
          * the fine survivors are the other candidates', farther back on
          * the arm. The top K are then that particle and the responsive
          * coarse ones within its grid. */
-        out->top_n = near_best(r->coarse, n_coarse, r->p.top_k, rel, grid_reach_px(r), out->top);
+        out->top_n = recog_near_best(r->coarse, n_coarse, r->p.top_k, rel, grid_reach_px(r), out->top);
         out->top_stage = 1;
     } else {
         out->top_n = n_last < r->p.top_k ? n_last : r->p.top_k;

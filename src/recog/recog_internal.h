@@ -48,8 +48,35 @@ struct recog {
     int bg_active;         /* the on-background test is on for this run */
     double bg_tol_mm;      /* this run's on-background tolerance, mm (0 with noise-free depth) */
     int bg_rejected[2];    /* per stage, the last run's */
+    int gap_px;            /* the last walk's gap (hole_gap_px) */
     tip_params walk;       /* this run's walk: p.tip scaled to the scene (set_walk) */
 };
+
+/* The gap (tip_params.gap_px) a walk crosses at (u, v) of depth image d: a
+ * camera that loses readings at random on a dark or shiny surface leaves a
+ * fraction q of the 9 x 9 pixels around it without depth, and with holes
+ * independent a run of g or more of them has probability q^g. The smallest
+ * g making that 5% or less (1..TIP_MAX_GAP; q of 90% or more gives
+ * TIP_MAX_GAP), 0 when every pixel there has a reading (the ideal camera).
+ * Pixel counts only: a sensor's run of lost pixels does not scale with the
+ * scene (docs/scale.md). */
+int recog_hole_gap_px(const mv_image_u16 *d, double u, double v);
+
+/* The body's responsive centre at frame 0 (first) or the last, into c[]:
+ * the mean of coarse[0..kept) (score order; the rest, demoted as lying on
+ * the static scene, are left out) weighted by how far each one's score is
+ * above the static scene's level, the score of coarse[n / 2] (most coarse
+ * particles lie on the static scene). 0 when none is above it. */
+int recog_responsive_centre(const recog_particle *coarse, int n, int kept, int first, double c[2]);
+
+/* The grid rule. recog_best_grid_lost: whether fewer than 3 of the fine
+ * survivors fine[0..n_fine) come from the grid of coarse track best_track
+ * (fine_parent: each fine track's coarse track). recog_near_best: the best
+ * coarse particle and the responsive ones (score at least rel times its)
+ * within reach_px of it at frame 0, in score order, at most k, into top[];
+ * returns the count (at least 1 when n >= 1). */
+int recog_best_grid_lost(const int *fine_parent, const recog_particle *fine, int n_fine, int best_track);
+int recog_near_best(const recog_particle *coarse, int n, int k, double rel, double reach_px, recog_particle *top);
 
 /* Orders n indices by score, best first (ties: lower index first). */
 void recog_rank(const double *score, int n, int *order);

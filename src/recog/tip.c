@@ -12,7 +12,7 @@
 tip_params tip_params_default(void)
 {
     return (tip_params){.step_mm = 6.0, .radius_px = 160.0, .band_px = 8.0, .seed_tol_mm = 15.0, .leak_frac = 0.5, .min_radius_px = 40.0,
-                        .slope_steps = 0.0};
+                        .slope_steps = 0.0, .gap_px = 0};
 }
 
 mv_status tip_init(tip_finder *tf, const tip_params *p, int max_width, int max_height)
@@ -21,11 +21,13 @@ mv_status tip_init(tip_finder *tf, const tip_params *p, int max_width, int max_h
         return MV_FAIL(MV_ERR_ARG, "need a tip finder and parameters");
     memset(tf, 0, sizeof *tf);
     if (!(p->step_mm > 0) || !(p->radius_px >= 1 && p->radius_px <= 1000) || !(p->band_px >= 0) || !(p->seed_tol_mm >= 0) ||
-        !(p->leak_frac > 0 && p->leak_frac <= 1) || !(p->min_radius_px >= 1) || !(p->slope_steps >= 0))
+        !(p->leak_frac > 0 && p->leak_frac <= 1) || !(p->min_radius_px >= 1) || !(p->slope_steps >= 0) ||
+        p->gap_px < 0 || p->gap_px > TIP_MAX_GAP)
         return MV_FAIL(MV_ERR_ARG, "tip: need step_mm > 0, radius_px in 1..1000, band_px >= 0, seed_tol_mm >= 0, "
-                                   "leak_frac in (0, 1], min_radius_px >= 1, slope_steps >= 0 (%g, %g, %g, %g, %g, %g, %g)",
-                       p->step_mm, p->radius_px, p->band_px, p->seed_tol_mm, p->leak_frac, p->min_radius_px,
-                       p->slope_steps);
+                                   "leak_frac in (0, 1], min_radius_px >= 1, slope_steps >= 0, gap_px in 0..%d "
+                                   "(%g, %g, %g, %g, %g, %g, %g, %d)",
+                       TIP_MAX_GAP, p->step_mm, p->radius_px, p->band_px, p->seed_tol_mm, p->leak_frac,
+                       p->min_radius_px, p->slope_steps, p->gap_px);
     if (max_width < 1 || max_height < 1)
         return MV_FAIL(MV_ERR_ARG, "tip: image size %dx%d", max_width, max_height);
     int side = 2 * (int)ceil(p->radius_px) + 1;
@@ -51,6 +53,30 @@ void tip_destroy(tip_finder *tf)
     memset(tf, 0, sizeof *tf);
 }
 
+static const int NX8[8] = {1, -1, 0, 0, 1, 1, -1, -1}, NY8[8] = {0, 0, 1, -1, 1, -1, 1, -1};
+
+/* The pixel a particle at (u, v) seeds the walk from: its own, or with
+ * gap > 0 and no reading there (a hole of a dark surface), the nearest
+ * pixel with one within gap px (rings of growing Chebyshev radius, in row
+ * order within a ring). *x, *y stay on its own pixel when none has. */
+static void seed_pixel(const mv_image_u16 *depth, int gap, double u, double v, int *x, int *y)
+{
+    const int x0 = (int)lround(u), y0 = (int)lround(v), w = depth->width, h = depth->height;
+    *x = x0;
+    *y = y0;
+    if (gap < 1 || x0 < 0 || y0 < 0 || x0 >= w || y0 >= h || depth->data[(size_t)y0 * depth->stride + x0] > 0)
+        return;
+    for (int r = 1; r <= gap; r++)
+        for (int Y = y0 - r; Y <= y0 + r; Y++)
+            for (int X = x0 - r; X <= x0 + r; X++)
+                if ((abs(X - x0) == r || abs(Y - y0) == r) && X >= 0 && Y >= 0 && X < w && Y < h &&
+                    depth->data[(size_t)Y * depth->stride + X] > 0) {
+                    *x = X;
+                    *y = Y;
+                    return;
+                }
+}
+
 /* The region of the surface the seeds are on, within radius r of (cu, cv),
  * into tf->queue[0..*count); every taken pixel is marked in tf->seen.
  * Returns 0 when it grew past `limit` pixels (a leak: it stopped there). */
@@ -63,26 +89,51 @@ static int grow(tip_finder *tf, const tip_params *P, const mv_image_u16 *depth, 
 #define DEPTH(x, y) depth->data[(size_t)(y) * depth->stride + (x)]
 #define INSIDE(x, y) ((x) >= 0 && (y) >= 0 && (x) < w && (y) < h && ((x) - cu) * ((x) - cu) + ((y) - cv) * ((y) - cv) <= r2)
     int head = 0, tail = 0;
+    const int gap = P->gap_px, nbrs = gap > 0 ? 8 : 4;
     for (int i = 0; i < n; i++) {
-        int x = (int)lround(u[i]), y = (int)lround(v[i]);
+        int x, y;
+        seed_pixel(depth, gap, u[i], v[i], &x, &y);
         if (!INSIDE(x, y) || DEPTH(x, y) == 0 || tf->seen[(size_t)y * w + x] ||
             abs((int)DEPTH(x, y) - dmed) > P->seed_tol_mm)
             continue;
         tf->seen[(size_t)y * w + x] = 1;
         tf->queue[tail++] = y * w + x;
     }
-    /* Breadth first over 4-neighbours on one surface. */
-    static const int NX[4] = {1, -1, 0, 0}, NY[4] = {0, 0, 1, -1};
+    /* Breadth first over 4-neighbours on one surface. With gap > 0 (a
+     * camera that loses readings at random on a dark or shiny surface) also
+     * over a diagonal neighbour when a pixel between (an elbow) has no
+     * reading, and over up to gap holes in a row along any of the 8
+     * directions, to the first pixel with a reading, which joins when it is
+     * within a step of the pixel stepped from: a square lattice with about
+     * half its sites missing is not crossed by 4-neighbours (site
+     * percolation needs about 59% of them). Where every pixel has a reading
+     * no elbow or neighbour is a hole and the walk is the 4-neighbour one. */
+    const int *NX = NX8, *NY = NY8;
     while (head < tail && tail <= limit) {
         const int at = tf->queue[head++], x = at % w, y = at / w;
         const int d = DEPTH(x, y);
-        for (int k = 0; k < 4; k++) {
+        for (int k = 0; k < nbrs; k++) {
             const int X = x + NX[k], Y = y + NY[k];
             if (!INSIDE(X, Y) || tf->seen[(size_t)Y * w + X])
                 continue;
+            if (k >= 4 && DEPTH(X, y) != 0 && DEPTH(x, Y) != 0)
+                continue; /* both elbows have readings: reached through them or not at all */
             const int D = DEPTH(X, Y);
-            if (D == 0)
+            if (D == 0) {
+                int j = 2, JX = X, JY = Y, J = 0;
+                for (; j <= gap + 1 && J == 0; j++) {
+                    JX = x + j * NX[k];
+                    JY = y + j * NY[k];
+                    if (!INSIDE(JX, JY) || tf->seen[(size_t)JY * w + JX])
+                        break;
+                    J = DEPTH(JX, JY);
+                }
+                if (J == 0 || abs(J - d) > step)
+                    continue;
+                tf->seen[(size_t)JY * w + JX] = 1;
+                tf->queue[tail++] = JY * w + JX;
                 continue;
+            }
             if (abs(D - d) > step) {
                 /* A surface seen obliquely (a pencil end-on) changes depth
                  * by more than a step per pixel, but evenly: the pixel
@@ -133,7 +184,8 @@ static mv_status walk(tip_finder *tf, const tip_params *P, const mv_image_u16 *d
     uint16_t sd[TIP_MAX_SEEDS];
     int ns = 0;
     for (int i = 0; i < n && ns < TIP_MAX_SEEDS; i++) {
-        int x = (int)lround(u[i]), y = (int)lround(v[i]);
+        int x, y;
+        seed_pixel(depth, P->gap_px, u[i], v[i], &x, &y);
         if (x >= 0 && y >= 0 && x < w && y < h && depth->data[(size_t)y * depth->stride + x] > 0)
             sd[ns++] = depth->data[(size_t)y * depth->stride + x];
     }
@@ -182,7 +234,8 @@ mv_status tip_find_info(tip_finder *tf, const mv_image_u16 *depth, const float *
     if (tf && !p)
         p = &tf->p;
     if (tf && p && !(p->radius_px >= 1 && p->radius_px <= tf->p.radius_px && p->step_mm > 0 && p->band_px >= 0 &&
-                     p->leak_frac > 0 && p->leak_frac <= 1 && p->min_radius_px >= 1 && p->slope_steps >= 0))
+                     p->leak_frac > 0 && p->leak_frac <= 1 && p->min_radius_px >= 1 && p->slope_steps >= 0 &&
+                     p->gap_px >= 0 && p->gap_px <= TIP_MAX_GAP))
         return MV_FAIL(MV_ERR_ARG, "tip: a walk's radius must be in 1..%g px (the finder's) and its other "
                                    "parameters as tip_init's (radius %g)", tf->p.radius_px, p->radius_px);
     if (!tf || !tf->seen || !depth || !depth->data || !u || !v || !dir || !tip || depth->width > tf->max_width ||
@@ -235,6 +288,15 @@ mv_status tip_find_info(tip_finder *tf, const mv_image_u16 *depth, const float *
                     continue;
                 const int X = x + EX[k], Y = y + EY[k];
                 edge = X < 0 || Y < 0 || X >= w || Y >= h || !tf->seen[(size_t)Y * w + X];
+                /* With gap_px, a hole with the region again within the
+                 * gap beyond it is inside the part, not its outline. */
+                for (int j = 2; edge && j <= p->gap_px + 1; j++) {
+                    const int JX = x + j * EX[k], JY = y + j * EY[k];
+                    if (JX < 0 || JY < 0 || JX >= w || JY >= h ||
+                        depth->data[(size_t)(y + (j - 1) * EY[k]) * depth->stride + x + (j - 1) * EX[k]] != 0)
+                        break;
+                    edge = !tf->seen[(size_t)JY * w + JX];
+                }
             }
             if (edge && nr < TIP_MAX_BAND)
                 rim[nr++] = z;

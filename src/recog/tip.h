@@ -50,7 +50,14 @@ typedef struct {
                            predicts it within step_mm (an evenly sloping surface, a pencil seen
                            end-on) and that slope is at most slope_steps steps per pixel (steeper
                            is an edge); 0: steps alone (0; the recogniser sets 4) */
+    int gap_px;         /* > 0: the walk crosses holes (pixels without a reading) of up to this many
+                           pixels in a row, and diagonals where a pixel between is a hole; a
+                           particle on a hole seeds from the nearest reading within it. 0: holes
+                           stop the walk (0; the recogniser sets it from the holes it measures,
+                           0 where every pixel has a reading) */
 } tip_params;
+
+#define TIP_MAX_GAP 8
 
 tip_params tip_params_default(void);
 

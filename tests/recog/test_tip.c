@@ -238,6 +238,84 @@ static void test_the_outline_gives_a_rounded_parts_axis_depth(void **state)
     tip_destroy(&tf);
 }
 
+/* A dark rod whose camera loses about half its readings at random (a
+ * fixed hash of the pixel, no generator state): the 4-neighbour walk stops
+ * short of the end (a square lattice with half its sites gone has no path
+ * across), the walk with gap_px crosses the holes to the end and never
+ * steps onto the table 200 mm behind. With every reading, gap_px changes
+ * nothing. */
+static int lost(int x, int y)
+{
+    unsigned h = (unsigned)x * 73856093u ^ (unsigned)y * 19349663u;
+    h ^= h >> 13;
+    h *= 0x5bd1e995u;
+    h ^= h >> 15;
+    return (h & 1023u) < 512u;
+}
+
+static void test_the_walk_with_a_gap_crosses_a_dark_rods_holes(void **state)
+{
+    (void)state;
+    const double x0 = 20, y0 = 90, x1 = 210, y1 = 90;
+    scene(x0, y0, x1, y1);
+    float u[15], v[15];
+    particles_on_rod(x0, y0, x1, y1, u, v, 15);
+    mv_image_u16 d = mv_image_u16_view(depth, W, H, W);
+    const double dir[2] = {1, 0};
+    tip_finder tf;
+    tip_params p = tip_params_default();
+    p.radius_px = 200;
+    assert_int_equal(tip_init(&tf, &p, W, H), MV_OK);
+    /* With every reading the gap changes nothing, to the byte. */
+    double plain[3], gapped[3];
+    tip_info ip, ig;
+    tip_params g = p;
+    g.gap_px = 4;
+    assert_int_equal(tip_find_info(&tf, &d, u, v, 15, dir, &p, plain, &ip), MV_OK);
+    assert_int_equal(tip_find_info(&tf, &d, u, v, 15, dir, &g, gapped, &ig), MV_OK);
+    assert_memory_equal(plain, gapped, sizeof plain);
+    assert_int_equal(ip.region_px, ig.region_px);
+    /* The rod beyond its first third (where the particles are) loses half
+     * its readings; the particles' own pixels keep theirs. */
+    int holes = 0, rod = 0;
+    for (int y = 0; y < H; y++)
+        for (int x = (int)x0 + 70; x < W; x++)
+            if (depth[y * W + x] < 900) {
+                rod++;
+                if (lost(x, y)) {
+                    depth[y * W + x] = 0;
+                    holes++;
+                }
+            }
+    assert_true(holes > 0.4 * rod && holes < 0.6 * rod);
+    assert_int_equal(tip_find_info(&tf, &d, u, v, 15, dir, &p, plain, &ip), MV_OK);
+    if (!(plain[0] < x1 - 40))
+        fail_msg("the 4-neighbour walk reached u %.1f across the holes (the rod ends at %.0f)", plain[0], x1);
+    unsigned long before = alloc_count();
+    assert_int_equal(tip_find_info(&tf, &d, u, v, 15, dir, &g, gapped, &ig), MV_OK);
+    assert_int_equal(alloc_count(), before);
+    if (!(hypot(gapped[0] - x1, gapped[1] - y1) <= 6.0))
+        fail_msg("the walk across holes ended at (%.1f, %.1f), the rod ends at (%.0f, %.0f)", gapped[0], gapped[1],
+                 x1, y1);
+    assert_true(gapped[2] < 800); /* the rod's depth, not the table's */
+    assert_true(ig.region_px < 7.5 * (x1 - x0)); /* the rod's pixels (7 px across), not the table's */
+    /* A particle on a hole seeds from the nearest reading within the gap. */
+    float hu[1] = {0}, hv[1] = {0};
+    for (int x = (int)x0 + 80; x < (int)x1 - 20 && hu[0] == 0; x++)
+        if (depth[90 * W + x] == 0) {
+            hu[0] = (float)x;
+            hv[0] = 90;
+        }
+    assert_true(hu[0] > 0);
+    assert_int_equal(tip_find_info(&tf, &d, hu, hv, 1, dir, &p, plain, &ip), MV_ERR_STATE);
+    assert_int_equal(tip_find_info(&tf, &d, hu, hv, 1, dir, &g, gapped, &ig), MV_OK);
+    assert_true(fabs(gapped[0] - x1) <= 6.0);
+    /* A gap beyond TIP_MAX_GAP is refused. */
+    g.gap_px = TIP_MAX_GAP + 1;
+    assert_int_equal(tip_find_info(&tf, &d, u, v, 15, dir, &g, gapped, &ig), MV_ERR_ARG);
+    tip_destroy(&tf);
+}
+
 static void test_no_depth_or_no_direction_is_no_tip(void **state)
 {
     tip_finder tf;
@@ -271,6 +349,7 @@ int main(void)
         cmocka_unit_test(test_the_walk_says_when_it_leaked_or_ran_to_its_rim),
         cmocka_unit_test(test_an_evenly_sloping_rod_is_followed_to_its_end),
         cmocka_unit_test(test_the_outline_gives_a_rounded_parts_axis_depth),
+        cmocka_unit_test(test_the_walk_with_a_gap_crosses_a_dark_rods_holes),
         cmocka_unit_test(test_no_depth_or_no_direction_is_no_tip),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

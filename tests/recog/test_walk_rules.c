@@ -1,0 +1,163 @@
+/* The recogniser's rules for a body the camera sees badly (walk_rules.c):
+ * the gap a walk crosses, the body's responsive centre, the grid rule. */
+#include "mv_test.h"
+
+#include <math.h>
+#include <string.h>
+
+#include "recog/recog_internal.h"
+
+#define W 64
+#define H 48
+
+static uint16_t depth[W * H];
+
+/* Every reading there: no gap (the ideal camera). Half of the 9 x 9
+ * around a point lost: 0.5^5 <= 5% < 0.5^4, a gap of 5. Nearly all lost:
+ * the largest gap. A 9 x 9 cut by the border counts its pixels only. */
+static void test_the_gap_follows_the_holes_around_a_point(void **state)
+{
+    (void)state;
+    for (int i = 0; i < W * H; i++)
+        depth[i] = 700;
+    mv_image_u16 d = mv_image_u16_view(depth, W, H, W);
+    assert_int_equal(recog_hole_gap_px(&d, 30, 20), 0);
+    int holes = 0, n = 0;
+    for (int y = 16; y <= 24; y++)
+        for (int x = 26; x <= 34; x++, n++)
+            if ((x + y) % 2 == 0) { /* 41 of 81: q = 0.506 */
+                depth[y * W + x] = 0;
+                holes++;
+            }
+    assert_int_equal(holes, 41);
+    assert_int_equal(n, 81);
+    assert_int_equal(recog_hole_gap_px(&d, 30, 20), 5);
+    /* Rounded to the nearest pixel: (30.4, 19.6) is (30, 20). */
+    assert_int_equal(recog_hole_gap_px(&d, 30.4, 19.6), 5);
+    /* A few holes: q = 2/81, one pixel is enough (0.025 <= 5%). */
+    for (int i = 0; i < W * H; i++)
+        depth[i] = 700;
+    depth[20 * W + 30] = depth[18 * W + 27] = 0;
+    assert_int_equal(recog_hole_gap_px(&d, 30, 20), 1);
+    /* All lost but one: at most TIP_MAX_GAP. */
+    for (int y = 16; y <= 24; y++)
+        for (int x = 26; x <= 34; x++)
+            depth[y * W + x] = 0;
+    depth[16 * W + 26] = 700;
+    assert_int_equal(recog_hole_gap_px(&d, 30, 20), TIP_MAX_GAP);
+    /* At the corner, 5 x 5 pixels are in the image; 3 of them lost:
+     * q = 0.12, a gap of 2 (0.12^2 = 1.4%). */
+    for (int i = 0; i < W * H; i++)
+        depth[i] = 700;
+    depth[0] = depth[1] = depth[W] = 0;
+    assert_int_equal(recog_hole_gap_px(&d, 0, 0), 2);
+}
+
+/* A real cell's coarse stage: a few responsive particles on the end link
+ * around (100, 60), many of the static scene (the table and clutter,
+ * scoring near the median) spread to the right, and shadows on the table
+ * scoring high but demoted (after `kept`). The responsive centre is on the
+ * end link; the plain mean of the best 20 (the walk's body centre) is
+ * pulled by the static ones, and without leaving out the demoted ones it
+ * would be pulled by the shadows. */
+static void test_the_responsive_centre_leaves_out_the_static_scene(void **state)
+{
+    (void)state;
+    recog_particle c[40];
+    memset(c, 0, sizeof c);
+    int n = 0;
+    for (int i = 0; i < 6; i++, n++) { /* the end link, 0.9 .. 0.4 nats */
+        c[n].score = 0.9 - 0.1 * i;
+        c[n].u_px = (float)(96 + 2 * i);
+        c[n].v_px = (float)(58 + (i % 3) * 2);
+        c[n].u0_px = c[n].u_px - 10;
+        c[n].v0_px = c[n].v_px;
+    }
+    for (int i = 0; i < 28; i++, n++) { /* the static scene: 0.12 .. -0.015 nats */
+        c[n].score = 0.12 - 0.005 * i;
+        c[n].u_px = c[n].u0_px = (float)(300 + 7 * (i % 7));
+        c[n].v_px = c[n].v0_px = (float)(40 + 20 * (i / 7));
+    }
+    const int kept = n;
+    for (int i = 0; i < 6; i++, n++) { /* demoted shadows, 0.5 nats */
+        c[n].score = 0.5;
+        c[n].u_px = c[n].u0_px = (float)(400 + i);
+        c[n].v_px = c[n].v0_px = 200;
+    }
+    double ctr[2];
+    assert_int_equal(recog_responsive_centre(c, n, kept, 0, ctr), 1);
+    /* The median score (c[20]) is 0.05 nats: the static particles above it
+     * weigh at most 0.07 each against the end's 0.35-0.85. */
+    if (!(ctr[0] < 140 && fabs(ctr[1] - 60) < 12))
+        fail_msg("responsive centre (%.1f, %.1f), the end link is at about (101, 60)", ctr[0], ctr[1]);
+    double mu = 0;
+    for (int i = 0; i < 20; i++)
+        mu += c[i].u_px;
+    assert_true(mu / 20 > 200); /* the best 20's mean: on the static scene */
+    /* Frame 0's positions. */
+    double c0[2];
+    assert_int_equal(recog_responsive_centre(c, n, kept, 1, c0), 1);
+    assert_true(c0[0] < ctr[0] - 5);
+    /* With the demoted ones counted, the shadows pull it away. */
+    double all[2];
+    assert_int_equal(recog_responsive_centre(c, n, n, 0, all), 1);
+    assert_true(all[0] > ctr[0] + 40);
+    /* No particle above the static scene's level: no centre. */
+    for (int i = 0; i < n; i++)
+        c[i].score = 0.1;
+    assert_int_equal(recog_responsive_centre(c, n, kept, 0, ctr), 0);
+    assert_int_equal(recog_responsive_centre(c, 0, 0, 0, ctr), 0);
+    assert_int_equal(recog_responsive_centre(c, n, n + 1, 0, ctr), 0);
+}
+
+/* The grid rule: the best coarse particle (track 7) keeps fewer than 3 of
+ * its fine grid's points, so the top K are it and the responsive coarse
+ * particles within its grid's reach. */
+static void test_a_lost_grid_gives_the_coarse_particles_near_the_best(void **state)
+{
+    (void)state;
+    int parent[10] = {7, 7, 3, 3, 3, 3, 7, 5, 5, 5}; /* fine track -> coarse track */
+    recog_particle fine[6];
+    memset(fine, 0, sizeof fine);
+    const int order[6] = {2, 3, 0, 4, 7, 1}; /* fine survivors, best first: two of track 7's */
+    for (int i = 0; i < 6; i++)
+        fine[i].track = order[i];
+    assert_int_equal(recog_best_grid_lost(parent, fine, 6, 7), 1);
+    fine[4].track = 6; /* a third of track 7's survives (in place of track 5's) */
+    assert_int_equal(recog_best_grid_lost(parent, fine, 6, 7), 0);
+    assert_int_equal(recog_best_grid_lost(parent, fine, 0, 7), 1);
+
+    recog_particle coarse[6], top[6];
+    memset(coarse, 0, sizeof coarse);
+    const float u0[6] = {100, 108, 200, 95, 110, 101};
+    const double sc[6] = {1.0, 0.9, 0.8, 0.7, 0.3, 0.2};
+    for (int i = 0; i < 6; i++) {
+        coarse[i].u0_px = u0[i];
+        coarse[i].v0_px = 50;
+        coarse[i].score = sc[i];
+        coarse[i].track = 10 + i;
+    }
+    /* Within 14 px and at least half the best's score: 0, 1 and 3 (2 is
+     * too far; 4 and 5 score too low, and the list stops at 4). */
+    int m = recog_near_best(coarse, 6, 15, 0.5, 14.0, top);
+    assert_int_equal(m, 3);
+    assert_int_equal(top[0].track, 10);
+    assert_int_equal(top[1].track, 11);
+    assert_int_equal(top[2].track, 13);
+    /* At most k. */
+    assert_int_equal(recog_near_best(coarse, 6, 2, 0.5, 14.0, top), 2);
+    /* rel 0: every score; 2 is still too far. */
+    assert_int_equal(recog_near_best(coarse, 6, 15, 0, 14.0, top), 5);
+    /* The best alone when nothing is near. */
+    assert_int_equal(recog_near_best(coarse, 6, 15, 0.5, 1.0, top), 1);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_the_gap_follows_the_holes_around_a_point),
+        cmocka_unit_test(test_the_responsive_centre_leaves_out_the_static_scene),
+        cmocka_unit_test(test_a_lost_grid_gives_the_coarse_particles_near_the_best),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
