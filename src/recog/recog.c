@@ -622,7 +622,6 @@ static int walk_to_tip(recog *r, const recog_result *res, int t, const double mr
      * before. */
     tip_params wg = r->walk;
     wg.gap_px = walked ? recog_hole_gap_px(&d, tip[0], tip[1]) : recog_hole_gap_px(&d, mrcp[0], mrcp[1]);
-    r->gap_px = wg.gap_px;
     const int kept = res->particles_coarse - r->bg_rejected[0];
     double c[2];
     if (wg.gap_px > 0 && kept > 0 && recog_responsive_centre(res->coarse, res->particles_coarse, kept, first, c)) {

@@ -48,7 +48,6 @@ struct recog {
     int bg_active;         /* the on-background test is on for this run */
     double bg_tol_mm;      /* this run's on-background tolerance, mm (0 with noise-free depth) */
     int bg_rejected[2];    /* per stage, the last run's */
-    int gap_px;            /* the last walk's gap (hole_gap_px) */
     tip_params walk;       /* this run's walk: p.tip scaled to the scene (set_walk) */
 };
 
