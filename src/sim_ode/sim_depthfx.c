@@ -264,10 +264,10 @@ void sim_depth_artefacts(sim_world *w, sim_frame *fr, uint64_t seed)
     /* Dark or specular surfaces (seen in the colour the frame shows). */
     if (c->depth_dark_loss > 0)
         for (size_t i = 0; i < (size_t)W * H; i++) {
-            i = (size_t)next_candidate(CAND_DARK, w->simd, NULL, NULL, w->rgba, 0, (int)i, W * H);
+            i = (size_t)next_candidate(CAND_DARK, w->simd, NULL, NULL, w->frame, 0, (int)i, W * H);
             if (i >= (size_t)W * H)
                 break;
-            const uint8_t *q = w->rgba + 4 * i;
+            const uint8_t *q = w->frame + 4 * i;
             int grey = (77 * q[0] + 150 * q[1] + 29 * q[2] + 128) >> 8;
             if ((grey <= DARK_GREY || grey >= SPECULAR_GREY) && uniform(&s) < c->depth_dark_loss)
                 m[i] |= NO_DEPTH;

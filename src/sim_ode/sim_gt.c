@@ -84,7 +84,7 @@ mv_status sim_gt_anchor_at(const sim_world *w, double u, double v, sim_anchor *o
     if (s != MV_OK)
         return s;
     int x = (int)lround(u), y = (int)lround(v);
-    uint8_t label = w->rgba[4 * ((size_t)y * (size_t)w->p.camera.width + (size_t)x) + 3];
+    uint8_t label = w->frame[4 * ((size_t)y * (size_t)w->p.camera.width + (size_t)x) + 3];
     out->arm = sim_label_arm(label);
     out->part = sim_label_part(label);
     if (out->arm < 0) {
@@ -130,7 +130,7 @@ uint8_t sim_gt_label_at(const sim_world *w, double u, double v)
     int x = (int)lround(u), y = (int)lround(v);
     if (x < 0 || y < 0 || x >= w->p.camera.width || y >= w->p.camera.height)
         return SIM_LABEL_BACKGROUND;
-    return w->rgba[4 * ((size_t)y * (size_t)w->p.camera.width + (size_t)x) + 3];
+    return w->frame[4 * ((size_t)y * (size_t)w->p.camera.width + (size_t)x) + 3];
 }
 
 mv_status sim_gt_labels(const sim_world *w, uint8_t *label)
@@ -139,6 +139,6 @@ mv_status sim_gt_labels(const sim_world *w, uint8_t *label)
         return MV_FAIL(MV_ERR_ARG, "need a world and a label buffer");
     size_t n = (size_t)w->p.camera.width * (size_t)w->p.camera.height;
     for (size_t i = 0; i < n; i++)
-        label[i] = w->rgba[4 * i + 3];
+        label[i] = w->frame[4 * i + 3];
     return MV_OK;
 }

@@ -94,6 +94,7 @@ typedef struct {
     int ee_part;                    /* the part the end-effector point is fixed to */
     double ee_local[3];             /* in that part's frame */
     GLuint list[SIM_PART_COUNT];    /* display lists, 0 where the part is absent */
+    double bound[SIM_PART_COUNT][4]; /* a sphere holding the list's vertices: centre (body frame), radius */
     float rgb[SIM_PART_COUNT][3];
     /* position servos (servo_model = position; sim_servo.c) */
     double motor[SIM_ARM_JOINTS];   /* motor-side angle, rad */
@@ -184,6 +185,7 @@ struct sim_world {
     /* rendering */
     OSMesaContext gl;
     uint8_t *rgba;                  /* the colour buffer GL draws into: alpha is the label */
+    const uint8_t *frame;           /* the last frame's colour and labels: rgba, or cache_frame (sim_cache.c) */
     const void *zbuf;               /* Mesa's depth buffer of the last render */
     int zbytes;                     /* bytes per depth value: 2 or 4 */
     int zshift;                     /* depth bits start here in a 4-byte value */
@@ -224,7 +226,33 @@ struct sim_world {
     uint8_t *stat_rgba;             /* the box with the static scene alone */
     uint32_t *stat_z;
     float *vig;                     /* W gain per pixel, W*H */
+    /* the untimed camera's static scene, drawn once (sim_cache.c) */
+    uint8_t *cache_rgba;            /* W*H*4: the static scene alone, rows top first (NULL: not used) */
+    uint8_t *cache_frame;           /* the frame: the static scene, merged with the arms in their box */
+    uint32_t *cache_z;              /* its z-buffer, as Mesa's (rows bottom first) */
+    uint32_t *cache_zmix;           /* the frame's z-buffer: the static scene's, merged with the arms' in their box */
+    uint8_t *cache_arm;             /* the arms' box read back, rows bottom first */
+    uint32_t *cache_armz;           /* and its depth (GL_UNSIGNED_INT: 24 bits on top) */
+    sim_pose cache_pose;            /* the camera pose the picture (or the last frame) was taken from */
+    int cache_state;                /* SIM_CACHE_* */
+    int cache_dirty[4];             /* the box of cache_frame and cache_zmix that the last frame changed */
+    int cache_off;                  /* tests: always the full render */
 };
+
+/* sim_cache.c: the untimed camera's frame from the static scene drawn once.
+ * sim_cache_frame draws the frame (w->frame, w->zbuf) and returns 1, or
+ * returns 0 when the full render must (first frames, a moving camera). */
+enum { SIM_CACHE_NONE, SIM_CACHE_POSE, SIM_CACHE_DRAWN };
+int sim_cache_wanted(const sim_world *w);
+mv_status sim_cache_init(sim_world *w);
+void sim_cache_destroy(sim_world *w);
+int sim_cache_frame(sim_world *w);
+/* One row of the merge, n pixels (the vector kernel when simd). */
+void sim_cache_merge_row(uint8_t *out, uint32_t *oz, const uint8_t *s, const uint32_t *sz, const uint8_t *a,
+                         const uint32_t *az, int n, int shift, int simd);
+/* The image box (x0, y0, x1, y1: pixels, end exclusive, all 0 if empty)
+ * that holds every pixel the arms can draw at their poses now. */
+void sim_cache_arms_box(const sim_world *w, int out[4]);
 
 /* sim_texture.c: make the procedural textures (in the current GL context). */
 mv_status sim_texture_make(sim_world *w);
@@ -255,6 +283,9 @@ void sim_part_drawn_pose(const sim_world *w, int a, int part, sim_pose *out);
 void sim_render_destroy(sim_world *w);
 void sim_render_compile_shapes(sim_world *w, const sim_shape_list *l, const double shift[3], uint8_t label,
                                GLuint list);
+/* sim_mesh.c: a sphere (centre, radius) holding every vertex that
+ * sim_render_compile_shapes emits for l and shift. */
+void sim_shapes_bound(const sim_shape_list *l, const double shift[3], double out[4]);
 /* sim_postproc.c: noisy rgb, grey, depth and labels from the GL buffers. */
 void sim_postproc(sim_world *w, sim_frame *f);
 /* The noise-free camera z at a pixel of the last render, m (0 for nothing). */

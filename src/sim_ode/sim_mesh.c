@@ -92,6 +92,44 @@ static void cylinder(const emit_ctx *e, const double size[3], int sides)
     }
 }
 
+void sim_shapes_bound(const sim_shape_list *l, const double shift[3], double out[4])
+{
+    /* The corners of each shape's local bounding box (a cylinder's facets
+     * lie inside its circumscribed square), where vert() puts them. */
+    double lo[3] = {1e9, 1e9, 1e9}, hi[3] = {-1e9, -1e9, -1e9}, pts[SIM_MAX_SHAPES * 8][3];
+    int n = 0;
+    for (int i = 0; i < l->n; i++) {
+        const sim_shape *s = &l->s[i];
+        double h[3];
+        if (s->kind == SIM_SHAPE_BOX) {
+            for (int k = 0; k < 3; k++)
+                h[k] = 0.5 * s->size[k];
+        } else {
+            h[0] = h[1] = s->size[0] > s->size[1] ? s->size[0] : s->size[1];
+            h[2] = 0.5 * s->size[2];
+        }
+        for (int c = 0; c < 8; c++, n++) {
+            const double v[3] = {c & 1 ? h[0] : -h[0], c & 2 ? h[1] : -h[1], c & 4 ? h[2] : -h[2]};
+            sim_pose_apply(&s->pose, v, pts[n]);
+            for (int k = 0; k < 3; k++) {
+                pts[n][k] -= shift[k];
+                lo[k] = fmin(lo[k], pts[n][k]);
+                hi[k] = fmax(hi[k], pts[n][k]);
+            }
+        }
+    }
+    double r2 = 0;
+    for (int k = 0; k < 3; k++)
+        out[k] = 0.5 * (lo[k] + hi[k]);
+    for (int i = 0; i < n; i++) {
+        double d2 = 0;
+        for (int k = 0; k < 3; k++)
+            d2 += (pts[i][k] - out[k]) * (pts[i][k] - out[k]);
+        r2 = fmax(r2, d2);
+    }
+    out[3] = n ? sqrt(r2) : -1;
+}
+
 void sim_render_compile_shapes(sim_world *w, const sim_shape_list *l, const double shift[3], uint8_t label,
                                GLuint list)
 {

@@ -50,7 +50,7 @@ void sim_postproc(sim_world *w, sim_frame *fr)
     uint8_t clean_rgb[3 * MV_MAX_WIDTH + 4], clean_grey[MV_MAX_WIDTH];
 
     for (size_t y = 0; y < H && (fr->rgb || fr->grey || fr->label); y++) {
-        const uint8_t *q = w->rgba + 4 * W * y;
+        const uint8_t *q = w->frame + 4 * W * y;
         uint64_t r = fr->rgb || fr->grey ? mix_next(&s) : 0;
         sim_px_split_row(q, W, fr->rgb ? clean_rgb : NULL, fr->grey ? clean_grey : NULL,
                          fr->label ? fr->label + W * y : NULL, simd);

@@ -53,6 +53,7 @@ mv_status sim_render_init(sim_world *w)
     w->rgba = malloc((size_t)c->width * (size_t)c->height * 4);
     if (!w->rgba)
         return MV_FAIL(MV_ERR_NOMEM, "no memory for a %dx%d colour buffer", c->width, c->height);
+    w->frame = w->rgba;
     llvmpipe_same_on_every_cpu();
     w->gl = OSMesaCreateContextExt(OSMESA_RGBA, 24, 0, 0, NULL);
     if (!w->gl)
@@ -204,13 +205,15 @@ mv_status sim_render(sim_world *w, sim_frame *f)
     if (w->timed || w->compose)
         return sim_timing_frame(w, f);
     sim_camera_next(&w->cam, c);
-    sim_render_draw(w);
-
-    GLint dw, dh, bytes;
-    void *zb;
-    if (!OSMesaGetDepthBuffer(w->gl, &dw, &dh, &bytes, &zb))
-        return MV_FAIL(MV_ERR_DEVICE, "no OSMesa depth buffer");
-    w->zbuf = zb;
+    if (!sim_cache_frame(w)) {
+        sim_render_draw(w);
+        w->frame = w->rgba;
+        GLint dw, dh, bytes;
+        void *zb;
+        if (!OSMesaGetDepthBuffer(w->gl, &dw, &dh, &bytes, &zb))
+            return MV_FAIL(MV_ERR_DEVICE, "no OSMesa depth buffer");
+        w->zbuf = zb;
+    }
     w->rendered = 1;
     w->frame_step = w->steps;
     f->stamp_s = sim_time_s(w);

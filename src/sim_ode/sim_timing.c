@@ -610,6 +610,7 @@ mv_status sim_timing_frame(sim_world *w, sim_frame *f)
     if (!OSMesaGetDepthBuffer(w->gl, &dw, &dh, &bytes, &zb))
         return MV_FAIL(MV_ERR_DEVICE, "no OSMesa depth buffer");
     w->zbuf = zb;
+    w->frame = w->rgba;
     w->rendered = 1;
     w->frame_step = w->timed ? step[mid] : w->steps;
     if (w->frame_step > w->steps)

@@ -38,6 +38,7 @@ mv_status sim_world_compile_part(sim_world *w, int a, int part)
         return MV_FAIL(MV_ERR_DEVICE, "glGenLists failed");
     uint8_t label = (uint8_t)(SIM_LABEL_ARM0 + a * SIM_LABEL_ARM_STRIDE + part);
     sim_render_compile_shapes(w, &l, com, label, arm->list[part]);
+    sim_shapes_bound(&l, com, arm->bound[part]);
     return MV_OK;
 }
 
@@ -93,7 +94,7 @@ mv_status sim_create(const sim_params *p, sim_world **out)
     for (int a = 0; a < SIM_MAX_ARMS; a++)
         if (w->arm[a].enabled && w->arm[a].p.servo_model == SIM_SERVO_POSITION)
             sim_servo_init(&w->arm[a]);
-    if ((s = sim_timing_init(w)) != MV_OK)
+    if ((s = sim_timing_init(w)) != MV_OK || (s = sim_cache_init(w)) != MV_OK)
         goto fail;
     *out = w;
     return MV_OK;
@@ -108,6 +109,7 @@ void sim_destroy(sim_world *w)
         return;
     sim_render_destroy(w);
     sim_timing_destroy(w);
+    sim_cache_destroy(w);
     sim_noise_destroy(&w->noise);
     if (w->world) {
         dWorldDestroy(w->world);
