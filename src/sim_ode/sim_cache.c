@@ -234,12 +234,13 @@ int sim_cache_frame(sim_world *w)
     const int bw = box[2] - box[0], bh = box[3] - box[1];
     if (bw <= 0 || bh <= 0)
         return 1;
-    glEnable(GL_SCISSOR_TEST);
-    glScissor(box[0], H - box[3], bw, bh); /* window rows run bottom up */
+    /* The whole window is cleared: a scissored clear costs llvmpipe a
+     * drawn quad, the whole one a flag per tile. The arms fall inside the
+     * box. */
+    glDisable(GL_SCISSOR_TEST);
     w->draw_only = SIM_DRAW_ARMS;
     sim_render_draw(w);
     w->draw_only = 0;
-    glDisable(GL_SCISSOR_TEST);
     /* Both read back through GL, which waits for the draw (Mesa's
      * z-buffer pointer alone may be read before the rasteriser is done). */
     glReadPixels(box[0], H - box[3], bw, bh, GL_RGBA, GL_UNSIGNED_BYTE, w->cache_arm); /* bottom row first */
