@@ -173,7 +173,16 @@ void sim_render_draw(sim_world *w)
 {
     if (w->prog)
         sim_shade_begin(w);
+    /* Cleared whole even when the draw is scissored to a box: llvmpipe
+     * clears a scissored box by drawing a quad through the fragment
+     * pipeline, the whole buffer by a flag per tile; the values in the box
+     * are the same, and outside it nothing is read. */
+    GLboolean scissor = glIsEnabled(GL_SCISSOR_TEST);
+    if (scissor)
+        glDisable(GL_SCISSOR_TEST);
     glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    if (scissor)
+        glEnable(GL_SCISSOR_TEST);
     sim_pose id;
     sim_pose_identity(&id);
     load(&w->cam.pose, &id);
