@@ -17,7 +17,12 @@
  * grab would; those are counted in its time. Its figures are for the arm
  * at rest, as they have always been measured, and then (moving_*) with a
  * new random joint-velocity command before each frame, so that the
- * exposure's renders differ and the blur's box spans the motion. */
+ * exposure's renders differ and the blur's box spans the motion.
+ *
+ * The ideal camera is still, so after its first two frames it draws the
+ * static scene no more and only the arms (sim_cache.c: the same bytes);
+ * handheld_* are the same scene through a handheld camera, whose pose
+ * changes every frame, so that every frame is the full render. */
 #include <stdio.h>
 #include <stdlib.h>
 #include <time.h>
@@ -88,13 +93,32 @@ int main(void)
         sim_render(w, &f);
     }
     span step = span_end(t);
+    sim_destroy(w);
+
+    /* The same scene seen by the handheld camera of scenarios/handheld.ini:
+     * its pose changes every frame, so every frame is the full render. */
+    sim_params ph = p;
+    ph.camera.shake_rot_deg = 0.3;
+    ph.camera.shake_trans_mm = 2.0;
+    ph.camera.drift_rot_deg = 0.05;
+    ph.camera.drift_trans_mm = 0.5;
+    if (sim_create(&ph, &w) != MV_OK)
+        return 1;
+    for (int i = 0; i < 5; i++)
+        sim_render(w, &f);
+    const int hand_frames = 150;
+    span hand = span_start();
+    for (int i = 0; i < hand_frames; i++)
+        sim_render(w, &f);
+    hand = span_end(hand);
+    sim_destroy(w);
     printf("{\"bench\":\"sim_render\",\"fps\":%.1f,\"step_render_fps\":%.1f,\"gl_only_fps\":%.1f,\"cpu_fps\":%.1f,"
            "\"render_cpu_ms\":%.3f,\"gl_only_cpu_ms\":%.3f,\"post_cpu_ms\":%.3f,\"step_cpu_ms\":%.3f,"
-           "\"step_render_cpu_ms\":%.3f,\"width\":%d,\"height\":%d}\n",
+           "\"step_render_cpu_ms\":%.3f,\"handheld_fps\":%.1f,\"handheld_cpu_fps\":%.1f,\"width\":%d,\"height\":%d}\n",
            frames / full.wall_s, steps / step.wall_s, frames / gl.wall_s, frames / full.cpu_s,
            1e3 * full.cpu_s / frames, 1e3 * gl.cpu_s / frames, 1e3 * (full.cpu_s - gl.cpu_s) / frames,
-           1e3 * step_cpu / steps, 1e3 * step.cpu_s / steps, p.camera.width, p.camera.height);
-    sim_destroy(w);
+           1e3 * step_cpu / steps, 1e3 * step.cpu_s / steps, hand_frames / hand.wall_s, hand_frames / hand.cpu_s,
+           p.camera.width, p.camera.height);
 
     /* The real cell. */
     p.camera.profile = SIM_CAM_SR300;
