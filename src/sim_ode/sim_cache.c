@@ -157,16 +157,14 @@ static int grow(const sim_camera_params *p, const double c[3], double r, double 
     return 1;
 }
 
-void sim_cache_arms_box(const sim_world *w, int out[4])
+void sim_arms_box_grow(const sim_world *w, double b[4])
 {
     const sim_camera_params *c = &w->p.camera;
-    double b[4] = {1e9, 1e9, -1e9, -1e9};
-    int whole = 0;
-    for (int a = 0; a < SIM_MAX_ARMS && !whole; a++) {
+    for (int a = 0; a < SIM_MAX_ARMS; a++) {
         const sim_arm *arm = &w->arm[a];
         if (!arm->enabled)
             continue;
-        for (int part = 0; part < SIM_PART_COUNT && !whole; part++) {
+        for (int part = 0; part < SIM_PART_COUNT; part++) {
             if (!arm->list[part] || arm->bound[part][3] < 0)
                 continue;
             sim_pose pose;
@@ -174,16 +172,20 @@ void sim_cache_arms_box(const sim_world *w, int out[4])
             sim_part_drawn_pose(w, a, part, &pose);
             sim_pose_apply(&pose, arm->bound[part], at);
             sim_pose_apply(&w->cam.pose, at, cam);
-            /* A millimetre for the rounding of the vertices, and a pixel
-             * either way below for the rasteriser's. */
-            whole = !grow(c, cam, arm->bound[part][3] + 1e-3, b);
+            /* A millimetre for the rounding of the vertices (and a pixel
+             * either way in sim_box_pixels for the rasteriser's). */
+            if (!grow(c, cam, arm->bound[part][3] + 1e-3, b)) {
+                b[0] = b[1] = -1e9;
+                b[2] = b[3] = 1e9;
+                return;
+            }
         }
     }
-    if (whole) {
-        b[0] = b[1] = 0;
-        b[2] = c->width;
-        b[3] = c->height;
-    }
+}
+
+void sim_box_pixels(const sim_world *w, const double b[4], int out[4])
+{
+    const sim_camera_params *c = &w->p.camera;
     out[0] = (int)fmax(0, floor(b[0]) - 1);
     out[1] = (int)fmax(0, floor(b[1]) - 1);
     out[2] = (int)fmin(c->width, ceil(b[2]) + 2);
@@ -227,7 +229,9 @@ int sim_cache_frame(sim_world *w)
         restore(w, w->cache_dirty);
     }
     int box[4];
-    sim_cache_arms_box(w, box);
+    double bb[4] = {1e9, 1e9, -1e9, -1e9};
+    sim_arms_box_grow(w, bb);
+    sim_box_pixels(w, bb, box);
     memcpy(w->cache_dirty, box, sizeof box);
     w->zbuf = w->cache_zmix;
     w->frame = w->cache_frame;

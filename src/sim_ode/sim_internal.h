@@ -250,9 +250,12 @@ int sim_cache_frame(sim_world *w);
 /* One row of the merge, n pixels (the vector kernel when simd). */
 void sim_cache_merge_row(uint8_t *out, uint32_t *oz, const uint8_t *s, const uint32_t *sz, const uint8_t *a,
                          const uint32_t *az, int n, int shift, int simd);
-/* The image box (x0, y0, x1, y1: pixels, end exclusive, all 0 if empty)
- * that holds every pixel the arms can draw at their poses now. */
-void sim_cache_arms_box(const sim_world *w, int out[4]);
+/* Grow b (x0, y0, x1, y1: image coordinates) by the image of the
+ * bounding sphere of every arm part at the pose it is drawn at
+ * (sim_part_drawn_pose); and b as whole pixels in the image with a pixel
+ * of margin, end exclusive (all 0 if empty): every pixel the arms draw. */
+void sim_arms_box_grow(const sim_world *w, double b[4]);
+void sim_box_pixels(const sim_world *w, const double b[4], int out[4]);
 
 /* sim_texture.c: make the procedural textures (in the current GL context). */
 mv_status sim_texture_make(sim_world *w);
