@@ -35,6 +35,9 @@
 #define AVX2 __attribute__((target("avx2")))
 #endif
 
+int sim_cache_shadow_wanted(const sim_world *w);
+static mv_status sim_cache_shadow_init(sim_world *w);
+
 int sim_cache_wanted(const sim_world *w)
 {
     return !w->p.shadows && !w->timed && !w->compose && w->zbytes == 4 && w->zmask == 0xffffffu;
@@ -42,6 +45,8 @@ int sim_cache_wanted(const sim_world *w)
 
 mv_status sim_cache_init(sim_world *w)
 {
+    if (sim_cache_shadow_wanted(w))
+        return sim_cache_shadow_init(w);
     if (!sim_cache_wanted(w))
         return MV_OK;
     size_t n = (size_t)w->p.camera.width * (size_t)w->p.camera.height;
@@ -65,6 +70,8 @@ void sim_cache_destroy(sim_world *w)
     free(w->cache_zmix);
     free(w->cache_arm);
     free(w->cache_armz);
+    free(w->cache_uv);
+    w->cache_uv = NULL;
     w->cache_rgba = w->cache_frame = w->cache_arm = NULL;
     w->cache_z = w->cache_zmix = w->cache_armz = NULL;
     w->cache_state = SIM_CACHE_NONE;
@@ -208,7 +215,7 @@ static void restore(sim_world *w, const int b[4])
 
 int sim_cache_frame(sim_world *w)
 {
-    if (!w->cache_rgba || w->cache_off)
+    if (!w->cache_frame || w->cache_off)
         return 0;
     const int W = w->p.camera.width, H = w->p.camera.height;
     const sim_pose *pose = &w->cam.pose;
@@ -256,5 +263,187 @@ int sim_cache_frame(sim_world *w)
         sim_cache_merge_row(w->cache_frame + 4 * i, w->cache_zmix + zi, w->cache_rgba + 4 * i, w->cache_z + zi,
                             w->cache_arm + 4 * r, w->cache_armz + r, bw, w->zshift, w->simd);
     }
+    return 1;
+}
+
+/* ---- with shadows: the real camera's middle render --------------------
+ *
+ * The arms' shadow falls on the static scene, so the picture cannot stand
+ * in for it everywhere. It is drawn with the static scene's part of the
+ * shadow map alone, which the frame's map equals except in the texels the
+ * arms cover (the map is the least depth of the static part and the arms,
+ * sim_shade.c). A static fragment's shadow is filtered from the 2 x 2
+ * texels about where it falls in the map; so where that is more than a
+ * texel from every texel the arms can cover, and no arm covers the pixel,
+ * the middle render's pixel is the picture's. Where each pixel's static
+ * surface falls in the map is found once, with the picture, from its depth;
+ * each frame takes the box of the pixels that fall within three texels of
+ * the arms' bounding spheres seen from the light, with the arms' own box,
+ * and draws the whole scene inside it only. */
+
+int sim_cache_shadow_wanted(const sim_world *w)
+{
+    return w->p.shadows && w->prog && w->shadow_fbo && w->blur_fbo && w->zbytes == 4 && w->zmask == 0xffffffu;
+}
+
+static mv_status sim_cache_shadow_init(sim_world *w)
+{
+    size_t n = (size_t)w->p.camera.width * (size_t)w->p.camera.height;
+    w->cache_rgba = malloc(4 * n);
+    w->cache_z = malloc(n * sizeof w->cache_z[0]);
+    w->cache_zmix = malloc(n * sizeof w->cache_zmix[0]);
+    w->cache_uv = malloc(2 * n * sizeof w->cache_uv[0]);
+    if (!w->cache_rgba || !w->cache_z || !w->cache_zmix || !w->cache_uv)
+        return MV_FAIL(MV_ERR_NOMEM, "no memory for the static scene's picture");
+    w->cache_state = SIM_CACHE_NONE;
+    return MV_OK;
+}
+
+static void picture_uv(sim_world *w)
+{
+    const sim_camera_params *c = &w->p.camera;
+    const int W = c->width, H = c->height;
+    sim_pose lp;
+    double s;
+    sim_shade_light_uv(w, &lp, &s);
+    const double n = c->near_m, f = c->far_m, M = w->zmax;
+    for (int y = 0; y < H; y++)
+        for (int x = 0; x < W; x++) {
+            float *uv = w->cache_uv + 2 * ((size_t)W * y + x);
+            uint32_t raw = w->cache_z[(size_t)W * (H - 1 - y) + x] >> w->zshift & w->zmask;
+            if (raw >= w->zmask) {
+                uv[0] = uv[1] = NAN;
+                continue;
+            }
+            double z = f * n * M / (f * M - (f - n) * raw);
+            double pc[3] = {(x - c->cx) / c->fx * z, (y - c->cy) / c->fy * z, z}, pw[3], pl[3];
+            sim_pose_apply_inv(&w->cam.pose, pc, pw);
+            sim_pose_apply(&lp, pw, pl);
+            uv[0] = (float)(s * pl[0] + 0.5);
+            uv[1] = (float)(s * pl[1] + 0.5);
+        }
+}
+
+void sim_cache_shadow_prepare(sim_world *w)
+{
+    if (!w->cache_uv || w->cache_off)
+        return;
+    const sim_pose *pose = &w->cam.pose;
+    int same = memcmp(&w->cache_pose, pose, sizeof *pose) == 0;
+    if (w->cache_state == SIM_CACHE_DRAWN && same)
+        return;
+    if (w->cache_state == SIM_CACHE_NONE || !same) {
+        w->cache_pose = *pose;
+        w->cache_state = SIM_CACHE_POSE;
+        return;
+    }
+    /* The static scene alone under its own part of the shadow map. */
+    const size_t n = (size_t)w->p.camera.width * (size_t)w->p.camera.height;
+    glDisable(GL_SCISSOR_TEST);
+    w->shadow_statics_only = 1;
+    w->shadow_done = 0;
+    w->draw_only = SIM_DRAW_STATIC;
+    sim_render_draw(w);
+    w->draw_only = 0;
+    w->shadow_statics_only = 0;
+    w->shadow_done = 0; /* the frame's own map is drawn next */
+    glFinish();
+    GLint dw, dh, bytes;
+    void *zb;
+    if (!OSMesaGetDepthBuffer(w->gl, &dw, &dh, &bytes, &zb) || bytes != 4) {
+        w->cache_state = SIM_CACHE_NONE;
+        return;
+    }
+    memcpy(w->cache_rgba, w->rgba, 4 * n);
+    memcpy(w->cache_z, zb, n * sizeof w->cache_z[0]);
+    picture_uv(w);
+    w->cache_state = SIM_CACHE_DRAWN;
+}
+
+int sim_cache_middle(sim_world *w, const sim_pose *const shadow_views[SIM_MAX_ARMS], const uint32_t **zmix)
+{
+    if (!w->cache_uv || w->cache_off || w->cache_state != SIM_CACHE_DRAWN ||
+        memcmp(&w->cache_pose, &w->cam.pose, sizeof w->cam.pose) != 0)
+        return 0;
+    const sim_camera_params *c = &w->p.camera;
+    const int W = c->width, H = c->height;
+    /* The texels the arms can cover in this frame's map. */
+    const sim_pose *mid[SIM_MAX_ARMS];
+    memcpy(mid, w->view, sizeof mid);
+    memcpy(w->view, shadow_views, sizeof mid);
+    sim_pose lp;
+    double s, d[4] = {1e9, 1e9, -1e9, -1e9};
+    sim_shade_light_uv(w, &lp, &s);
+    for (int a = 0; a < SIM_MAX_ARMS; a++) {
+        const sim_arm *arm = &w->arm[a];
+        if (!arm->enabled)
+            continue;
+        for (int part = 0; part < SIM_PART_COUNT; part++) {
+            if (!arm->list[part] || arm->bound[part][3] < 0)
+                continue;
+            sim_pose pose;
+            double at[3], pl[3], r = arm->bound[part][3] + 1e-3;
+            sim_part_drawn_pose(w, a, part, &pose);
+            sim_pose_apply(&pose, arm->bound[part], at);
+            sim_pose_apply(&lp, at, pl);
+            for (int k = 0; k < 2; k++) {
+                d[k] = fmin(d[k], s * (pl[k] - r) + 0.5);
+                d[2 + k] = fmax(d[2 + k], s * (pl[k] + r) + 0.5);
+            }
+        }
+    }
+    memcpy(w->view, mid, sizeof mid);
+    const double margin = 3.0 / w->shadow_size;
+    const float u0 = (float)(d[0] - margin), v0 = (float)(d[1] - margin), u1 = (float)(d[2] + margin),
+                v1 = (float)(d[3] + margin);
+    /* Its pixels, and the arms' own. */
+    double b[4] = {1e9, 1e9, -1e9, -1e9};
+    for (int y = 0; y < H; y++) {
+        const float *uv = w->cache_uv + 2 * (size_t)W * y;
+        int x0 = -1, x1 = -1;
+        for (int x = 0; x < W; x++)
+            if (uv[2 * x] >= u0 && uv[2 * x] <= u1 && uv[2 * x + 1] >= v0 && uv[2 * x + 1] <= v1) {
+                if (x0 < 0)
+                    x0 = x;
+                x1 = x;
+            }
+        if (x0 >= 0) {
+            b[0] = fmin(b[0], x0);
+            b[2] = fmax(b[2], x1);
+            b[1] = fmin(b[1], y);
+            b[3] = fmax(b[3], y);
+        }
+    }
+    sim_arms_box_grow(w, b);
+    int box[4];
+    sim_box_pixels(w, b, box);
+    const int bw = box[2] - box[0], bh = box[3] - box[1];
+    if (bw > 0 && bh > 0) {
+        glEnable(GL_SCISSOR_TEST);
+        glScissor(box[0], H - box[3], bw, bh); /* window rows run bottom up */
+        sim_render_draw(w);
+        glDisable(GL_SCISSOR_TEST);
+    } else {
+        box[0] = box[1] = box[2] = box[3] = 0;
+    }
+    GLint dw, dh, bytes;
+    void *zb;
+    if (!OSMesaGetDepthBuffer(w->gl, &dw, &dh, &bytes, &zb) || bytes != 4)
+        return 0; /* cannot happen once the picture was drawn */
+    const uint32_t *wz = zb;
+    for (int y = 0; y < H; y++) {
+        size_t i = (size_t)W * y, zi = (size_t)W * (H - 1 - y);
+        if (y < box[1] || y >= box[3]) {
+            memcpy(w->rgba + 4 * i, w->cache_rgba + 4 * i, 4 * (size_t)W);
+            memcpy(w->cache_zmix + zi, w->cache_z + zi, sizeof w->cache_z[0] * (size_t)W);
+            continue;
+        }
+        memcpy(w->rgba + 4 * i, w->cache_rgba + 4 * i, 4 * (size_t)box[0]);
+        memcpy(w->rgba + 4 * (i + box[2]), w->cache_rgba + 4 * (i + box[2]), 4 * (size_t)(W - box[2]));
+        memcpy(w->cache_zmix + zi, w->cache_z + zi, sizeof w->cache_z[0] * (size_t)box[0]);
+        memcpy(w->cache_zmix + zi + box[0], wz + zi + box[0], sizeof w->cache_z[0] * (size_t)bw);
+        memcpy(w->cache_zmix + zi + box[2], w->cache_z + zi + box[2], sizeof w->cache_z[0] * (size_t)(W - box[2]));
+    }
+    *zmix = w->cache_zmix;
     return 1;
 }

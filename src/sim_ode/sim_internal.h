@@ -201,6 +201,7 @@ struct sim_world {
     GLuint shadow_fbo, static_fbo;  /* draw into shadow_tex; hold the static scene's part of it (0: none) */
     GLuint static_tex;
     int static_drawn;               /* static_fbo holds the static scene's shadow depth */
+    int shadow_statics_only;        /* the shadow pass leaves the arms out (sim_cache.c's picture) */
     double light_view[16];          /* world -> light clip, column-major, with the [0, 1] bias */
     /* depth artefacts (sim_depthfx.c), when the profile asks for any */
     int depth_fx;
@@ -237,6 +238,8 @@ struct sim_world {
     int cache_state;                /* SIM_CACHE_* */
     int cache_dirty[4];             /* the box of cache_frame and cache_zmix that the last frame changed */
     int cache_off;                  /* tests: always the full render */
+    const uint32_t *mid_z;          /* the middle render's z-buffer when sim_cache_middle made it */
+    float *cache_uv;                /* W*H*2: where each pixel's static surface falls in the shadow map (NaN: none) */
 };
 
 /* sim_cache.c: the untimed camera's frame from the static scene drawn once.
@@ -244,9 +247,18 @@ struct sim_world {
  * returns 0 when the full render must (first frames, a moving camera). */
 enum { SIM_CACHE_NONE, SIM_CACHE_POSE, SIM_CACHE_DRAWN };
 int sim_cache_wanted(const sim_world *w);
+int sim_cache_shadow_wanted(const sim_world *w);
 mv_status sim_cache_init(sim_world *w);
 void sim_cache_destroy(sim_world *w);
 int sim_cache_frame(sim_world *w);
+/* With shadows, the real camera's middle render (sim_timing.c's
+ * exposure_offscreen), the arms at w->view: drawn only inside the box the
+ * arms and their shadow (in this frame's map, drawn at shadow_views) can
+ * change, the rest taken from the picture; returns 1 and sets zmix to the
+ * frame's z-buffer, or 0 when the caller must draw it whole (call
+ * sim_cache_shadow_prepare before the frame's shadow pass). */
+void sim_cache_shadow_prepare(sim_world *w);
+int sim_cache_middle(sim_world *w, const sim_pose *const shadow_views[SIM_MAX_ARMS], const uint32_t **zmix);
 /* One row of the merge, n pixels (the vector kernel when simd). */
 void sim_cache_merge_row(uint8_t *out, uint32_t *oz, const uint8_t *s, const uint32_t *sz, const uint8_t *a,
                          const uint32_t *az, int n, int shift, int simd);
@@ -275,6 +287,9 @@ mv_status sim_shade_init(sim_world *w);
 void sim_shade_destroy(sim_world *w);
 void sim_shade_begin(sim_world *w); /* before drawing the scene: the shadow pass, then the program */
 void sim_shade_end(sim_world *w);
+/* The light's frame and the scale of its map: a world point p seen there
+ * as x, y falls at texture coordinates (scale x + 0.5, scale y + 0.5). */
+void sim_shade_light_uv(const sim_world *w, sim_pose *world_to_light, double *scale);
 /* sim_scene.c: table and clutter, from the seed. */
 mv_status sim_scene_build(sim_world *w);
 /* sim_render.c */

@@ -241,7 +241,8 @@ static void shadow_depth(sim_world *w, const sim_pose *lp)
     glBindFramebuffer(GL_DRAW_FRAMEBUFFER, w->shadow_fbo);
     glBlitFramebuffer(0, 0, S, S, 0, 0, S, S, GL_DEPTH_BUFFER_BIT, GL_NEAREST);
     glBindFramebuffer(GL_FRAMEBUFFER, w->shadow_fbo);
-    sim_draw_scene(w, lp, 1, 0);
+    if (!w->shadow_statics_only)
+        sim_draw_scene(w, lp, 1, 0);
     glBindFramebuffer(GL_FRAMEBUFFER, (GLuint)prev);
 }
 
@@ -329,3 +330,9 @@ void sim_shade_begin(sim_world *w)
 }
 
 void sim_shade_end(sim_world *w) { glUseProgram(0); }
+
+void sim_shade_light_uv(const sim_world *w, sim_pose *world_to_light, double *scale)
+{
+    light_pose(w, world_to_light);
+    *scale = 0.5 / LIGHT_HALF_M; /* u = scale * x + 0.5 (sim_shade_begin's bias * P) */
+}

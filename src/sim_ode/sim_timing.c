@@ -495,14 +495,19 @@ static void exposure_offscreen(sim_world *w, int S, int mid, const long long *st
                                const int box[4], int sums[4])
 {
     const int W = w->p.camera.width, bw = box[2] - box[0], bh = box[3] - box[1];
+    sim_cache_shadow_prepare(w);
     if (w->prog && w->p.shadows) {
         set_views(w, step[0]);
         sim_shade_begin(w);
         sim_shade_end(w);
     }
+    const sim_pose *shadow_views[SIM_MAX_ARMS];
+    memcpy(shadow_views, w->view, sizeof shadow_views);
     set_views(w, step[mid]);
     glDisable(GL_SCISSOR_TEST);
-    sim_render_draw(w);
+    w->mid_z = NULL;
+    if (!sim_cache_middle(w, shadow_views, &w->mid_z))
+        sim_render_draw(w);
     /* Outside the box the sums are the middle render times the row's count:
      * the composition takes them from the frame (sums[] is where w->acc
      * holds them). */
@@ -609,7 +614,8 @@ mv_status sim_timing_frame(sim_world *w, sim_frame *f)
     void *zb;
     if (!OSMesaGetDepthBuffer(w->gl, &dw, &dh, &bytes, &zb))
         return MV_FAIL(MV_ERR_DEVICE, "no OSMesa depth buffer");
-    w->zbuf = zb;
+    w->zbuf = w->mid_z ? (const void *)w->mid_z : zb;
+    w->mid_z = NULL;
     w->frame = w->rgba;
     w->rendered = 1;
     w->frame_step = w->timed ? step[mid] : w->steps;

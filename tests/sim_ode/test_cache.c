@@ -1,8 +1,9 @@
-/* The untimed camera's frame from the static scene drawn once (sim_cache.c)
- * is the full render's frame, byte for byte: colour, depth, labels and the
- * noise-free depth, with the arm moving, for every tool, amputation, the
- * distractor and the real look without shadows; a moving camera takes the
- * full render; the merge's vector kernel gives the portable one's bytes. */
+/* The frames made with the static scene drawn once (sim_cache.c) are the
+ * full render's, byte for byte: colour, depth, labels and the noise-free
+ * depth, with the arm moving: the untimed camera for every tool,
+ * amputation, the distractor and the real look without shadows, and the
+ * real camera's exposure with shadows; a moving camera takes the full
+ * render; the merge's vector kernel gives the portable one's bytes. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -16,9 +17,10 @@
 #include "sim_test_util.h"
 
 /* Renders `frames` frames of a cached world and an uncached one, moving
- * the arms with random velocities between them, and compares every output.
- * Returns how many frames the cached world took from its picture. */
-static int compare_runs(const sim_params *p, int frames)
+ * the arms with random velocities between them (or, sweep, leaning one way
+ * for 3 frames of 0.25 s and back), and compares every output. Returns how
+ * many frames the cached world took from its picture. */
+static int compare_runs_moving(const sim_params *p, int frames, int sweep)
 {
     sim_fixture f[2];
     for (int k = 0; k < 2; k++) {
@@ -31,11 +33,12 @@ static int compare_runs(const sim_params *p, int frames)
     int cached = 0;
     for (int i = 0; i < frames; i++) {
         double v[SIM_ARM_JOINTS];
+        static const double lean[SIM_ARM_JOINTS] = {0.6, 0.9, 0.8, 0.5, 0.7};
         for (int j = 0; j < SIM_ARM_JOINTS; j++)
-            v[j] = mv_rng_range(&r, -1.5, 1.5);
+            v[j] = sweep ? (i < 3 ? 1 : -1) * lean[j] : mv_rng_range(&r, -1.5, 1.5);
         for (int k = 0; k < 2; k++) {
             assert_int_equal(sim_set_velocity(f[k].w, 0, v), MV_OK);
-            assert_int_equal(sim_step(f[k].w, 0.1), MV_OK);
+            assert_int_equal(sim_step(f[k].w, sweep ? 0.25 : 0.1), MV_OK);
             assert_int_equal(sim_render(f[k].w, &f[k].f), MV_OK);
         }
         cached += f[0].w->zbuf == (const void *)f[0].w->cache_zmix;
@@ -52,6 +55,8 @@ static int compare_runs(const sim_params *p, int frames)
     sim_fixture_close(&f[1]);
     return cached;
 }
+
+static int compare_runs(const sim_params *p, int frames) { return compare_runs_moving(p, frames, 0); }
 
 static void test_cached_frames_are_the_full_renders(void **state)
 {
@@ -91,18 +96,47 @@ static void test_a_moving_camera_takes_the_full_render(void **state)
     assert_int_equal(compare_runs(&p, 5), 0);
 }
 
-static void test_shadows_and_timing_take_the_full_render(void **state)
+static void test_the_real_camera_with_shadows_keeps_its_bytes(void **state)
+{
+    /* The middle render of the real camera's exposure, drawn only where
+     * the arms and their shadow can change it, the rest from the picture
+     * drawn under the static scene's part of the shadow map. */
+    static const sim_tool tools[] = {SIM_TOOL_PENCIL, SIM_TOOL_WRENCH};
+    for (int t = 0; t < 2; t++) {
+        sim_params p;
+        sim_test_params(&p, 2);
+        p.camera.profile = SIM_CAM_SR300;
+        p.look = SIM_LOOK_REAL;
+        p.shadows = 1;
+        p.arm.tool = tools[t];
+        p.distractor = t;
+        assert_int_equal(compare_runs(&p, 8), 7);
+    }
+    /* At the full size, the arm leaning far enough that its shadow falls
+     * outside its own box (without the shadow's box, frame 7 differs in
+     * 103 bytes). */
+    sim_params p;
+    sim_test_params(&p, 1);
+    p.camera.profile = SIM_CAM_SR300;
+    p.look = SIM_LOOK_REAL;
+    p.shadows = 1;
+    p.arm.tool = SIM_TOOL_PENCIL;
+    assert_int_equal(compare_runs_moving(&p, 7, 1), 6);
+}
+
+static void test_what_takes_the_full_render(void **state)
 {
     sim_params p;
     sim_test_params(&p, 4);
-    p.shadows = 1;
+    p.shadows = 1; /* the ideal camera: no exposure renders */
     sim_world *w;
     assert_int_equal(sim_create(&p, &w), MV_OK);
     assert_false(sim_cache_wanted(w));
+    assert_false(sim_cache_shadow_wanted(w));
     assert_null(w->cache_rgba);
     sim_destroy(w);
     sim_test_params(&p, 4);
-    p.camera.profile = SIM_CAM_SR300;
+    p.camera.profile = SIM_CAM_SR300; /* timed, without shadows */
     assert_int_equal(sim_create(&p, &w), MV_OK);
     assert_null(w->cache_rgba);
     sim_destroy(w);
@@ -144,7 +178,8 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_cached_frames_are_the_full_renders),
         cmocka_unit_test(test_a_moving_camera_takes_the_full_render),
-        cmocka_unit_test(test_shadows_and_timing_take_the_full_render),
+        cmocka_unit_test(test_the_real_camera_with_shadows_keeps_its_bytes),
+        cmocka_unit_test(test_what_takes_the_full_render),
         cmocka_unit_test(test_the_vector_merge_gives_the_portable_bytes),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
