@@ -293,7 +293,8 @@ static mv_status sim_cache_shadow_init(sim_world *w)
     w->cache_z = malloc(n * sizeof w->cache_z[0]);
     w->cache_zmix = malloc(n * sizeof w->cache_zmix[0]);
     w->cache_uv = malloc(2 * n * sizeof w->cache_uv[0]);
-    if (!w->cache_rgba || !w->cache_z || !w->cache_zmix || !w->cache_uv)
+    w->cache_frame = malloc(4 * n);
+    if (!w->cache_rgba || !w->cache_z || !w->cache_zmix || !w->cache_uv || !w->cache_frame)
         return MV_FAIL(MV_ERR_NOMEM, "no memory for the static scene's picture");
     w->cache_state = SIM_CACHE_NONE;
     return MV_OK;

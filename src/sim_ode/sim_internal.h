@@ -229,7 +229,8 @@ struct sim_world {
     float *vig;                     /* W gain per pixel, W*H */
     /* the untimed camera's static scene, drawn once (sim_cache.c) */
     uint8_t *cache_rgba;            /* W*H*4: the static scene alone, rows top first (NULL: not used) */
-    uint8_t *cache_frame;           /* the frame: the static scene, merged with the arms in their box */
+    uint8_t *cache_frame;           /* the frame: the static scene, merged with the arms in their box
+                                     * (with shadows: a copy of the composed frame) */
     uint32_t *cache_z;              /* its z-buffer, as Mesa's (rows bottom first) */
     uint32_t *cache_zmix;           /* the frame's z-buffer: the static scene's, merged with the arms' in their box */
     uint8_t *cache_arm;             /* the arms' box read back, rows bottom first */

@@ -615,8 +615,15 @@ mv_status sim_timing_frame(sim_world *w, sim_frame *f)
     if (!OSMesaGetDepthBuffer(w->gl, &dw, &dh, &bytes, &zb))
         return MV_FAIL(MV_ERR_DEVICE, "no OSMesa depth buffer");
     w->zbuf = w->mid_z ? (const void *)w->mid_z : zb;
-    w->mid_z = NULL;
     w->frame = w->rgba;
+    if (w->mid_z) {
+        /* OSMesa copies its window (here not the frame outside the middle
+         * render's box) into w->rgba when this context is made current
+         * again: the frame is kept apart (see sim_cache.c). */
+        memcpy(w->cache_frame, w->rgba, 4 * (size_t)W * (size_t)H);
+        w->frame = w->cache_frame;
+    }
+    w->mid_z = NULL;
     w->rendered = 1;
     w->frame_step = w->timed ? step[mid] : w->steps;
     if (w->frame_step > w->steps)

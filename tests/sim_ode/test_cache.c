@@ -124,6 +124,45 @@ static void test_the_real_camera_with_shadows_keeps_its_bytes(void **state)
     assert_int_equal(compare_runs_moving(&p, 7, 1), 6);
 }
 
+static void test_labels_survive_another_world_rendering(void **state)
+{
+    /* OSMesa copies its window into a world's colour buffer when that
+     * world's context is made current again (here by a tool change after
+     * another world rendered); the frame's labels must not change. */
+    for (int real = 0; real < 2; real++) {
+        sim_params p;
+        sim_test_params(&p, 2);
+        if (real) {
+            p.camera.profile = SIM_CAM_SR300;
+            p.look = SIM_LOOK_REAL;
+            p.shadows = 1;
+        }
+        sim_fixture f[2];
+        for (int k = 0; k < 2; k++) {
+            assert_int_equal(sim_fixture_open(&f[k], &p), 0);
+            f[k].w->cache_off = k == 1;
+        }
+        const double v[SIM_ARM_JOINTS] = {0.5, -0.4, 0.6, 0.3, 0.2};
+        size_t n = (size_t)f[0].width * f[0].height;
+        uint8_t *a = malloc(n), *b = malloc(n);
+        for (int i = 0; i < 4; i++)
+            for (int k = 0; k < 2; k++) {
+                assert_int_equal(sim_set_velocity(f[k].w, 0, v), MV_OK);
+                assert_int_equal(sim_step(f[k].w, 0.1), MV_OK);
+                assert_int_equal(sim_render(f[k].w, &f[k].f), MV_OK);
+            }
+        assert_true(f[0].w->zbuf == (const void *)f[0].w->cache_zmix); /* the kept picture was used */
+        assert_int_equal(sim_set_tool(f[0].w, 0, SIM_TOOL_MARKER), MV_OK);
+        assert_int_equal(sim_gt_labels(f[0].w, a), MV_OK);
+        assert_int_equal(sim_gt_labels(f[1].w, b), MV_OK);
+        assert_memory_equal(a, b, n);
+        free(a);
+        free(b);
+        sim_fixture_close(&f[0]);
+        sim_fixture_close(&f[1]);
+    }
+}
+
 static void test_what_takes_the_full_render(void **state)
 {
     sim_params p;
@@ -179,6 +218,7 @@ int main(void)
         cmocka_unit_test(test_cached_frames_are_the_full_renders),
         cmocka_unit_test(test_a_moving_camera_takes_the_full_render),
         cmocka_unit_test(test_the_real_camera_with_shadows_keeps_its_bytes),
+        cmocka_unit_test(test_labels_survive_another_world_rendering),
         cmocka_unit_test(test_what_takes_the_full_render),
         cmocka_unit_test(test_the_vector_merge_gives_the_portable_bytes),
     };
