@@ -94,6 +94,7 @@ typedef struct {
     int ee_part;                    /* the part the end-effector point is fixed to */
     double ee_local[3];             /* in that part's frame */
     GLuint list[SIM_PART_COUNT];    /* display lists, 0 where the part is absent */
+    double bound[SIM_PART_COUNT][4]; /* a sphere holding the list's vertices: centre (body frame), radius */
     float rgb[SIM_PART_COUNT][3];
     /* position servos (servo_model = position; sim_servo.c) */
     double motor[SIM_ARM_JOINTS];   /* motor-side angle, rad */
@@ -184,6 +185,7 @@ struct sim_world {
     /* rendering */
     OSMesaContext gl;
     uint8_t *rgba;                  /* the colour buffer GL draws into: alpha is the label */
+    const uint8_t *frame;           /* the last frame's colour and labels: rgba, or cache_frame (sim_cache.c) */
     const void *zbuf;               /* Mesa's depth buffer of the last render */
     int zbytes;                     /* bytes per depth value: 2 or 4 */
     int zshift;                     /* depth bits start here in a 4-byte value */
@@ -199,6 +201,7 @@ struct sim_world {
     GLuint shadow_fbo, static_fbo;  /* draw into shadow_tex; hold the static scene's part of it (0: none) */
     GLuint static_tex;
     int static_drawn;               /* static_fbo holds the static scene's shadow depth */
+    int shadow_statics_only;        /* the shadow pass leaves the arms out (sim_cache.c's picture) */
     double light_view[16];          /* world -> light clip, column-major, with the [0, 1] bias */
     /* depth artefacts (sim_depthfx.c), when the profile asks for any */
     int depth_fx;
@@ -224,7 +227,48 @@ struct sim_world {
     uint8_t *stat_rgba;             /* the box with the static scene alone */
     uint32_t *stat_z;
     float *vig;                     /* W gain per pixel, W*H */
+    /* the untimed camera's static scene, drawn once (sim_cache.c) */
+    uint8_t *cache_rgba;            /* W*H*4: the static scene alone, rows top first (NULL: not used) */
+    uint8_t *cache_frame;           /* the frame: the static scene, merged with the arms in their box
+                                     * (with shadows: a copy of the composed frame) */
+    uint32_t *cache_z;              /* its z-buffer, as Mesa's (rows bottom first) */
+    uint32_t *cache_zmix;           /* the frame's z-buffer: the static scene's, merged with the arms' in their box */
+    uint8_t *cache_arm;             /* the arms' box read back, rows bottom first */
+    uint32_t *cache_armz;           /* and its depth (GL_UNSIGNED_INT: 24 bits on top) */
+    sim_pose cache_pose;            /* the camera pose the picture (or the last frame) was taken from */
+    int cache_state;                /* SIM_CACHE_* */
+    int cache_dirty[4];             /* the box of cache_frame and cache_zmix that the last frame changed */
+    int cache_off;                  /* tests: always the full render */
+    const uint32_t *mid_z;          /* the middle render's z-buffer when sim_cache_middle made it */
+    float *cache_uv;                /* W*H*2: where each pixel's static surface falls in the shadow map (NaN: none) */
 };
+
+/* sim_cache.c: the untimed camera's frame from the static scene drawn once.
+ * sim_cache_frame draws the frame (w->frame, w->zbuf) and returns 1, or
+ * returns 0 when the full render must (first frames, a moving camera). */
+enum { SIM_CACHE_NONE, SIM_CACHE_POSE, SIM_CACHE_DRAWN };
+int sim_cache_wanted(const sim_world *w);
+int sim_cache_shadow_wanted(const sim_world *w);
+mv_status sim_cache_init(sim_world *w);
+void sim_cache_destroy(sim_world *w);
+int sim_cache_frame(sim_world *w);
+/* With shadows, the real camera's middle render (sim_timing.c's
+ * exposure_offscreen), the arms at w->view: drawn only inside the box the
+ * arms and their shadow (in this frame's map, drawn at shadow_views) can
+ * change, the rest taken from the picture; returns 1 and sets zmix to the
+ * frame's z-buffer, or 0 when the caller must draw it whole (call
+ * sim_cache_shadow_prepare before the frame's shadow pass). */
+void sim_cache_shadow_prepare(sim_world *w);
+int sim_cache_middle(sim_world *w, const sim_pose *const shadow_views[SIM_MAX_ARMS], const uint32_t **zmix);
+/* One row of the merge, n pixels (the vector kernel when simd). */
+void sim_cache_merge_row(uint8_t *out, uint32_t *oz, const uint8_t *s, const uint32_t *sz, const uint8_t *a,
+                         const uint32_t *az, int n, int shift, int simd);
+/* Grow b (x0, y0, x1, y1: image coordinates) by the image of the
+ * bounding sphere of every arm part at the pose it is drawn at
+ * (sim_part_drawn_pose); and b as whole pixels in the image with a pixel
+ * of margin, end exclusive (all 0 if empty): every pixel the arms draw. */
+void sim_arms_box_grow(const sim_world *w, double b[4]);
+void sim_box_pixels(const sim_world *w, const double b[4], int out[4]);
 
 /* sim_texture.c: make the procedural textures (in the current GL context). */
 mv_status sim_texture_make(sim_world *w);
@@ -244,6 +288,9 @@ mv_status sim_shade_init(sim_world *w);
 void sim_shade_destroy(sim_world *w);
 void sim_shade_begin(sim_world *w); /* before drawing the scene: the shadow pass, then the program */
 void sim_shade_end(sim_world *w);
+/* The light's frame and the scale of its map: a world point p seen there
+ * as x, y falls at texture coordinates (scale x + 0.5, scale y + 0.5). */
+void sim_shade_light_uv(const sim_world *w, sim_pose *world_to_light, double *scale);
 /* sim_scene.c: table and clutter, from the seed. */
 mv_status sim_scene_build(sim_world *w);
 /* sim_render.c */
@@ -255,6 +302,9 @@ void sim_part_drawn_pose(const sim_world *w, int a, int part, sim_pose *out);
 void sim_render_destroy(sim_world *w);
 void sim_render_compile_shapes(sim_world *w, const sim_shape_list *l, const double shift[3], uint8_t label,
                                GLuint list);
+/* sim_mesh.c: a sphere (centre, radius) holding every vertex that
+ * sim_render_compile_shapes emits for l and shift. */
+void sim_shapes_bound(const sim_shape_list *l, const double shift[3], double out[4]);
 /* sim_postproc.c: noisy rgb, grey, depth and labels from the GL buffers. */
 void sim_postproc(sim_world *w, sim_frame *f);
 /* The noise-free camera z at a pixel of the last render, m (0 for nothing). */

@@ -53,6 +53,7 @@ mv_status sim_render_init(sim_world *w)
     w->rgba = malloc((size_t)c->width * (size_t)c->height * 4);
     if (!w->rgba)
         return MV_FAIL(MV_ERR_NOMEM, "no memory for a %dx%d colour buffer", c->width, c->height);
+    w->frame = w->rgba;
     llvmpipe_same_on_every_cpu();
     w->gl = OSMesaCreateContextExt(OSMESA_RGBA, 24, 0, 0, NULL);
     if (!w->gl)
@@ -172,7 +173,16 @@ void sim_render_draw(sim_world *w)
 {
     if (w->prog)
         sim_shade_begin(w);
+    /* Cleared whole even when the draw is scissored to a box: llvmpipe
+     * clears a scissored box by drawing a quad through the fragment
+     * pipeline, the whole buffer by a flag per tile; the values in the box
+     * are the same, and outside it nothing is read. */
+    GLboolean scissor = glIsEnabled(GL_SCISSOR_TEST);
+    if (scissor)
+        glDisable(GL_SCISSOR_TEST);
     glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    if (scissor)
+        glEnable(GL_SCISSOR_TEST);
     sim_pose id;
     sim_pose_identity(&id);
     load(&w->cam.pose, &id);
@@ -204,13 +214,15 @@ mv_status sim_render(sim_world *w, sim_frame *f)
     if (w->timed || w->compose)
         return sim_timing_frame(w, f);
     sim_camera_next(&w->cam, c);
-    sim_render_draw(w);
-
-    GLint dw, dh, bytes;
-    void *zb;
-    if (!OSMesaGetDepthBuffer(w->gl, &dw, &dh, &bytes, &zb))
-        return MV_FAIL(MV_ERR_DEVICE, "no OSMesa depth buffer");
-    w->zbuf = zb;
+    if (!sim_cache_frame(w)) {
+        sim_render_draw(w);
+        w->frame = w->rgba;
+        GLint dw, dh, bytes;
+        void *zb;
+        if (!OSMesaGetDepthBuffer(w->gl, &dw, &dh, &bytes, &zb))
+            return MV_FAIL(MV_ERR_DEVICE, "no OSMesa depth buffer");
+        w->zbuf = zb;
+    }
     w->rendered = 1;
     w->frame_step = w->steps;
     f->stamp_s = sim_time_s(w);
