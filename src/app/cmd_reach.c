@@ -286,7 +286,7 @@ static int cmd_reach(int argc, char **argv)
     const char *method = "mavric", *goal = NULL, *between = NULL, *point = "mrcp";
     int goals = 9, max_steps = 150, explore_steps = -1, json = 0, quiet = 0, tip = 1, rerecog = -1;
     int goals_given = 0, radius_given = 0, accept = 0, detect_change = 0, pose = 0, position_only = 0;
-    int reacquire = -1, reseed_lost = -1;
+    int reacquire = -1, reseed_lost = -1, refind = -1;
     double pose_tol = -1, pose_depth2 = -1;
     const char *goal_url = NULL;
     double goal_wait_s = 60;
@@ -310,6 +310,7 @@ static int cmd_reach(int argc, char **argv)
         {"--reseed-lost", ARG_INT, &reseed_lost, "N", "live points lost toward a goal: up to N times per goal undo the last action and seed those of them that look as they did before self-recognition runs again (control/ctl_task.h; default 2 with --detect-tool-change, else 0)", 0, 10, 0},
         {"--tip", ARG_INT, &tip, "0|1", "1: the MRCP is the tip of the top-K particles' surface, found again on every frame (default 1); 0: their mean (the paper's)", 0, 1, 0},
         {"--reacquire", ARG_INT, &reacquire, "0|1", "1: live points lost while servoing are replaced by corners found near the tracked ones (control/ctl_live.h), and a probe's frame is searched without the last motion as a guess; default 1 with --between return or sequence, 0 with reset (the ideal cell's tables)", 0, 1, 0},
+        {"--refind", ARG_INT, &refind, "0|1", "1: live points a frame's search loses (Lucas-Kanade gives up, or it ends on the surface behind) are searched again from the kept points' motion and the servo's prediction before they count as lost (control/ctl_live.h); default as --reacquire", 0, 1, 0},
         {"--rerecog", ARG_INT, &rerecog, "N", "self-recognitions per goal after the tracked points are lost (default 2)", 0, 10, 0},
         {"--accept-goals", ARG_FLAG, &accept, 0, "after self-recognition, reach each goal sent on MAVRIC_GOAL (off by default: nothing listens without it)", 0, 0, 0},
         {"--goal-url", ARG_STRING, &goal_url, "URL", "LCM URL the goals come on (default: --lcm-url, else LCM_DEFAULT_URL)", 0, 0, 0},
@@ -487,6 +488,7 @@ static int cmd_reach(int argc, char **argv)
     /* Points that live across goals (no reset) are kept up from the image. */
     tp.servo.live.reacquire = reacquire >= 0 ? reacquire : ro.between != CTL_BETWEEN_RESET || accept;
     tp.servo.probe_no_guess = tp.servo.live.reacquire;
+    tp.servo.live.refind = refind >= 0 ? refind : tp.servo.live.reacquire;
     telemetry_run_info(rig.tel, "reach", argc, argv, &rig.sc, rig.cell.width, rig.cell.height, rig.cell.dof,
                        rig.log_frames, oracle ? NULL : &tp.recog);
     if (accept)

@@ -1,6 +1,7 @@
 #include "control/ctl_live.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -41,6 +42,12 @@
  * corner on the silhouette holds the background in its window and lags. */
 #define REFILL_EDGE_PX 3
 #define N_MAX CTL_LIVE_MAX_POINTS
+/* refind searches on the finest levels only, from its predictions: the
+ * coarser ones, where a thin tool is a blurred pixel and the table wins,
+ * pull a search that starts where the tool went back to the table. 0: the
+ * full-resolution image alone, where the depth gate keeps the window on
+ * the point's own surface. */
+#define REFIND_MAX_LEVEL 0
 /* The set is kept up to the seeded count, and to at least REFILL_FLOOR
  * points: a thin tool's recognition may seed only 3 or 4 (measured on the
  * real pencil, tuning seed 2: 3), and one lost point then ends the goal. */
@@ -56,6 +63,7 @@ struct ctl_live {
     pyr pyr[2];
     int cur;
     lk_tracker lk;
+    lk_tracker lk_near;        /* refind's: level 0 only (REFIND_LEVELS) */
     trackset ts;
     int seeded;
     /* Continuity of S* across dropped points: S_points = the mean over the
@@ -72,11 +80,15 @@ struct ctl_live {
     int have_last;
     int hint;                  /* CTL_LIVE_GUESS_* for the next track */
     double hint_du, hint_dv;
+    int have_expect;           /* ctl_live_expect_motion for the next track */
+    double expect_du, expect_dv;
+    int refound;               /* points re-found since create (refind) */
     double S[3];
     int n_points;
     double gate_px; /* the tip walk's gate (GATE_FRAC), set at the seed */
     /* re-acquisition (p.reacquire) */
     int reacquire;
+    int refind;                /* p.refind */
     int n_seed;                /* points seeded */
     double seed_radius_px;     /* the seed cloud's largest distance from its mean */
     double seed_depth_mm;      /* the seed cloud's depth spread (max - min of the readings) */
@@ -115,6 +127,7 @@ void ctl_live_destroy(ctl_live *lm)
     pyr_destroy(&lm->pyr[0]);
     pyr_destroy(&lm->pyr[1]);
     lk_destroy(&lm->lk);
+    lk_destroy(&lm->lk_near);
     trackset_destroy(&lm->ts);
     ctl_tip_destroy(&lm->tip);
     corners_destroy(&lm->corners);
@@ -138,6 +151,7 @@ mv_status ctl_live_create(const ctl_live_params *p, int width, int height, ctl_l
     pp.max_height = height;
     trackset_params tp = {.max_particles = N_MAX, .max_frames = LIVE_FRAMES};
     lm->reacquire = p->reacquire != 0;
+    lm->refind = p->refind != 0;
     mv_status s = MV_OK;
     if (!(lm->grey[0] = malloc(n)) || !(lm->grey[1] = malloc(n)) ||
         !(lm->depth[0] = calloc(n, sizeof *lm->depth[0])) || !(lm->depth[1] = calloc(n, sizeof *lm->depth[1])))
@@ -148,6 +162,11 @@ mv_status ctl_live_create(const ctl_live_params *p, int width, int height, ctl_l
         s = pyr_init(&lm->pyr[1], &pp);
     if (s == MV_OK)
         s = lk_init(&lm->lk, &p->lk, N_MAX);
+    if (s == MV_OK && lm->refind) {
+        lk_params near = p->lk;
+        near.max_level = REFIND_MAX_LEVEL;
+        s = lk_init(&lm->lk_near, &near, N_MAX);
+    }
     if (s == MV_OK)
         s = trackset_init(&lm->ts, &tp);
     if (s == MV_OK)
@@ -307,6 +326,11 @@ static void drop_depth_jumps(ctl_live *lm)
         if (ts->first_frame[i] >= t)
             continue;
         const float d1 = trackset_depth_mm(ts, i)[t], d0 = trackset_depth_mm(ts, i)[t - 1];
+        if (getenv("MV_LIVE_DBG") && ts->alive[i])
+            fprintf(stderr, "live-dbg pt %d (%.1f %.1f) moved %.1f %.1f d %.0f -> %.0f%s\n", i, trackset_u(ts, i)[t],
+                    trackset_v(ts, i)[t], trackset_u(ts, i)[t] - trackset_u(ts, i)[t - 1],
+                    trackset_v(ts, i)[t] - trackset_v(ts, i)[t - 1], d0, d1,
+                    d1 > 0 && d0 > 0 && fabsf(d1 - d0) > DEPTH_JUMP_MM ? " JUMP" : "");
         if (ts->alive[i] && d1 > 0 && d0 > 0 && fabsf(d1 - d0) > DEPTH_JUMP_MM)
             ctl_live_lose_point(lm, i);
     }
@@ -388,6 +412,201 @@ static int carry_motion(ctl_live *lm, double m[4])
     if (dropped)
         fit_similarity(u0, v0, u1, v1, use, ts->n, m);
     return 1;
+}
+
+/* Whether point i's reading d1 on the new frame continues d0 on its part:
+ * no depth jump (drop_depth_jumps' rule), and a point that had a reading
+ * still has one. */
+static int depth_continues(float d0, float d1)
+{
+    return d0 <= 0 || (d1 > 0 && fabsf(d1 - d0) <= DEPTH_JUMP_MM);
+}
+
+/* The kept points' motion from frame t - 1 to t as a similarity m (with 3
+ * or more of them; with 1 or 2 their mean shift). 0 with none. */
+static int kept_motion(const trackset *ts, const uint8_t *keep, int nk, double m[4])
+{
+    const int t = ts->frames - 1;
+    m[0] = 1, m[1] = m[2] = m[3] = 0;
+    if (nk >= 3) {
+        float u0[N_MAX], v0[N_MAX], u1[N_MAX], v1[N_MAX];
+        for (int i = 0; i < ts->n; i++) {
+            u0[i] = trackset_u(ts, i)[t - 1];
+            v0[i] = trackset_v(ts, i)[t - 1];
+            u1[i] = trackset_u(ts, i)[t];
+            v1[i] = trackset_v(ts, i)[t];
+        }
+        return fit_similarity(u0, v0, u1, v1, keep, ts->n, m);
+    }
+    if (nk < 1)
+        return 0;
+    for (int i = 0; i < ts->n; i++)
+        if (keep[i]) {
+            m[2] += (trackset_u(ts, i)[t] - trackset_u(ts, i)[t - 1]) / nk;
+            m[3] += (trackset_v(ts, i)[t] - trackset_v(ts, i)[t - 1]) / nk;
+        }
+    return 1;
+}
+
+/* One search of the points lost[0..nl) from where they were on frame t - 1,
+ * each started at m applied to its position, on the finest levels only
+ * (lk_near). ok[k]: tracked and on its own surface (depth_continues), at
+ * (u1, v1) with reading d1. Returns how many are ok, or -1 on a tracker
+ * error (*err). */
+static int search_from(ctl_live *lm, const int *lost, int nl, const double m[4], int prev_slot, int next_slot,
+                       float *u1, float *v1, float *d1, uint8_t *ok, mv_status *err)
+{
+    const trackset *ts = &lm->ts;
+    const int t = ts->frames - 1;
+    float u0[N_MAX], v0[N_MAX];
+    uint8_t st[N_MAX];
+    for (int k = 0; k < nl; k++) {
+        u0[k] = trackset_u(ts, lost[k])[t - 1];
+        v0[k] = trackset_v(ts, lost[k])[t - 1];
+        u1[k] = (float)(m[0] * u0[k] - m[1] * v0[k] + m[2]);
+        v1[k] = (float)(m[1] * u0[k] + m[0] * v0[k] + m[3]);
+    }
+    const mv_image_u16 d_prev = depth_view(lm, prev_slot), d_next = depth_view(lm, next_slot);
+    *err = lk_track_depth(&lm->lk_near, &lm->pyr[prev_slot], &lm->pyr[next_slot], &d_prev, &d_next, nl, u0, v0, u1,
+                          v1, st, 1);
+    if (*err != MV_OK)
+        return -1;
+    int n_ok = 0;
+    for (int k = 0; k < nl; k++) {
+        d1[k] = trackset_sample_depth_mm(&d_next, u1[k], v1[k]);
+        ok[k] = st[k] == LK_TRACKED && depth_continues(trackset_depth_mm(ts, lost[k])[t - 1], d1[k]);
+        n_ok += ok[k];
+    }
+    return n_ok;
+}
+
+/* Takes the ok results of search_from into the set (alive on frame t, as if
+ * the first search had found them there) and keeps the rest in lost. */
+static void take_found(ctl_live *lm, int *lost, int *nl, const float *u1, const float *v1, const float *d1,
+                       const uint8_t *ok, uint8_t *keep, int *nk)
+{
+    trackset *ts = &lm->ts;
+    const int t = ts->frames - 1, F = ts->params.max_frames;
+    int left = 0;
+    for (int k = 0; k < *nl; k++) {
+        const int i = lost[k];
+        if (!ok[k]) {
+            lost[left++] = i;
+            continue;
+        }
+        ts->u[(size_t)i * F + t] = u1[k];
+        ts->v[(size_t)i * F + t] = v1[k];
+        ts->depth_mm[(size_t)i * F + t] = d1[k];
+        if (!ts->alive[i]) {
+            ts->alive[i] = 1;
+            ts->n_alive++;
+            ts->status[i] = LK_TRACKED;
+            ts->lost_frame[i] = -1;
+        }
+        keep[i] = 1;
+        (*nk)++;
+        lm->refound++;
+    }
+    *nl = left;
+}
+
+/* The second search (ctl_live_track): the points the first one lost on
+ * this frame (Lucas-Kanade gave up, or it ended on another surface: a depth
+ * jump) are searched again from where they were, on the finest pyramid
+ * level only (REFIND_MAX_LEVEL), started at predictions of their motion; a
+ * point is found when it ends tracked on its own surface (depth_continues):
+ *   1. the motion of the points kept (with 3 or more their similarity at
+ *      each point, else their mean shift);
+ *   2. for those still lost, one shift for all, the one of these that finds
+ *      the most: the motion the servo expects of S* for the action sent
+ *      (ctl_live_expect_motion: its Jacobian times the action) times each
+ *      of REFIND_SCALES, the last pair's mean motion where the first search
+ *      did not start there, and no motion where it did;
+ *   3. after 2 found some, 1 again with them among the kept.
+ * A thin tool on a textured table is why: at the pyramid's coarse levels a
+ * 6 px pencil is a blurred pixel and the table behind it wins, so a search
+ * that starts far from where the pencil went ends on the table, and so does
+ * one started at the right place, pulled back by those levels (tuning seeds
+ * 1-4 of the pencil reached in sequence: the first probe of a goal,
+ * searched with no guess, moved the tip 12-19 px and lost 9 of 11 points to
+ * depth jumps, all 14 on seed 2). The Jacobian's prediction is a scale
+ * off where its column is the last goal's (seed 2: 8 px predicted, 18
+ * moved). Points found here are tested against the group's motion like the
+ * rest (carry_motion). alive0: which points were alive before the first
+ * search; guess_used: whether it started at the last pair's motion.
+ * Allocates nothing. */
+static const double REFIND_SCALES[] = {1.0, 0.5, 1.5, 2.0};
+#define N_REFIND_SCALES ((int)(sizeof REFIND_SCALES / sizeof REFIND_SCALES[0]))
+
+static mv_status refind(ctl_live *lm, const uint8_t *alive0, int guess_used, int prev_slot, int next_slot)
+{
+    trackset *ts = &lm->ts;
+    const int t = ts->frames - 1;
+    if (t < 1)
+        return MV_OK;
+    int lost[N_MAX], nl = 0, nk = 0;
+    uint8_t keep[N_MAX];
+    for (int i = 0; i < ts->n; i++) {
+        keep[i] = 0;
+        if (!alive0[i] || ts->first_frame[i] >= t)
+            continue;
+        if (ts->alive[i] && depth_continues(trackset_depth_mm(ts, i)[t - 1], trackset_depth_mm(ts, i)[t])) {
+            keep[i] = 1;
+            nk++;
+        } else {
+            lost[nl++] = i;
+        }
+    }
+    float u1[N_MAX], v1[N_MAX], d1[N_MAX];
+    uint8_t ok[N_MAX];
+    mv_status err = MV_OK;
+    double m[4];
+    if (nl > 0 && kept_motion(ts, keep, nk, m)) {
+        if (search_from(lm, lost, nl, m, prev_slot, next_slot, u1, v1, d1, ok, &err) < 0)
+            return err;
+        take_found(lm, lost, &nl, u1, v1, d1, ok, keep, &nk);
+    }
+    if (nl == 0)
+        return MV_OK;
+    /* one shift for all: the one that finds the most */
+    double shift[N_REFIND_SCALES + 1][2];
+    int nh = 0;
+    for (int k = 0; lm->have_expect && k < N_REFIND_SCALES; k++) {
+        shift[nh][0] = REFIND_SCALES[k] * lm->expect_du;
+        shift[nh][1] = REFIND_SCALES[k] * lm->expect_dv;
+        nh++;
+    }
+    if (!guess_used && lm->have_last) {
+        shift[nh][0] = lm->last_du;
+        shift[nh][1] = lm->last_dv;
+        nh++;
+    } else if (guess_used) {
+        shift[nh][0] = shift[nh][1] = 0.0;
+        nh++;
+    }
+    int best = -1, best_n = 0;
+    for (int h = 0; h < nh; h++) {
+        const double mh[4] = {1, 0, shift[h][0], shift[h][1]};
+        const int n_ok = search_from(lm, lost, nl, mh, prev_slot, next_slot, u1, v1, d1, ok, &err);
+        if (n_ok < 0)
+            return err;
+        if (n_ok > best_n) {
+            best = h;
+            best_n = n_ok;
+        }
+    }
+    if (best < 0)
+        return MV_OK;
+    const double mb[4] = {1, 0, shift[best][0], shift[best][1]};
+    if (search_from(lm, lost, nl, mb, prev_slot, next_slot, u1, v1, d1, ok, &err) < 0)
+        return err;
+    take_found(lm, lost, &nl, u1, v1, d1, ok, keep, &nk);
+    if (nl > 0 && kept_motion(ts, keep, nk, m)) {
+        if (search_from(lm, lost, nl, m, prev_slot, next_slot, u1, v1, d1, ok, &err) < 0)
+            return err;
+        take_found(lm, lost, &nl, u1, v1, d1, ok, keep, &nk);
+    }
+    return MV_OK;
 }
 
 /* S* from S_points and the tip, walked from the alive points on `slot`. */
@@ -677,15 +896,34 @@ mv_status ctl_live_track(ctl_live *lm, const uint8_t *grey, const uint16_t *dept
     if (lm->ts.frames >= LIVE_FRAMES)
         trackset_keep_last(&lm->ts);
     mv_image_u16 dv = depth_view(lm, nxt);
+    uint8_t alive0[N_MAX];
+    memcpy(alive0, lm->ts.alive, (size_t)lm->ts.n);
     if ((s = trackset_advance_guess(&lm->ts, &lm->lk, &lm->pyr[lm->cur], &lm->pyr[nxt], &dv,
                                     guess ? lm->guess_du : NULL, guess ? lm->guess_dv : NULL)) != MV_OK)
         return s;
+    if (lm->refind && (s = refind(lm, alive0, guess, lm->cur, nxt)) != MV_OK)
+        return s;
+    lm->have_expect = 0;
     lm->cur = nxt;
+    if (getenv("MV_LIVE_DBG")) {
+        const trackset *ts = &lm->ts;
+        int c[5] = {0};
+        for (int i = 0; i < ts->n; i++)
+            if (ts->lost_frame[i] == ts->frames - 1 && !ts->alive[i])
+                c[ts->status[i] < 5 ? ts->status[i] : 0]++;
+        fprintf(stderr, "live-dbg f%d guess %d (%.1f %.1f) alive %d lk-lost border %d tex %d noconv %d\n",
+                ts->frames - 1, guess, guess ? lm->guess_du[0] : 0.f, guess ? lm->guess_dv[0] : 0.f, ts->n_alive,
+                c[1], c[2], c[3]);
+    }
+    int a0 = lm->ts.n_alive;
     drop_depth_jumps(lm);
+    int a1 = lm->ts.n_alive;
     /* The last S* carried by the points' own motion: the tip walk's gate. */
     double m[4], pred[3], prev_S[3], prev_Sp = lm->S_points[2];
     memcpy(prev_S, lm->S, sizeof prev_S);
     int carried = carry_motion(lm, m);
+    if (getenv("MV_LIVE_DBG"))
+        fprintf(stderr, "live-dbg depthjump %d rigid %d\n", a0 - a1, a1 - lm->ts.n_alive);
     update_points(lm);
     if (carried) {
         pred[0] = m[0] * prev_S[0] - m[1] * prev_S[1] + m[2];
@@ -693,6 +931,10 @@ mv_status ctl_live_track(ctl_live *lm, const uint8_t *grey, const uint16_t *dept
         pred[2] = prev_S[2] + (lm->S_points[2] - prev_Sp);
     }
     place_tip(lm, nxt, carried ? pred : NULL);
+    if (getenv("MV_LIVE_DBG"))
+        fprintf(stderr, "live-dbg Sp %.1f %.1f %.0f off %.1f %.1f %.0f walked %.1f %.1f n %d refound %d\n", lm->S_points[0],
+                lm->S_points[1], lm->S_points[2], lm->tip.offset[0], lm->tip.offset[1], lm->tip.offset[2],
+                lm->tip.walked[0], lm->tip.walked[1], lm->ts.n_alive, lm->refound);
     return lm->reacquire ? reacquire(lm, nxt) : MV_OK;
 }
 
@@ -726,6 +968,17 @@ void ctl_live_hint_motion(ctl_live *lm, int mode, double du, double dv)
 }
 
 int ctl_live_reacquired(const ctl_live *lm) { return lm ? lm->reacquired : 0; }
+
+int ctl_live_refound(const ctl_live *lm) { return lm ? lm->refound : 0; }
+
+void ctl_live_expect_motion(ctl_live *lm, double du, double dv)
+{
+    if (!lm)
+        return;
+    lm->have_expect = isfinite(du) && isfinite(dv);
+    lm->expect_du = du;
+    lm->expect_dv = dv;
+}
 
 void ctl_live_hold_tip(ctl_live *lm, int hold)
 {

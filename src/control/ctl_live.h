@@ -43,6 +43,12 @@ typedef struct {
      * left; 0 (the zeroed default): the set only shrinks. For cells whose
      * points live across goals (no reset to frame 0). */
     int reacquire;
+    /* 1: the points a track's search loses (Lucas-Kanade gives up, or a
+     * depth jump: it ended on the surface behind) are searched again from
+     * other predictions of their motion (the kept points', the servo's
+     * ctl_live_expect_motion, the last pair's, none) before they count as
+     * lost (ctl_live.c, refind); 0 (the zeroed default): lost at once. */
+    int refind;
 } ctl_live_params;
 
 /* Points the live set holds in all (seeded and re-acquired); past it the
@@ -120,6 +126,15 @@ mv_status ctl_live_reseed_held(ctl_live *lm, const uint8_t *grey, const uint16_t
 
 /* Points re-acquired since create. */
 int ctl_live_reacquired(const ctl_live *lm);
+
+/* Points re-found by the second search (p.refind) since create. */
+int ctl_live_refound(const ctl_live *lm);
+
+/* The image motion (du, dv px) the caller expects S* to make on the next
+ * track's frame (the servo: its Jacobian times the action sent): with
+ * p.refind, one of the predictions lost points are searched again from.
+ * Holds for the next ctl_live_track only. */
+void ctl_live_expect_motion(ctl_live *lm, double du, double dv);
 
 /* Marks point i as lost (a depth jump, or a test's occlusion). */
 void ctl_live_lose_point(ctl_live *lm, int i);

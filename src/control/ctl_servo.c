@@ -302,10 +302,26 @@ static int watch_change(ctl_servo *sr, servo_verdict v, const double *action, co
  * points (self-recognition ran 3 times for the goal), without it none
  * (once). Guessing J times the action for control moves gave the same
  * result as the last pair's motion there (1.044 cm either way). */
-static void hint_motion(ctl_servo *sr, servo_verdict v)
+static void hint_motion(ctl_servo *sr, servo_verdict v, const double *action)
 {
-    if (!sr->fn && sr->p.probe_no_guess && v != SERVO_MOVE)
+    if (sr->fn)
+        return;
+    if (sr->p.probe_no_guess && v != SERVO_MOVE)
         ctl_live_hint_motion(sr->live, CTL_LIVE_GUESS_NONE, 0, 0);
+    /* What the Jacobian says the action moves S* by, for the points the
+     * live search loses (ctl_live_expect_motion): a probe's column still
+     * holds the last estimate (the last goal's, from nearby) until the
+     * probe measures it again. Nothing before any estimate. */
+    const servo *c = &sr->core;
+    double pu = 0, pv = 0;
+    int any = 0;
+    for (int j = 0; j < c->d; j++) {
+        pu += c->jac.J[j] * action[j];
+        pv += c->jac.J[c->d + j] * action[j];
+        any |= c->jac.J[j] != 0.0 || c->jac.J[c->d + j] != 0.0;
+    }
+    if (any)
+        ctl_live_expect_motion(sr->live, pu, pv);
 }
 
 static void finish(ctl_cell *cell, ctl_servo *sr, ctl_end end, int steps, ctl_goal_result *out)
@@ -350,7 +366,7 @@ mv_status ctl_servo_goal(ctl_servo *sr, ctl_cell *cell, const double *G, int goa
         steps++;
         memcpy(S_prev, S, sizeof S);
         have_prev = 1;
-        hint_motion(sr, v);
+        hint_motion(sr, v, action);
         mv_status s = ctl_servo_measure(sr, cell, S, NULL);
         if (step_fn)
             step_fn(step_ctx, cell, steps, S);

@@ -27,7 +27,7 @@ void ctl_tip_seed(ctl_tip *t, const mv_image_u16 *depth, const float *u, const f
 {
     t->on = t->held = 0;
     t->n_hist = t->next_hist = 0;
-    t->rejected = 0;
+    t->rejected = t->run_rejected = t->recovered = 0;
     if (!dir || !(hypot(dir[0], dir[1]) > 0))
         return;
     double tip[3];
@@ -60,6 +60,18 @@ static void push_median(double hist[][3], int *n, int *next, const double tip[3]
     }
 }
 
+/* 1 when the last CTL_TIP_HISTORY walks (offsets) all end within gate_px
+ * of their median (t->walked) in the image. */
+static int walks_agree(const ctl_tip *t, double gate_px)
+{
+    if (t->n_walked < CTL_TIP_HISTORY)
+        return 0;
+    for (int j = 0; j < CTL_TIP_HISTORY; j++)
+        if (hypot(t->walked_hist[j][0] - t->walked[0], t->walked_hist[j][1] - t->walked[1]) > gate_px)
+            return 0;
+    return 1;
+}
+
 /* The walk on this frame's depth along the offset in use: its tip less
  * S_points joins the history, and the offset in use becomes the history's
  * median. Nothing changes when there is no tip. The walk as it ended also
@@ -75,8 +87,22 @@ static void walk_offset(ctl_tip *t, const mv_image_u16 *depth, const float *u, c
     } else {
         push_median(t->walked_hist, &t->n_walked, &t->next_walked, tip, S_points, t->walked);
         if (pred && hypot(tip[0] - pred[0], tip[1] - pred[1]) > gate_px) {
-            memcpy(tip, pred, sizeof tip); /* the walk ran elsewhere: the carried tip instead */
             t->rejected++;
+            if (++t->run_rejected >= CTL_TIP_HISTORY && walks_agree(t, gate_px)) {
+                /* The walks agree with each other, not with the carried tip:
+                 * the carry is what went astray. The offset in use becomes
+                 * theirs at once. */
+                for (int j = 0; j < CTL_TIP_HISTORY; j++)
+                    memcpy(t->hist[j], t->walked, sizeof t->walked);
+                t->n_hist = CTL_TIP_HISTORY;
+                memcpy(t->offset, t->walked, sizeof t->walked);
+                t->run_rejected = 0;
+                t->recovered++;
+                return;
+            }
+            memcpy(tip, pred, sizeof tip); /* the walk ran elsewhere: the carried tip instead */
+        } else {
+            t->run_rejected = 0;
         }
     }
     push_median(t->hist, &t->n_hist, &t->next_hist, tip, S_points, t->offset);

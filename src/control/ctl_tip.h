@@ -31,6 +31,8 @@ typedef struct {
     double walked[3];
     double radius_px;        /* the live walk's radius (ctl_tip.c says why) */
     int rejected;            /* walks not taken by ctl_tip_place_gated since the seed */
+    int run_rejected;        /* ... in a row, up to this frame */
+    int recovered;           /* times the gate gave way to agreeing walks since the seed */
 } ctl_tip;
 
 mv_status ctl_tip_init(ctl_tip *t, const tip_params *p, int width, int height);
@@ -52,7 +54,14 @@ void ctl_tip_place(ctl_tip *t, const mv_image_u16 *depth, const float *u, const 
  * last tip carried by the points' own motion). A walk ending more than
  * gate_px from pred in the image, or no walk, puts pred's offset into the
  * history instead: on a dark part with holes in its depth the walk leaks
- * onto another surface on many frames in a row, and the median would follow. */
+ * onto another surface on many frames in a row, and the median would follow.
+ * But when CTL_TIP_HISTORY walks in a row were not taken and they all end
+ * within gate_px of their median (a leaking walk scatters; these agree),
+ * the carried tip is what went astray (a thin tool turning about points
+ * bunched near its base, whose similarity does not see the turn: tuning
+ * seed 6 of the tool change, the walk ended on the true tip for 30 frames
+ * while the carried tip was 65 px off): the offset in use becomes the
+ * walks' median at once. */
 void ctl_tip_place_gated(ctl_tip *t, const mv_image_u16 *depth, const float *u, const float *v, int n,
                          const double S_points[3], const double pred[3], double gate_px, double S[3]);
 
