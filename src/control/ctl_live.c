@@ -609,6 +609,29 @@ static mv_status refind(ctl_live *lm, const uint8_t *alive0, int guess_used, int
     return MV_OK;
 }
 
+/* With refind: when even the second search lost more than
+ * CTL_LIVE_MASS_LOSS of the points alive before this frame, the few left
+ * are no sign of where the part went (the marker swapped for a pencil,
+ * tuning seed 5 of the tool change: 11 of 15 lost, 2 of the 4 left
+ * 51 and 36 px off the others' motion, carrying S* 28 px off the new tip
+ * with nothing noticed): the whole set is lost (n_points 0, S* as it was),
+ * and the caller's loss handling takes over. 1 when so. */
+static int lost_most(ctl_live *lm, const uint8_t *alive0)
+{
+    trackset *ts = &lm->ts;
+    int before = 0, left = 0;
+    for (int i = 0; i < ts->n; i++) {
+        before += alive0[i];
+        left += alive0[i] && ts->alive[i];
+    }
+    if (before == 0 || before - left <= CTL_LIVE_MASS_LOSS * before)
+        return 0;
+    for (int i = 0; i < ts->n; i++)
+        ctl_live_lose_point(lm, i);
+    lm->n_points = 0;
+    return 1;
+}
+
 /* S* from S_points and the tip, walked from the alive points on `slot`. */
 static void place_tip(ctl_live *lm, int slot, const double *pred)
 {
@@ -924,6 +947,8 @@ mv_status ctl_live_track(ctl_live *lm, const uint8_t *grey, const uint16_t *dept
     int carried = carry_motion(lm, m);
     if (getenv("MV_LIVE_DBG"))
         fprintf(stderr, "live-dbg depthjump %d rigid %d\n", a0 - a1, a1 - lm->ts.n_alive);
+    if (lm->refind && lost_most(lm, alive0))
+        return MV_OK;
     update_points(lm);
     if (carried) {
         pred[0] = m[0] * prev_S[0] - m[1] * prev_S[1] + m[2];

@@ -55,6 +55,9 @@ typedef struct {
  * set is compacted to its alive points (indices then change). */
 #define CTL_LIVE_MAX_POINTS 128
 #define CTL_LIVE_REFILL_FRAC 0.67
+/* With p.refind: more than this fraction of the points lost on one frame,
+ * after the second search, loses the whole set (ctl_live_track). */
+#define CTL_LIVE_MASS_LOSS 0.5
 
 /* The live tracker for the top-K points recognition found with `rp`: the
  * default pyramid, which follows servo-sized motions, with rp's depth gate. */
