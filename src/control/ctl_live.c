@@ -1,7 +1,6 @@
 #include "control/ctl_live.h"
 
 #include <math.h>
-#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -63,7 +62,7 @@ struct ctl_live {
     pyr pyr[2];
     int cur;
     lk_tracker lk;
-    lk_tracker lk_near;        /* refind's: level 0 only (REFIND_LEVELS) */
+    lk_tracker lk_near;        /* refind's: the finest level only (REFIND_MAX_LEVEL) */
     trackset ts;
     int seeded;
     /* Continuity of S* across dropped points: S_points = the mean over the
@@ -326,11 +325,6 @@ static void drop_depth_jumps(ctl_live *lm)
         if (ts->first_frame[i] >= t)
             continue;
         const float d1 = trackset_depth_mm(ts, i)[t], d0 = trackset_depth_mm(ts, i)[t - 1];
-        if (getenv("MV_LIVE_DBG") && ts->alive[i])
-            fprintf(stderr, "live-dbg pt %d (%.1f %.1f) moved %.1f %.1f d %.0f -> %.0f%s\n", i, trackset_u(ts, i)[t],
-                    trackset_v(ts, i)[t], trackset_u(ts, i)[t] - trackset_u(ts, i)[t - 1],
-                    trackset_v(ts, i)[t] - trackset_v(ts, i)[t - 1], d0, d1,
-                    d1 > 0 && d0 > 0 && fabsf(d1 - d0) > DEPTH_JUMP_MM ? " JUMP" : "");
         if (ts->alive[i] && d1 > 0 && d0 > 0 && fabsf(d1 - d0) > DEPTH_JUMP_MM)
             ctl_live_lose_point(lm, i);
     }
@@ -928,25 +922,11 @@ mv_status ctl_live_track(ctl_live *lm, const uint8_t *grey, const uint16_t *dept
         return s;
     lm->have_expect = 0;
     lm->cur = nxt;
-    if (getenv("MV_LIVE_DBG")) {
-        const trackset *ts = &lm->ts;
-        int c[5] = {0};
-        for (int i = 0; i < ts->n; i++)
-            if (ts->lost_frame[i] == ts->frames - 1 && !ts->alive[i])
-                c[ts->status[i] < 5 ? ts->status[i] : 0]++;
-        fprintf(stderr, "live-dbg f%d guess %d (%.1f %.1f) alive %d lk-lost border %d tex %d noconv %d\n",
-                ts->frames - 1, guess, guess ? lm->guess_du[0] : 0.f, guess ? lm->guess_dv[0] : 0.f, ts->n_alive,
-                c[1], c[2], c[3]);
-    }
-    int a0 = lm->ts.n_alive;
     drop_depth_jumps(lm);
-    int a1 = lm->ts.n_alive;
     /* The last S* carried by the points' own motion: the tip walk's gate. */
     double m[4], pred[3], prev_S[3], prev_Sp = lm->S_points[2];
     memcpy(prev_S, lm->S, sizeof prev_S);
     int carried = carry_motion(lm, m);
-    if (getenv("MV_LIVE_DBG"))
-        fprintf(stderr, "live-dbg depthjump %d rigid %d\n", a0 - a1, a1 - lm->ts.n_alive);
     if (lm->refind && lost_most(lm, alive0))
         return MV_OK;
     update_points(lm);
@@ -956,10 +936,6 @@ mv_status ctl_live_track(ctl_live *lm, const uint8_t *grey, const uint16_t *dept
         pred[2] = prev_S[2] + (lm->S_points[2] - prev_Sp);
     }
     place_tip(lm, nxt, carried ? pred : NULL);
-    if (getenv("MV_LIVE_DBG"))
-        fprintf(stderr, "live-dbg Sp %.1f %.1f %.0f off %.1f %.1f %.0f walked %.1f %.1f n %d refound %d\n", lm->S_points[0],
-                lm->S_points[1], lm->S_points[2], lm->tip.offset[0], lm->tip.offset[1], lm->tip.offset[2],
-                lm->tip.walked[0], lm->tip.walked[1], lm->ts.n_alive, lm->refound);
     return lm->reacquire ? reacquire(lm, nxt) : MV_OK;
 }
 
