@@ -31,6 +31,7 @@ void ctl_change_init(ctl_change *c, const ctl_change_params *p)
     memset(c, 0, sizeof *c);
     c->p = *p;
     c->scale_px = 1.0;
+    c->ref_len = -1.0;
     /* Read once here, never per step; the file is left to the exit to close
      * (one monitor per run). */
     const char *rec = getenv("MV_CHANGE_RECORD");
@@ -51,6 +52,7 @@ void ctl_change_reset(ctl_change *c)
 {
     c->n = c->next = c->n_off = c->next_off = 0;
     c->since_reset = c->latched = 0;
+    c->ref_len = -1.0;
     if (c->record)
         fprintf(c->record, "reset,%.6g\n", c->scale_px);
 }
@@ -129,6 +131,8 @@ static int judge(ctl_change *c, double pred_px, double obs_px, int tip_on, const
         c->n_off = c->next_off = 0;
         return CTL_CHANGE_NONE;
     }
+    if (c->n_off == 0 && c->ref_len < 0)
+        c->ref_len = hypot(off[0], off[1]);
     c->off[c->next_off][0] = off[0];
     c->off[c->next_off][1] = off[1];
     c->next_off = (c->next_off + 1) % CTL_CHANGE_MAX_WINDOW;
@@ -142,7 +146,9 @@ static int judge(ctl_change *c, double pred_px, double obs_px, int tip_on, const
      * fewer than S steps is no jump); the jump must be away from it on all
      * S newest, which agree with each other */
     const double *before = off_back(c, S), *now = off_back(c, 0);
-    const double len = hypot(before[0], before[1]);
+    /* the length the fraction is of: the offset's before the jump, or the
+     * first one judged since the reset (the tool as recognised) if longer */
+    const double len = fmax(hypot(before[0], before[1]), c->ref_len);
     const double bound = fmax(c->p.jump * c->scale_px, c->p.jump_rel * len);
     for (int k = S + 1; k < 2 * S; k++) {
         const double *e = off_back(c, k);

@@ -9,7 +9,10 @@
  *    tool, or on a surface that no longer follows the arm);
  *  - the tip's offset from the live points jumps and stays: on each of the
  *    last `stay` steps it is farther than `jump` motion scales and jump_rel times its
- *    length from its value before them, and within that bound of its newest
+ *    length (before them, or the first offset's since the reset, the tool
+ *    as recognised, if that is longer: a walk that shortens step by step
+ *    on a thin tool does not make the bound shrink with it) from its value
+ *    before them, and within that bound of its newest
  *    value; and that value before had stayed as long (the `stay` steps
  *    before agree with it: hysteresis, so that a walk coming back from a
  *    glitch of fewer than `stay` steps is not a jump);
@@ -69,6 +72,7 @@ typedef struct {
     int since_reset;    /* moves since the last reset */
     int latched;        /* a change was reported since the last reset */
     double scale_px;    /* the motion scale, px (ctl_change_set_scale; 1 until set) */
+    double ref_len;     /* the first tip offset's length since the reset, px (-1: none yet) */
     FILE *record;       /* MV_CHANGE_RECORD=FILE at init: every move's inputs and answer, one CSV line
                            (pred, obs, tip_on, off_u, off_v, reported), every frame's "frame,moved,reported",
                            and "reset,scale" lines: a recorded run for tests (tests/data/tool_change_*.csv);
