@@ -607,7 +607,7 @@ static mv_status refind(ctl_live *lm, const uint8_t *alive0, int guess_used, int
  * CTL_LIVE_MASS_LOSS of the points alive before this frame, the few left
  * are no sign of where the part went (the marker swapped for a pencil,
  * tuning seed 5 of the tool change: 11 of 15 lost, 2 of the 4 left
- * 51 and 36 px off the others' motion, carrying S* 28 px off the new tip
+ * 49 and 74 px off the others' motion, carrying S* 28 px off the new tip
  * with nothing noticed): the whole set is lost (n_points 0, S* as it was),
  * and the caller's loss handling takes over. 1 when so. */
 static int lost_most(ctl_live *lm, const uint8_t *alive0)

@@ -8,6 +8,10 @@
  *    robot did not make.
  *  - Depth jumps: a point whose depth reading jumps by more than 50 mm in a
  *    frame has slid off its part onto what lies behind and is dropped.
+ *  - Second search (p.refind): before that, the points a frame's search
+ *    lost are searched again on the finest level from other predictions of
+ *    their motion (ctl_live.c, refind); when more than CTL_LIVE_MASS_LOSS
+ *    of them are still lost the whole set is.
  *  - Motion guess: every point starts its search at the points' mean motion
  *    over the last frame pair.
  *  - Off the group's motion: each frame pair's motion of the points is
