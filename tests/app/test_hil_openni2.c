@@ -34,15 +34,7 @@ static char cam_ini[128];
 /* This binary's run directory under /tmp (made before the tests, removed
  * after them), and paths in it. */
 static char run_dir[64];
-
-static const char *run_path(const char *name)
-{
-    static char ring[8][128];
-    static int next;
-    char *p = ring[next++ % 8];
-    snprintf(p, sizeof ring[0], "%s/%s", run_dir, name);
-    return p;
-}
+#define run_path(name) tu_path(run_dir, name)
 #define LATENCY_S 0.040
 
 typedef struct {

@@ -16,6 +16,7 @@
 #include "common/mv_rng.h"
 #include "control/ctl_live.h"
 #include "control/ctl_tip.h"
+#include "../recog/synth_scene.h" /* syn_texture */
 
 #define W 160
 #define H 120
@@ -28,33 +29,12 @@ static uint8_t table[W * H], bar_tex[BAR_W * BAR_LEN];
 static uint8_t grey[W * H];
 static uint16_t depth[W * H];
 
-/* Smooth noise (3x3 box), stretched to 0..255. */
-static void texture(mv_rng *r, uint8_t *out, int w, int h)
-{
-    static float tmp[W * H];
-    for (int i = 0; i < w * h; i++)
-        tmp[i] = (float)mv_rng_uniform(r);
-    for (int y = 0; y < h; y++)
-        for (int x = 0; x < w; x++) {
-            float s = 0;
-            int c = 0;
-            for (int dy = -1; dy <= 1; dy++)
-                for (int dx = -1; dx <= 1; dx++)
-                    if (x + dx >= 0 && y + dy >= 0 && x + dx < w && y + dy < h) {
-                        s += tmp[(y + dy) * w + x + dx];
-                        c++;
-                    }
-            float v = (s / c - 0.5f) * 3.0f * 255.0f + 128.0f;
-            out[y * w + x] = (uint8_t)(v < 0 ? 0 : v > 255 ? 255 : v);
-        }
-}
-
 static void init_scene(void)
 {
     mv_rng r;
     mv_rng_seed(&r, 11);
-    texture(&r, table, W, H);
-    texture(&r, bar_tex, BAR_W, BAR_LEN);
+    syn_texture(&r, table, W, H);
+    syn_texture(&r, bar_tex, BAR_W, BAR_LEN);
 }
 
 /* The bar's first `rows` rows with its left column at u0 (bar_u0 < 0: no bar). */

@@ -50,3 +50,13 @@ void tu_rmdir(const char *dir)
             fprintf(stderr, "could not remove %s\n", dir);
     }
 }
+
+const char *tu_path(const char *dir, const char *name)
+{
+    static char ring[8][160];
+    static int next;
+    char *p = ring[next++ % 8];
+    if (snprintf(p, sizeof ring[0], "%s/%s", dir, name) >= (int)sizeof ring[0])
+        fail_msg("path too long: %s/%s", dir, name);
+    return p;
+}

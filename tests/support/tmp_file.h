@@ -20,5 +20,7 @@ void tu_tmpdir(char *dir, size_t n, const char *tag);
 /* Removes a directory tu_tmpdir made, and all in it; anything not under
  * /tmp/mavric- is left alone. */
 void tu_rmdir(const char *dir);
+/* "dir/name", in one of 8 buffers used in turn (valid for the next 7 calls). */
+const char *tu_path(const char *dir, const char *name);
 
 #endif
