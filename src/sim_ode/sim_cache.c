@@ -164,30 +164,37 @@ static int grow(const sim_camera_params *p, const double c[3], double r, double 
     return 1;
 }
 
+/* The bounding sphere of arm a's part as it is drawn now: its centre in the
+ * world and its radius, with a millimetre for the rounding of the vertices
+ * (and a pixel either way in sim_box_pixels for the rasteriser's). 0 if the
+ * arm or the part is not drawn. */
+static int part_sphere(const sim_world *w, int a, int part, double at[3], double *r)
+{
+    const sim_arm *arm = &w->arm[a];
+    if (!arm->enabled || !arm->list[part] || arm->bound[part][3] < 0)
+        return 0;
+    sim_pose pose;
+    sim_part_drawn_pose(w, a, part, &pose);
+    sim_pose_apply(&pose, arm->bound[part], at);
+    *r = arm->bound[part][3] + 1e-3;
+    return 1;
+}
+
 void sim_arms_box_grow(const sim_world *w, double b[4])
 {
     const sim_camera_params *c = &w->p.camera;
-    for (int a = 0; a < SIM_MAX_ARMS; a++) {
-        const sim_arm *arm = &w->arm[a];
-        if (!arm->enabled)
-            continue;
+    for (int a = 0; a < SIM_MAX_ARMS; a++)
         for (int part = 0; part < SIM_PART_COUNT; part++) {
-            if (!arm->list[part] || arm->bound[part][3] < 0)
+            double at[3], cam[3], r;
+            if (!part_sphere(w, a, part, at, &r))
                 continue;
-            sim_pose pose;
-            double at[3], cam[3];
-            sim_part_drawn_pose(w, a, part, &pose);
-            sim_pose_apply(&pose, arm->bound[part], at);
             sim_pose_apply(&w->cam.pose, at, cam);
-            /* A millimetre for the rounding of the vertices (and a pixel
-             * either way in sim_box_pixels for the rasteriser's). */
-            if (!grow(c, cam, arm->bound[part][3] + 1e-3, b)) {
+            if (!grow(c, cam, r, b)) {
                 b[0] = b[1] = -1e9;
                 b[2] = b[3] = 1e9;
                 return;
             }
         }
-    }
 }
 
 void sim_box_pixels(const sim_world *w, const double b[4], int out[4])
@@ -375,24 +382,17 @@ int sim_cache_middle(sim_world *w, const sim_pose *const shadow_views[SIM_MAX_AR
     sim_pose lp;
     double s, d[4] = {1e9, 1e9, -1e9, -1e9};
     sim_shade_light_uv(w, &lp, &s);
-    for (int a = 0; a < SIM_MAX_ARMS; a++) {
-        const sim_arm *arm = &w->arm[a];
-        if (!arm->enabled)
-            continue;
+    for (int a = 0; a < SIM_MAX_ARMS; a++)
         for (int part = 0; part < SIM_PART_COUNT; part++) {
-            if (!arm->list[part] || arm->bound[part][3] < 0)
+            double at[3], pl[3], r;
+            if (!part_sphere(w, a, part, at, &r))
                 continue;
-            sim_pose pose;
-            double at[3], pl[3], r = arm->bound[part][3] + 1e-3;
-            sim_part_drawn_pose(w, a, part, &pose);
-            sim_pose_apply(&pose, arm->bound[part], at);
             sim_pose_apply(&lp, at, pl);
             for (int k = 0; k < 2; k++) {
                 d[k] = fmin(d[k], s * (pl[k] - r) + 0.5);
                 d[2 + k] = fmax(d[2 + k], s * (pl[k] + r) + 0.5);
             }
         }
-    }
     memcpy(w->view, mid, sizeof mid);
     const double margin = 3.0 / w->shadow_size;
     const float u0 = (float)(d[0] - margin), v0 = (float)(d[1] - margin), u1 = (float)(d[2] + margin),
