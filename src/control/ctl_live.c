@@ -987,6 +987,12 @@ void ctl_live_hold_tip(ctl_live *lm, int hold)
         lm->tip.held = hold != 0;
 }
 
+void ctl_live_set_tip_gap(ctl_live *lm, int gap_px)
+{
+    if (lm)
+        lm->tip.finder.p.gap_px = gap_px < 0 ? 0 : gap_px > TIP_MAX_GAP ? TIP_MAX_GAP : gap_px;
+}
+
 void ctl_live_lose_point(ctl_live *lm, int i)
 {
     if (lm && i >= 0 && i < lm->ts.n && lm->ts.alive[i]) {

@@ -119,6 +119,12 @@ int ctl_live_tip_walked(const ctl_live *lm, double off[3]);
 /* 1: the tip's offset is held as it is until 0 or the next seed. */
 void ctl_live_hold_tip(ctl_live *lm, int hold);
 
+/* The holes (px without a depth reading) the live walk crosses from now on
+ * (tip_params.gap_px, 0..TIP_MAX_GAP): the gap recognition's own walk
+ * crossed to the tip (recog_result.tip_walk.gap_px), so that the servo's tip
+ * is the one recognition found. 0 (the default) stops the walk at holes. */
+void ctl_live_set_tip_gap(ctl_live *lm, int gap_px);
+
 /* The same points again, where they were (control/ctl_task.c, after a loss
  * and one action undone, the arm back where they were last tracked): every
  * track first holds the alive points of the frame it starts from (up to

@@ -212,6 +212,12 @@ void ctl_servo_set_offset(ctl_servo *sr, const double offset[3])
         memcpy(sr->offset, offset, sizeof sr->offset);
 }
 
+void ctl_servo_set_tip_gap(ctl_servo *sr, int gap_px)
+{
+    if (sr)
+        ctl_live_set_tip_gap(sr->live, gap_px);
+}
+
 void ctl_servo_set_point(ctl_servo *sr, int kind, int link)
 {
     if (sr) {

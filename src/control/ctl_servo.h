@@ -120,6 +120,9 @@ void ctl_servo_hold_tip(ctl_servo *sr, int hold);
  * lost carries on from where it was last seen, without a jump. */
 void ctl_servo_set_offset(ctl_servo *sr, const double offset[3]);
 
+/* The holes the live tip's walk crosses (ctl_live_set_tip_gap). */
+void ctl_servo_set_tip_gap(ctl_servo *sr, int gap_px);
+
 /* Names the point S* is for the reports (ctl_point_kind, link number or
  * -1); the MRCP (0, -1) until set. */
 void ctl_servo_set_point(ctl_servo *sr, int kind, int link);

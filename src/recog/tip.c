@@ -233,6 +233,8 @@ mv_status tip_find_info(tip_finder *tf, const mv_image_u16 *depth, const float *
     memset(info, 0, sizeof *info);
     if (tf && !p)
         p = &tf->p;
+    if (p)
+        info->gap_px = p->gap_px;
     if (tf && p && !(p->radius_px >= 1 && p->radius_px <= tf->p.radius_px && p->step_mm > 0 && p->band_px >= 0 &&
                      p->leak_frac > 0 && p->leak_frac <= 1 && p->min_radius_px >= 1 && p->slope_steps >= 0 &&
                      p->gap_px >= 0 && p->gap_px <= TIP_MAX_GAP))

@@ -92,6 +92,7 @@ typedef struct {
                           pixels with a neighbour off the region across the walk's direction):
                           where a rounded part's surface turns away it is as deep as the part's
                           axis (tip[2] is its front); tip[2] when the outline is under 3 px */
+    int gap_px;        /* the holes the walk could cross (its parameters' gap_px) */
 } tip_info;
 
 /* tip_find with the walk's parameters p (NULL: the finder's; radius_px at

@@ -294,6 +294,9 @@ static void test_the_walk_with_a_gap_crosses_a_dark_rods_holes(void **state)
     unsigned long before = alloc_count();
     assert_int_equal(tip_find_info(&tf, &d, u, v, 15, dir, &g, gapped, &ig), MV_OK);
     assert_int_equal(alloc_count(), before);
+    /* The walk says which gap it crossed with (the servo's live walk takes it). */
+    assert_int_equal(ig.gap_px, 4);
+    assert_int_equal(ip.gap_px, 0);
     if (!(hypot(gapped[0] - x1, gapped[1] - y1) <= 6.0))
         fail_msg("the walk across holes ended at (%.1f, %.1f), the rod ends at (%.0f, %.0f)", gapped[0], gapped[1],
                  x1, y1);
