@@ -331,6 +331,10 @@ static void raise_on_sync_write(void *ctx, int id, int inst)
 
 static void test_that_sigint_holds_the_arm_and_fails_later_calls(void **state)
 {
+    /* Whatever the test was started with (a background job of a
+     * non-interactive shell starts with SIGINT ignored). */
+    struct sigaction was;
+    sigaction(SIGINT, NULL, &was);
     dxl_robot *r = open_p1();
     g_raise_after = 3; /* during the fourth tick */
     emu_bus_on_packet(raise_on_sync_write, NULL);
@@ -349,7 +353,7 @@ static void test_that_sigint_holds_the_arm_and_fails_later_calls(void **state)
     /* The previous SIGINT disposition is back after close. */
     struct sigaction sa;
     sigaction(SIGINT, NULL, &sa);
-    assert_true(sa.sa_handler == SIG_DFL);
+    assert_true(sa.sa_handler == was.sa_handler);
 }
 
 /* ---- other buses ---- */
