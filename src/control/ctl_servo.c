@@ -276,6 +276,21 @@ static void report(const ctl_cell *cell, const ctl_servo *sr, int step, int goal
     cell->sink.servo_step(cell->sink.ctx, ctl_time_s(cell), &r);
 }
 
+/* The image motion (u, v px) the Jacobian in use predicts for `action`
+ * (J A, its first two rows). Returns 0 when those rows are all zero: no
+ * estimate yet. */
+static int predicted_motion(const servo *c, const double *action, double *pu, double *pv)
+{
+    int any = 0;
+    *pu = *pv = 0;
+    for (int j = 0; j < c->d; j++) {
+        *pu += c->jac.J[j] * action[j];
+        *pv += c->jac.J[c->d + j] * action[j];
+        any |= c->jac.J[j] != 0.0 || c->jac.J[c->d + j] != 0.0;
+    }
+    return any;
+}
+
 /* detect_change: after any action, how far S* moved in the image (a leap,
  * ctl_change_frame); after a control move also what it should have moved
  * the image (|J A| in u, v, with the J that chose it) against what it did,
@@ -288,12 +303,8 @@ static int watch_change(ctl_servo *sr, servo_verdict v, const double *action, co
     const int leap = ctl_change_frame(&sr->change, moved);
     if (leap != CTL_CHANGE_NONE || v != SERVO_MOVE)
         return leap;
-    const servo *c = &sr->core;
-    double pu = 0, pv = 0;
-    for (int j = 0; j < c->d; j++) {
-        pu += c->jac.J[j] * action[j];
-        pv += c->jac.J[c->d + j] * action[j];
-    }
+    double pu, pv;
+    predicted_motion(&sr->core, action, &pu, &pv);
     double off[3];
     const int tip = ctl_live_tip_walked(sr->live, off);
     return ctl_change_step(&sr->change, hypot(pu, pv), moved, tip, off);
@@ -318,15 +329,8 @@ static void hint_motion(ctl_servo *sr, servo_verdict v, const double *action)
      * live search loses (ctl_live_expect_motion): a probe's column still
      * holds the last estimate (the last goal's, from nearby) until the
      * probe measures it again. Nothing before any estimate. */
-    const servo *c = &sr->core;
-    double pu = 0, pv = 0;
-    int any = 0;
-    for (int j = 0; j < c->d; j++) {
-        pu += c->jac.J[j] * action[j];
-        pv += c->jac.J[c->d + j] * action[j];
-        any |= c->jac.J[j] != 0.0 || c->jac.J[c->d + j] != 0.0;
-    }
-    if (any)
+    double pu, pv;
+    if (predicted_motion(&sr->core, action, &pu, &pv))
         ctl_live_expect_motion(sr->live, pu, pv);
 }
 

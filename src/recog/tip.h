@@ -54,7 +54,8 @@ typedef struct {
                            pixels in a row, and diagonals where a pixel between is a hole; a
                            particle on a hole seeds from the nearest reading within it. 0: holes
                            stop the walk (0; the recogniser sets it from the holes it measures,
-                           0 where every pixel has a reading) */
+                           0 where every pixel has a reading, and the servo's live walk takes the
+                           gap recognition's walk crossed: ctl_live_set_tip_gap) */
 } tip_params;
 
 #define TIP_MAX_GAP 8
