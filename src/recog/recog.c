@@ -49,6 +49,7 @@ recog_params recog_params_default(void)
         .tip_noise_ref_mm = 1.5,
         .tip_max_walk = 22.0,
         .tip_min_move = 0.8,
+        .tip_trend_sigmas = 2.0,
         /* Handheld camera (seeds 1-4): body recall 0.00 -> 0.34; the fixed-camera
          * scenarios' camera motion measures 0.007 px per step, below the
          * 0.5 px gate (camera_motion.h), so they are unchanged bit for bit. */
@@ -122,7 +123,7 @@ static mv_status check_knobs(const recog_params *p)
     if (p->fine_guess != 0 && p->fine_guess != 1)
         return MV_FAIL(MV_ERR_ARG, "fine_guess must be 0 or 1, got %d", p->fine_guess);
     if (!(p->tip_motion_ref_px >= 0) || !(p->tip_noise_ref_mm >= 0) || !(p->tip_max_walk >= 0) ||
-        !(p->tip_slope_steps >= 0) || !(p->tip_min_move >= 0))
+        !(p->tip_slope_steps >= 0) || !(p->tip_min_move >= 0) || !(p->tip_trend_sigmas >= 0))
         return MV_FAIL(MV_ERR_ARG, "need tip_motion_ref_px, tip_noise_ref_mm, tip_max_walk, tip_slope_steps and "
                                    "tip_min_move >= 0 (%g, %g, %g, %g, %g)",
                        p->tip_motion_ref_px, p->tip_noise_ref_mm, p->tip_max_walk, p->tip_slope_steps,
@@ -538,6 +539,7 @@ static int judge_walk(recog *r, const recog_result *res, int t, const float *u, 
                       int holes_unknown, double dir_out[2], double *resp, double *gain)
 {
     const int first = t == 0;
+    r->tip_trend = 0;
     *resp = resp_at(res, first, tip[0], tip[1], tip[2], 2.0 * r->walk.seed_tol_mm);
     *gain = (hypot(tip[0] - ru, tip[1] - rv) - dl) / dl;
     /* How often the tip's pixels and the particles' own are left by their
@@ -570,6 +572,22 @@ static int judge_walk(recog *r, const recog_result *res, int t, const float *u, 
      * a walk onto the static body or scene does not. */
     if (tip_move < r->p.tip_min_move * mean_move)
         why |= RECOG_TIP_STILL;
+    /* Turned back along the part: its points move more the farther they
+     * are from its joints, so along a walk towards its end the responsive
+     * particles' motion grows. A body's centre pulled aside by particles
+     * on the static scene or another link can send the walk back along
+     * the hand while still farther from that centre (tuning draws 1-60:
+     * 8 walks over 2 cm worse than the mean, 5 of them with a correlation
+     * below -2 / sqrt(n); none of the 24 walks over 2 cm better). */
+    if (r->p.tip_trend_sigmas > 0 && res->particles_coarse > 0 && res->top_n > 0) {
+        const double s_bg = res->coarse[res->particles_coarse / 2].score, s_top = res->top[0].score;
+        int n = 0;
+        const double c = recog_motion_trend(res->coarse, res->particles_coarse, res->fine, res->particles_fine,
+                                            first, mrcp, tip, r->walk.radius_px, s_bg + 0.5 * (s_top - s_bg), &n);
+        r->tip_trend = c;
+        if (n >= 3 && c < -r->p.tip_trend_sigmas / sqrt((double)n))
+            why |= RECOG_TIP_FALLS;
+    }
     return why;
 }
 
@@ -714,6 +732,7 @@ static void extend_to_tip(recog *r, recog_result *out, int frames)
                                   &out->tip_gain);
     out->tip_move = r->tip_move;
     out->top_move = r->top_move;
+    out->tip_trend = r->tip_trend;
     if (out->tip_reject)
         return;
     if (r->p.mrcp_axis) {

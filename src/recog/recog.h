@@ -55,6 +55,7 @@ enum {
     RECOG_TIP_RIM = 4,     /* the walk's extreme is on its disc's rim: the surface's end was not seen */
     RECOG_TIP_BACK = 8,    /* the tip is nearer the body's centre than the mean is */
     RECOG_TIP_STILL = 16,  /* the particles nearest the tip score like the static scene */
+    RECOG_TIP_FALLS = 32,  /* the responsive particles move less the farther they lie along the walk */
 };
 
 typedef struct {
@@ -118,6 +119,14 @@ typedef struct {
                                   fraction as often as the top K's own pixels do over the
                                   exploration, or the MRCP stays the mean (0.8: measured on tuning
                                   draws 1-60, walks onto the static scene score 0.07-0.49) */
+    double tip_trend_sigmas;   /* > 0: a walk along which the responsive particles' motion falls is not
+                                  used: the correlation, over the particles of both stages scoring at
+                                  least halfway from the static scene's level to the best and lying
+                                  within the walk's radius, of their position along the walk with their
+                                  motion (the square root of their position variance) below this many
+                                  standard errors of a correlation of that many points, -k / sqrt(n).
+                                  A part's points move more the farther they are from its joints, so
+                                  the end the walk must reach moves most (2; 0: off) */
     double tip_noise_ref_mm;   /* > 0: the walk's depth tolerances (tip.step_mm, seed_tol_mm) are
                                   for this depth noise and grow with the measured one above it
                                   (1.5: the shipped sensor's); 0: as given */
@@ -211,6 +220,8 @@ typedef struct {
                                       mean, in units of the mean's distance (< 0: it turned back) */
     double tip_move, top_move;     /* how often the last frame's walk end and the top K's pixels are
                                       left by their surface over the exploration (0..1) */
+    double tip_trend;              /* the last frame's walk: the correlation of the responsive particles'
+                                      position along it with their motion (recog_params.tip_trend_sigmas) */
     int action_lag;                /* the pairing used: motion (t, t + 1) with action t - action_lag */
     int bg_rejected[2];            /* coarse, fine particles ranked last as lying on the background */
     double bg_tol_mm;              /* the on-background tolerance used, mm (0: off, or noise-free depth) */

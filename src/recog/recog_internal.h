@@ -44,6 +44,7 @@ struct recog {
     kmeans km;
     tip_finder tip;        /* tip_extend's surface walk */
     double tip_move, top_move; /* the last walk_to_tip's (recog_result) */
+    double tip_trend;          /* the last judged walk's motion trend (recog_result) */
     recog_background bg;   /* the static scene's depth (bg_margin) */
     int bg_active;         /* the on-background test is on for this run */
     double bg_tol_mm;      /* this run's on-background tolerance, mm (0 with noise-free depth) */
@@ -67,6 +68,16 @@ int recog_hole_gap_px(const mv_image_u16 *d, double u, double v);
  * above the static scene's level, the score of coarse[n / 2] (most coarse
  * particles lie on the static scene). 0 when none is above it. */
 int recog_responsive_centre(const recog_particle *coarse, int n, int kept, int first, double c[2]);
+
+/* Whether motion grows along a walk from mean[] to tip[] at frame 0 (first)
+ * or the last: the correlation of the responsive particles' position along
+ * the walk with their motion amplitude (sqrt var_px2), over the particles of
+ * coarse[0..n_coarse) and fine[0..n_fine) scoring at least s_min and within
+ * radius_px of mean[]. Writes the count used to *n (the correlation is 0
+ * with fewer than 3, or no spread). No length: a correlation. */
+double recog_motion_trend(const recog_particle *coarse, int n_coarse, const recog_particle *fine, int n_fine,
+                          int first, const double mean[2], const double tip[2], double radius_px, double s_min,
+                          int *n);
 
 /* The grid rule. recog_best_grid_lost: whether fewer than 3 of the fine
  * survivors fine[0..n_fine) come from the grid of coarse track best_track

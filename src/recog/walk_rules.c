@@ -1,6 +1,7 @@
 /* The recogniser's rules for a body the camera sees badly (the real cell's
  * dark, holey links): the gap a walk crosses, the body's responsive
- * centre, and the grid rule (recog_internal.h). */
+ * centre, and the grid rule; and the motion trend along a walk
+ * (recog_internal.h). */
 #include <math.h>
 
 #include "recog/recog_internal.h"
@@ -61,4 +62,47 @@ int recog_near_best(const recog_particle *coarse, int n, int k, double rel, doub
             top[m++] = coarse[i];
     }
     return m;
+}
+
+double recog_motion_trend(const recog_particle *coarse, int n_coarse, const recog_particle *fine, int n_fine,
+                          int first, const double mean[2], const double tip[2], double radius_px, double s_min,
+                          int *n)
+{
+    *n = 0;
+    double w0 = tip[0] - mean[0], w1 = tip[1] - mean[1];
+    const double len = hypot(w0, w1);
+    if (!(len > 0))
+        return 0;
+    w0 /= len;
+    w1 /= len;
+    /* Sums about the walk's start, for the correlation of position along
+     * the walk (s) with motion amplitude (a). */
+    double ss = 0, s2 = 0, sa = 0, a2 = 0, sx = 0;
+    int m = 0;
+    for (int stage = 0; stage < 2; stage++) {
+        const recog_particle *p = stage ? fine : coarse;
+        const int np = stage ? n_fine : n_coarse;
+        for (int i = 0; i < np; i++) {
+            if (!(p[i].score >= s_min))
+                continue;
+            const double du = (first ? p[i].u0_px : p[i].u_px) - mean[0];
+            const double dv = (first ? p[i].v0_px : p[i].v_px) - mean[1];
+            if (!(hypot(du, dv) <= radius_px))
+                continue;
+            const double s = du * w0 + dv * w1, a = sqrt(p[i].var_px2 > 0 ? p[i].var_px2 : 0);
+            ss += s;
+            s2 += s * s;
+            sa += a;
+            a2 += a * a;
+            sx += s * a;
+            m++;
+        }
+    }
+    *n = m;
+    if (m < 3)
+        return 0;
+    const double vs = s2 / m - (ss / m) * (ss / m), va = a2 / m - (sa / m) * (sa / m);
+    if (!(vs > 0 && va > 0))
+        return 0;
+    return (sx / m - (ss / m) * (sa / m)) / sqrt(vs * va);
 }

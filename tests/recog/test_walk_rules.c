@@ -1,5 +1,6 @@
 /* The recogniser's rules for a body the camera sees badly (walk_rules.c):
- * the gap a walk crosses, the body's responsive centre, the grid rule. */
+ * the gap a walk crosses, the body's responsive centre, the grid rule; and
+ * the motion trend along a walk. */
 #include "mv_test.h"
 
 #include <math.h>
@@ -152,12 +153,70 @@ static void test_a_lost_grid_gives_the_coarse_particles_near_the_best(void **sta
     assert_int_equal(recog_near_best(coarse, 6, 15, 0.5, 1.0, top), 1);
 }
 
+/* A part along u from a joint at u = 0: its points move in proportion to
+ * their distance from it (amplitude u / 10 px). A walk from the mean at
+ * u = 50 to u = 80 goes towards the part's end: the motion grows along it,
+ * correlation +1; the same walk turned back to u = 20 falls, -1, which the
+ * recogniser rejects (below -2 / sqrt(n)). Particles scoring below s_min
+ * (the static scene, which does not move) and those beyond the radius are
+ * left out; the fine stage's count with the coarse. */
+static void test_the_motion_trend_says_which_way_the_part_ends(void **state)
+{
+    (void)state;
+    recog_particle coarse[12], fine[4];
+    memset(coarse, 0, sizeof coarse);
+    memset(fine, 0, sizeof fine);
+    for (int i = 0; i < 10; i++) {
+        coarse[i].u_px = coarse[i].u0_px = 10.0f + 10.0f * i; /* 10..100 */
+        coarse[i].v_px = coarse[i].v0_px = 40.0f + (i % 2); /* a little spread across */
+        const double a = coarse[i].u_px / 10.0;
+        coarse[i].var_px2 = (float)(a * a);
+        coarse[i].score = 1.0;
+    }
+    /* The static scene beyond the end: not moving, scoring nothing. */
+    coarse[10].u_px = coarse[10].u0_px = 95;
+    coarse[11].u_px = coarse[11].u0_px = 99;
+    coarse[10].v_px = coarse[11].v_px = 40;
+    coarse[10].score = coarse[11].score = 0.01;
+    for (int i = 0; i < 4; i++) {
+        fine[i].u_px = fine[i].u0_px = 45.0f + 3.0f * i;
+        fine[i].v_px = fine[i].v0_px = 42;
+        const double a = fine[i].u_px / 10.0;
+        fine[i].var_px2 = (float)(a * a);
+        fine[i].score = 0.9;
+    }
+    const double mean[2] = {50, 40}, out[2] = {80, 40}, back[2] = {20, 40};
+    int n = 0;
+    double c = recog_motion_trend(coarse, 12, fine, 4, 0, mean, out, 1000, 0.5, &n);
+    assert_int_equal(n, 14);
+    assert_true(c > 0.99);
+    c = recog_motion_trend(coarse, 12, fine, 4, 0, mean, back, 1000, 0.5, &n);
+    assert_int_equal(n, 14);
+    assert_true(c < -0.99);
+    assert_true(c < -2.0 / sqrt((double)n));
+    /* With the static particles let in (s_min 0) the trend still grows
+     * towards the end but less cleanly: they sit there and do not move. */
+    c = recog_motion_trend(coarse, 12, fine, 4, 0, mean, out, 1000, 0.0, &n);
+    assert_int_equal(n, 16);
+    assert_true(c < 0.99);
+    /* Within 25 px of the mean: coarse 30..70 (5) and the 4 fine. */
+    c = recog_motion_trend(coarse, 12, fine, 4, 1, mean, out, 25, 0.5, &n);
+    assert_int_equal(n, 9);
+    assert_true(c > 0.99);
+    /* A walk of no length, or too few particles: no trend. */
+    assert_true(recog_motion_trend(coarse, 12, fine, 4, 0, mean, mean, 1000, 0.5, &n) == 0);
+    assert_int_equal(n, 0);
+    assert_true(recog_motion_trend(coarse, 2, NULL, 0, 0, mean, out, 1000, 0.5, &n) == 0);
+    assert_int_equal(n, 2);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_the_gap_follows_the_holes_around_a_point),
         cmocka_unit_test(test_the_responsive_centre_leaves_out_the_static_scene),
         cmocka_unit_test(test_a_lost_grid_gives_the_coarse_particles_near_the_best),
+        cmocka_unit_test(test_the_motion_trend_says_which_way_the_part_ends),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
