@@ -661,7 +661,30 @@ static int walk_to_tip(recog *r, const recog_result *res, int t, const double mr
         memset(info, 0, sizeof *info);
         return RECOG_TIP_NO_WALK;
     }
-    return judge_walk(r, res, t, u, v, mrcp, tip, info, ru, rv, dir, dl, 0, dir_out, resp, gain);
+    const int why = judge_walk(r, res, t, u, v, mrcp, tip, info, ru, rv, dir, dl, 0, dir_out, resp, gain);
+    if (!(why & RECOG_TIP_FALLS))
+        return why;
+    /* The motion falls along the walk: the part's end is the other way,
+     * and the body's centre that set the direction is off (it drew the
+     * walk back along the part). The surface is walked again in the
+     * opposite direction and kept when it passes the other tests but
+     * "turned back", which measures against that same centre. */
+    double tr[3], rd[2] = {-dir[0], -dir[1]}, orr[2], rr, gr;
+    const double kept_move[3] = {r->tip_move, r->top_move, r->tip_trend};
+    tip_info ir;
+    if (tip_find_info(&r->tip, &d, u, v, res->top_n, rd, &r->walk, tr, &ir) == MV_OK &&
+        (judge_walk(r, res, t, u, v, mrcp, tr, &ir, ru, rv, rd, dl, 0, orr, &rr, &gr) & ~RECOG_TIP_BACK) == 0) {
+        memcpy(tip, tr, sizeof tr);
+        memcpy(dir_out, orr, sizeof orr);
+        *info = ir;
+        *resp = rr;
+        *gain = gr;
+        return 0;
+    }
+    r->tip_move = kept_move[0]; /* the forward walk's, which is the one rejected */
+    r->top_move = kept_move[1];
+    r->tip_trend = kept_move[2];
+    return why;
 }
 
 /* The depth noise of the static scene, mm: the RMS difference of frames 0

@@ -7,9 +7,12 @@
 #include <string.h>
 
 #include "recog/recog_internal.h"
+#include "recog/tip.h"
 
 #define W 64
 #define H 48
+#define W2 128
+#define H2 96
 
 static uint16_t depth[W * H];
 
@@ -210,6 +213,59 @@ static void test_the_motion_trend_says_which_way_the_part_ends(void **state)
     assert_int_equal(n, 2);
 }
 
+/* The rule and the walk together (recog.c walk_to_tip): a rod 7 px thick
+ * turning about a joint at (20, 30), its end at (100, 70), at 800 mm over
+ * a table at 1000 mm. Its particles (20-50% of the way along) move in
+ * proportion to their distance from the joint. Sent back towards the
+ * joint (a body's centre beyond the end), the walk ends at the joint and
+ * the motion falls along it, below -2 / sqrt(n): rejected. Walked the
+ * other way, it ends at the rod's end, and the motion grows along it. */
+static void test_a_walk_turned_back_along_the_part_falls_and_the_reverse_reaches_the_end(void **state)
+{
+    (void)state;
+    const double x0 = 20, y0 = 30, x1 = 100, y1 = 70, len = hypot(x1 - x0, y1 - y0);
+    const double ux = (x1 - x0) / len, uy = (y1 - y0) / len;
+    static uint16_t rod[W2 * H2];
+    for (int y = 0; y < H2; y++)
+        for (int x = 0; x < W2; x++) {
+            const double along = (x - x0) * ux + (y - y0) * uy, across = -(x - x0) * uy + (y - y0) * ux;
+            rod[y * W2 + x] = along >= 0 && along <= len && fabs(across) <= 3.5 ? 800 : 1000;
+        }
+    recog_particle coarse[12];
+    memset(coarse, 0, sizeof coarse);
+    float u[12], v[12];
+    double mean[2] = {0, 0};
+    for (int i = 0; i < 12; i++) {
+        const double t = 0.2 + 0.3 * i / 11.0, across = (i % 3) - 1.0;
+        coarse[i].u_px = u[i] = (float)(x0 + t * (x1 - x0) - across * uy);
+        coarse[i].v_px = v[i] = (float)(y0 + t * (y1 - y0) + across * ux);
+        const double a = 0.05 * t * len; /* px of motion per px from the joint */
+        coarse[i].var_px2 = (float)(a * a);
+        coarse[i].score = 1.0;
+        mean[0] += u[i] / 12.0;
+        mean[1] += v[i] / 12.0;
+    }
+    tip_finder tf;
+    tip_params p = tip_params_default();
+    p.band_px = 2;
+    assert_int_equal(tip_init(&tf, &p, W2, H2), MV_OK);
+    mv_image_u16 d = mv_image_u16_view(rod, W2, H2, W2);
+    const double back[2] = {-ux, -uy}, fwd[2] = {ux, uy};
+    double tip[3];
+    tip_info info;
+    assert_int_equal(tip_find_info(&tf, &d, u, v, 12, back, NULL, tip, &info), MV_OK);
+    assert_true(hypot(tip[0] - x0, tip[1] - y0) <= 3.0);
+    int n = 0;
+    double c = recog_motion_trend(coarse, 12, NULL, 0, 0, mean, tip, 1000, 0.5, &n);
+    assert_int_equal(n, 12);
+    assert_true(c < -2.0 / sqrt((double)n));
+    assert_int_equal(tip_find_info(&tf, &d, u, v, 12, fwd, NULL, tip, &info), MV_OK);
+    assert_true(hypot(tip[0] - x1, tip[1] - y1) <= 3.0);
+    c = recog_motion_trend(coarse, 12, NULL, 0, 0, mean, tip, 1000, 0.5, &n);
+    assert_true(c > 2.0 / sqrt((double)n));
+    tip_destroy(&tf);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -217,6 +273,7 @@ int main(void)
         cmocka_unit_test(test_the_responsive_centre_leaves_out_the_static_scene),
         cmocka_unit_test(test_a_lost_grid_gives_the_coarse_particles_near_the_best),
         cmocka_unit_test(test_the_motion_trend_says_which_way_the_part_ends),
+        cmocka_unit_test(test_a_walk_turned_back_along_the_part_falls_and_the_reverse_reaches_the_end),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
