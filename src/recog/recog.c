@@ -124,10 +124,10 @@ static mv_status check_knobs(const recog_params *p)
         return MV_FAIL(MV_ERR_ARG, "fine_guess must be 0 or 1, got %d", p->fine_guess);
     if (!(p->tip_motion_ref_px >= 0) || !(p->tip_noise_ref_mm >= 0) || !(p->tip_max_walk >= 0) ||
         !(p->tip_slope_steps >= 0) || !(p->tip_min_move >= 0) || !(p->tip_trend_sigmas >= 0))
-        return MV_FAIL(MV_ERR_ARG, "need tip_motion_ref_px, tip_noise_ref_mm, tip_max_walk, tip_slope_steps and "
-                                   "tip_min_move >= 0 (%g, %g, %g, %g, %g)",
+        return MV_FAIL(MV_ERR_ARG, "need tip_motion_ref_px, tip_noise_ref_mm, tip_max_walk, tip_slope_steps, "
+                                   "tip_min_move and tip_trend_sigmas >= 0 (%g, %g, %g, %g, %g, %g)",
                        p->tip_motion_ref_px, p->tip_noise_ref_mm, p->tip_max_walk, p->tip_slope_steps,
-                       p->tip_min_move);
+                       p->tip_min_move, p->tip_trend_sigmas);
     if ((p->tip_extend != 0 && p->tip_extend != 1) || p->tip_ref < 1 || (p->mrcp_axis != 0 && p->mrcp_axis != 1))
         return MV_FAIL(MV_ERR_ARG, "need tip_extend and mrcp_axis 0 or 1 and tip_ref >= 1 (%d, %d, %d)",
                        p->tip_extend, p->mrcp_axis, p->tip_ref);
@@ -578,7 +578,7 @@ static int judge_walk(recog *r, const recog_result *res, int t, const float *u, 
      * on the static scene or another link can send the walk back along
      * the hand while still farther from that centre (tuning draws 1-60:
      * 8 walks over 2 cm worse than the mean, 5 of them with a correlation
-     * below -2 / sqrt(n); none of the 24 walks over 2 cm better). */
+     * below -2 / sqrt(n); none of the 25 walks over 2 cm better). */
     if (r->p.tip_trend_sigmas > 0 && res->particles_coarse > 0 && res->top_n > 0) {
         const double s_bg = res->coarse[res->particles_coarse / 2].score, s_top = res->top[0].score;
         int n = 0;
