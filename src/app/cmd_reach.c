@@ -63,8 +63,8 @@ static void print_json(const mv_rig *rig, const char *method, const ctl_task *t,
     json_numbers(stdout, r->s_off_px, r->n);
     printf(",\"mrcp_off_depth_mm\":");
     json_numbers(stdout, r->s_off_depth_mm, r->n);
-    printf(",\"recognitions\":%d,\"reacquired\":%d,\"recog_ee_error_cm\":", t->recognitions,
-           ctl_servo_reacquired(t->sr));
+    printf(",\"recognitions\":%d,\"reacquired\":%d,\"return_found\":%d,\"recog_ee_error_cm\":", t->recognitions,
+           ctl_servo_reacquired(t->sr), t->return_found);
     json_number(stdout, r->have_recog ? r->recog.ee_error_cm : NAN);
     printf(",\"eta\":%g,\"out\":", t->p.servo.servo.eta);
     json_string(stdout, rig->run_dir);
@@ -286,7 +286,7 @@ static int cmd_reach(int argc, char **argv)
     const char *method = "mavric", *goal = NULL, *between = NULL, *point = "mrcp";
     int goals = 9, max_steps = 150, explore_steps = -1, json = 0, quiet = 0, tip = 1, rerecog = -1;
     int goals_given = 0, radius_given = 0, accept = 0, detect_change = 0, pose = 0, position_only = 0;
-    int reacquire = -1, reseed_lost = -1, refind = -1;
+    int reacquire = -1, reseed_lost = -1, refind = -1, return_search = -1, lost_return = 1;
     double pose_tol = -1, pose_depth2 = -1;
     const char *goal_url = NULL;
     double goal_wait_s = 60;
@@ -311,6 +311,8 @@ static int cmd_reach(int argc, char **argv)
         {"--tip", ARG_INT, &tip, "0|1", "1: the MRCP is the tip of the top-K particles' surface, found again on every frame (default 1); 0: their mean (the paper's)", 0, 1, 0},
         {"--reacquire", ARG_INT, &reacquire, "0|1", "1: live points lost while servoing are replaced by corners found near the tracked ones (control/ctl_live.h), and a probe's frame is searched without the last motion as a guess; default 1 with --between return or sequence, 0 with reset (the ideal cell's tables)", 0, 1, 0},
         {"--refind", ARG_INT, &refind, "0|1", "1: live points a frame's search loses (Lucas-Kanade gives up, or it ends on the surface behind) are searched again from the kept points' motion and the servo's prediction before they count as lost (control/ctl_live.h); default as --reacquire", 0, 1, 0},
+        {"--return-search", ARG_INT, &return_search, "0|1|2", "with --between return, at the start pose: the first recognition's points searched from its frame 0 onto the frame there (control/ctl_task.h): 0 never, 1 when the live points were lost on the way back, before self-recognition runs again (the default), 2 after every return", 0, 2, 0},
+        {"--lost-return", ARG_INT, &lost_return, "0|1", "with --between return and --return-search 1 or 2: live points lost toward a goal send the arm back to the start pose, where they are searched from the first recognition's frame 0, before self-recognition runs again (default 1)", 0, 1, 0},
         {"--rerecog", ARG_INT, &rerecog, "N", "self-recognitions per goal after the tracked points are lost (default 2)", 0, 10, 0},
         {"--accept-goals", ARG_FLAG, &accept, 0, "after self-recognition, reach each goal sent on MAVRIC_GOAL (off by default: nothing listens without it)", 0, 0, 0},
         {"--goal-url", ARG_STRING, &goal_url, "URL", "LCM URL the goals come on (default: --lcm-url, else LCM_DEFAULT_URL)", 0, 0, 0},
@@ -485,6 +487,9 @@ static int cmd_reach(int argc, char **argv)
     tp.point = pspec;
     tp.servo.detect_change = detect_change;
     tp.reseed_lost = reseed_lost >= 0 ? reseed_lost : detect_change ? 2 : 0;
+    if (return_search >= 0)
+        tp.return_search = return_search;
+    tp.lost_return = ro.between == CTL_BETWEEN_RETURN && tp.return_search > 0 && lost_return;
     /* Points that live across goals (no reset) are kept up from the image. */
     tp.servo.live.reacquire = reacquire >= 0 ? reacquire : ro.between != CTL_BETWEEN_RESET || accept;
     tp.servo.probe_no_guess = tp.servo.live.reacquire;

@@ -12,6 +12,8 @@
 typedef struct {
     int progress;        /* 1: a progress line on stderr */
     uint8_t *rgb_first;  /* if not NULL (width*height*3): receives frame 0's RGB, for pictures */
+    uint8_t *grey_first; /* if not NULL (width*height): receives frame 0's grey */
+    uint16_t *depth_first; /* if not NULL (width*height): receives frame 0's depth (mm, 0 = none) */
 } ctl_explore_options;
 
 /* Grabs frame 0, then for t = 0..steps-1 sends action t and grabs frame t+1,

@@ -100,6 +100,13 @@ struct ctl_live {
     float held_u[RECOG_MAX_TOP_K], held_v[RECOG_MAX_TOP_K], held_depth[RECOG_MAX_TOP_K];
     uint8_t held_grey[RECOG_MAX_TOP_K];
     double held_dir[2];
+    /* ctl_live_hold_tip(lm, CTL_LIVE_HOLD_RIGID): the points and S* when the
+     * hold began (the anchor), by index; S* is the anchor's carried by the
+     * similarity from the anchor's points to theirs now. */
+    int hold_mode, hold_n, hold_stale;
+    float hold_u[N_MAX], hold_v[N_MAX];
+    uint8_t hold_use[N_MAX];
+    double hold_S[3];
 };
 
 lk_params ctl_live_lk(const recog_params *rp)
@@ -626,6 +633,8 @@ static int lost_most(ctl_live *lm, const uint8_t *alive0)
     return 1;
 }
 
+static mv_status reacquire(ctl_live *lm, int slot, int min_alive);
+
 /* S* from S_points and the tip, walked from the alive points on `slot`. */
 static void place_tip(ctl_live *lm, int slot, const double *pred)
 {
@@ -644,6 +653,61 @@ static void place_tip(ctl_live *lm, int slot, const double *pred)
         ctl_tip_place_gated(&lm->tip, &dv, u, v, n, lm->S_points, pred, lm->gate_px, lm->S);
     else
         ctl_tip_place(&lm->tip, &dv, u, v, n, lm->S_points, lm->S);
+}
+
+/* The rigid hold's anchor: the alive points and S* now. */
+static void anchor_hold(ctl_live *lm)
+{
+    const trackset *ts = &lm->ts;
+    const int t = ts->frames - 1;
+    for (int i = 0; i < ts->n; i++) {
+        lm->hold_use[i] = t >= 0 && ts->alive[i];
+        lm->hold_u[i] = lm->hold_use[i] ? trackset_u(ts, i)[t] : 0.0f;
+        lm->hold_v[i] = lm->hold_use[i] ? trackset_v(ts, i)[t] : 0.0f;
+    }
+    lm->hold_n = ts->n;
+    memcpy(lm->hold_S, lm->S, sizeof lm->hold_S);
+    lm->hold_stale = 0;
+}
+
+/* With the rigid hold: the tip's offset in use set so that S* is the
+ * anchor's S* carried by the similarity from the anchor's points (those
+ * still tracked, RIGID_HOLD_MIN at least) to where they are now; the depth
+ * offset is kept. With fewer (or the set renumbered) the anchor is taken
+ * again where S* is: it does not jump. */
+#define RIGID_HOLD_MIN 3
+static void carry_held_tip(ctl_live *lm)
+{
+    const trackset *ts = &lm->ts;
+    const int t = ts->frames - 1;
+    float u1[N_MAX], v1[N_MAX];
+    uint8_t use[N_MAX];
+    int k = 0;
+    for (int i = 0; i < ts->n; i++) {
+        use[i] = !lm->hold_stale && i < lm->hold_n && lm->hold_use[i] && ts->alive[i];
+        u1[i] = trackset_u(ts, i)[t];
+        v1[i] = trackset_v(ts, i)[t];
+        k += use[i];
+    }
+    double m[4];
+    if (k < RIGID_HOLD_MIN || !fit_similarity(lm->hold_u, lm->hold_v, u1, v1, use, ts->n, m))
+        return; /* the anchor is taken again after place_tip (ctl_live_track) */
+    const double su = m[0] * lm->hold_S[0] - m[1] * lm->hold_S[1] + m[2];
+    const double sv = m[1] * lm->hold_S[0] + m[0] * lm->hold_S[1] + m[3];
+    lm->tip.offset[0] = su - lm->S_points[0];
+    lm->tip.offset[1] = sv - lm->S_points[1];
+}
+
+/* 1 when the rigid hold's anchor has fewer than RIGID_HOLD_MIN points
+ * still tracked (or the set was renumbered). */
+static int hold_needs_anchor(const ctl_live *lm)
+{
+    if (lm->hold_stale)
+        return 1;
+    int k = 0;
+    for (int i = 0; i < lm->ts.n && i < lm->hold_n; i++)
+        k += lm->hold_use[i] && lm->ts.alive[i];
+    return k < RIGID_HOLD_MIN;
 }
 
 mv_status ctl_live_seed(ctl_live *lm, const uint8_t *grey, const uint16_t *depth_mm, const float *u, const float *v,
@@ -699,6 +763,10 @@ mv_status ctl_live_seed(ctl_live *lm, const uint8_t *grey, const uint16_t *depth
     lm->seed_radius_px = r;
     lm->seed_depth_mm = dmax >= dmin ? dmax - dmin : 0.0;
     lm->seeded = 1;
+    /* Fewer than CTL_LIVE_SEED_FILL_BELOW points: filled at once, around the
+     * one or two there are (REFILL_MIN_RADIUS_PX, their depth). */
+    if (lm->reacquire && n < CTL_LIVE_SEED_FILL_BELOW)
+        return reacquire(lm, 0, 1);
     return MV_OK;
 }
 
@@ -756,17 +824,19 @@ static mv_status compact(ctl_live *lm, int slot)
     mv_status s = trackset_add(ts, n, u, v, lm->width, lm->height, &dv);
     if (s == MV_OK)
         rebase_members(lm);
+    lm->hold_stale = 1; /* renumbered */
     return s;
 }
 
-/* See ctl_live_track. Allocates nothing. */
-static mv_status reacquire(ctl_live *lm, int slot)
+/* See ctl_live_track; at least min_alive points must be alive. Allocates
+ * nothing. */
+static mv_status reacquire(ctl_live *lm, int slot, int min_alive)
 {
     trackset *ts = &lm->ts;
     const int t = ts->frames - 1;
     const int alive = ts->n_alive;
     const int target = lm->n_seed > REFILL_FLOOR ? lm->n_seed : REFILL_FLOOR;
-    if (alive < 2 || alive >= CTL_LIVE_REFILL_FRAC * target)
+    if (alive < min_alive || alive >= CTL_LIVE_REFILL_FRAC * target)
         return MV_OK;
     const double cu = lm->S_points[0], cv = lm->S_points[1];
     double dep[N_MAX];
@@ -898,6 +968,72 @@ mv_status ctl_live_reseed_held(ctl_live *lm, const uint8_t *grey, const uint16_t
     return ctl_live_seed(lm, grey, depth_mm, u, v, n, tip ? dir : NULL);
 }
 
+mv_status ctl_live_seed_tracked(ctl_live *lm, const uint8_t *ref_grey, const uint16_t *ref_depth, const float *u0,
+                                const float *v0, int n, const uint8_t *grey, const uint16_t *depth_mm,
+                                const double *tip_dir, double fb_max_px, double max_depth_mm, int min_n, int *kept)
+{
+    if (kept)
+        *kept = 0;
+    if (!lm || !ref_grey || !grey || !u0 || !v0 || n < 1 || n > RECOG_MAX_TOP_K)
+        return MV_FAIL(MV_ERR_ARG, "need a live MRCP, two frames and 1..%d points, got %d", RECOG_MAX_TOP_K, n);
+    lm->seeded = 0; /* the frames are overwritten: seeded again below, or not at all */
+    /* Seeded on the reference first, so that a seed of one or two points is
+     * filled there as ctl_live_seed fills it; those points are searched. */
+    mv_status s = ctl_live_seed(lm, ref_grey, ref_depth, u0, v0, n, NULL);
+    if (s != MV_OK)
+        return s;
+    lm->seeded = 0;
+    float ur[RECOG_MAX_TOP_K], vr[RECOG_MAX_TOP_K];
+    {
+        const trackset *ts = &lm->ts;
+        int m = 0;
+        for (int i = 0; i < ts->n && m < RECOG_MAX_TOP_K; i++)
+            if (ts->alive[i]) {
+                ur[m] = trackset_u(ts, i)[0];
+                vr[m] = trackset_v(ts, i)[0];
+                m++;
+            }
+        n = m;
+        u0 = ur;
+        v0 = vr;
+    }
+    /* The reference in slot 1, the current frame in slot 0 (where
+     * ctl_live_seed puts it again; the next track's frame goes to slot 1). */
+    s = take_frame(lm, ref_grey, ref_depth, 1);
+    if (s == MV_OK)
+        s = take_frame(lm, grey, depth_mm, 0);
+    if (s != MV_OK)
+        return s;
+    const mv_image_u16 d_ref = depth_view(lm, 1), d_cur = depth_view(lm, 0);
+    float u1[RECOG_MAX_TOP_K], v1[RECOG_MAX_TOP_K], ub[RECOG_MAX_TOP_K], vb[RECOG_MAX_TOP_K];
+    uint8_t st[RECOG_MAX_TOP_K], stb[RECOG_MAX_TOP_K];
+    /* No guess: the arm is back where the reference was taken. */
+    if ((s = lk_track_depth(&lm->lk, &lm->pyr[1], &lm->pyr[0], &d_ref, &d_cur, n, u0, v0, u1, v1, st, 0)) != MV_OK)
+        return s;
+    if ((s = lk_track_depth(&lm->lk, &lm->pyr[0], &lm->pyr[1], &d_cur, &d_ref, n, u1, v1, ub, vb, stb, 0)) != MV_OK)
+        return s;
+    float u[RECOG_MAX_TOP_K], v[RECOG_MAX_TOP_K];
+    int k = 0;
+    for (int i = 0; i < n; i++) {
+        if (st[i] != LK_TRACKED || stb[i] != LK_TRACKED || !(hypot(ub[i] - u0[i], vb[i] - v0[i]) <= fb_max_px))
+            continue;
+        if (u1[i] < 0 || v1[i] < 0 || u1[i] > lm->width - 1 || v1[i] > lm->height - 1)
+            continue;
+        const float d0 = trackset_sample_depth_mm(&d_ref, u0[i], v0[i]);
+        const float d1 = trackset_sample_depth_mm(&d_cur, u1[i], v1[i]);
+        if ((d0 > 0) != (d1 > 0) || (d0 > 0 && fabsf(d1 - d0) > max_depth_mm))
+            continue;
+        u[k] = u1[i];
+        v[k] = v1[i];
+        k++;
+    }
+    if (kept)
+        *kept = k;
+    if (k < 1 || k < min_n)
+        return MV_ERR_STATE;
+    return ctl_live_seed(lm, grey, depth_mm, u, v, k, tip_dir);
+}
+
 mv_status ctl_live_track(ctl_live *lm, const uint8_t *grey, const uint16_t *depth_mm)
 {
     if (!lm || !grey)
@@ -935,8 +1071,14 @@ mv_status ctl_live_track(ctl_live *lm, const uint8_t *grey, const uint16_t *dept
         pred[1] = m[1] * prev_S[0] + m[0] * prev_S[1] + m[3];
         pred[2] = prev_S[2] + (lm->S_points[2] - prev_Sp);
     }
+    const int rigid = lm->tip.on && lm->tip.held && lm->hold_mode == CTL_LIVE_HOLD_RIGID;
+    if (rigid)
+        carry_held_tip(lm);
     place_tip(lm, nxt, carried ? pred : NULL);
-    return lm->reacquire ? reacquire(lm, nxt) : MV_OK;
+    s = lm->reacquire ? reacquire(lm, nxt, 2) : MV_OK;
+    if (rigid && hold_needs_anchor(lm))
+        anchor_hold(lm);
+    return s;
 }
 
 void ctl_live_get(const ctl_live *lm, double S[3], int *n_points)
@@ -948,6 +1090,29 @@ void ctl_live_get(const ctl_live *lm, double S[3], int *n_points)
 }
 
 int ctl_live_seeded(const ctl_live *lm) { return lm && lm->seeded; }
+
+int ctl_live_points(const ctl_live *lm, float *u, float *v, int max, double dir[2])
+{
+    if (dir)
+        dir[0] = dir[1] = 0.0;
+    if (!lm || !lm->seeded)
+        return 0;
+    const trackset *ts = &lm->ts;
+    const int t = ts->frames - 1;
+    int n = 0;
+    for (int i = 0; t >= 0 && i < ts->n && n < max; i++)
+        if (ts->alive[i]) {
+            u[n] = trackset_u(ts, i)[t];
+            v[n] = trackset_v(ts, i)[t];
+            n++;
+        }
+    const double len = lm->tip.on ? hypot(lm->tip.offset[0], lm->tip.offset[1]) : 0.0;
+    if (dir && len > 0) {
+        dir[0] = lm->tip.offset[0] / len;
+        dir[1] = lm->tip.offset[1] / len;
+    }
+    return n;
+}
 
 int ctl_live_tip_walked(const ctl_live *lm, double off[3])
 {
@@ -983,8 +1148,12 @@ void ctl_live_expect_motion(ctl_live *lm, double du, double dv)
 
 void ctl_live_hold_tip(ctl_live *lm, int hold)
 {
-    if (lm)
-        lm->tip.held = hold != 0;
+    if (!lm)
+        return;
+    lm->tip.held = hold != 0;
+    lm->hold_mode = hold;
+    if (hold == CTL_LIVE_HOLD_RIGID)
+        anchor_hold(lm);
 }
 
 void ctl_live_set_tip_gap(ctl_live *lm, int gap_px)

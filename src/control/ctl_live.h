@@ -59,6 +59,12 @@ typedef struct {
  * set is compacted to its alive points (indices then change). */
 #define CTL_LIVE_MAX_POINTS 128
 #define CTL_LIVE_REFILL_FRAC 0.67
+/* With p.reacquire: a seed of fewer points than this is filled on its own
+ * frame as a track's re-acquisition would (around them), not on the next
+ * track: one or two points give no motion fit and fall below the servo's
+ * min_points (3) at once (real no-tool, tuning seed 2: recognition, 0.40 cm
+ * off, kept one particle, and the return lost it before its first step). */
+#define CTL_LIVE_SEED_FILL_BELOW 3
 /* With p.refind: more than this fraction of the points lost on one frame,
  * after the second search, loses the whole set (ctl_live_track). */
 #define CTL_LIVE_MASS_LOSS 0.5
@@ -109,6 +115,11 @@ void ctl_live_hint_motion(ctl_live *lm, int mode, double du, double dv);
 void ctl_live_get(const ctl_live *lm, double S[3], int *n_points);
 int ctl_live_seeded(const ctl_live *lm);
 
+/* The tracked points on the last frame (up to max, into u, v) and, in dir
+ * (may be NULL), the unit direction of the tip's offset in use ((0, 0)
+ * without a tip). Returns how many; 0 when not seeded. */
+int ctl_live_points(const ctl_live *lm, float *u, float *v, int max, double dir[2]);
+
 /* The tip's offset from the points' S* (u px, v px, depth mm) as the walks
  * ended, before the gate that keeps a leaking walk out of S* (the median of
  * the last CTL_TIP_HISTORY walks): a tool change shows in it as a jump that
@@ -116,7 +127,14 @@ int ctl_live_seeded(const ctl_live *lm);
  * leaves off alone) when S* is the points' mean, without a tip. */
 int ctl_live_tip_walked(const ctl_live *lm, double off[3]);
 
-/* 1: the tip's offset is held as it is until 0 or the next seed. */
+/* CTL_LIVE_HOLD_IMAGE (1): the tip's offset is held as it is in the image
+ * until 0 or the next seed. CTL_LIVE_HOLD_RIGID (2): it is not walked
+ * again either, but carried with the points as one rigid body: S* is where
+ * it was when the hold began, moved by the similarity from the points
+ * tracked then to where they are now (a part that turns turns its tip with
+ * it; when fewer than 3 of those points are left, or the set is renumbered,
+ * the points and S* of that frame are taken as the start again). */
+enum { CTL_LIVE_HOLD_OFF = 0, CTL_LIVE_HOLD_IMAGE = 1, CTL_LIVE_HOLD_RIGID = 2 };
 void ctl_live_hold_tip(ctl_live *lm, int hold);
 
 /* The holes (px without a depth reading) the live walk crosses from now on
@@ -136,6 +154,21 @@ void ctl_live_set_tip_gap(ctl_live *lm, int gap_px);
  * seeded, the set as it was) when fewer than min_n (at least 1). */
 mv_status ctl_live_reseed_held(ctl_live *lm, const uint8_t *grey, const uint16_t *depth_mm, double max_depth_mm,
                                double max_grey_rel, int min_n, int *kept);
+
+/* The points again on a frame taken where a reference frame was (the arm
+ * driven back to the start pose of recognition's frame 0, control/ctl_task.c):
+ * the points u0, v0 (n, 1..RECOG_MAX_TOP_K) of ref_grey, ref_depth are
+ * searched with the live tracker on grey, depth_mm from where they were (no
+ * motion guess), tracked back onto the reference, and kept when both
+ * searches tracked, the way back ends within fb_max_px of where they began,
+ * and their depth there matches the reference's within max_depth_mm (or
+ * none on both). The kept ones seed the live set on grey, depth_mm (with
+ * tip_dir as ctl_live_seed). *kept: how many; MV_ERR_STATE when fewer than
+ * min_n (at least 1): the live set is then not seeded (its frames were
+ * overwritten) until the next seed. Allocates nothing. */
+mv_status ctl_live_seed_tracked(ctl_live *lm, const uint8_t *ref_grey, const uint16_t *ref_depth, const float *u0,
+                                const float *v0, int n, const uint8_t *grey, const uint16_t *depth_mm,
+                                const double *tip_dir, double fb_max_px, double max_depth_mm, int min_n, int *kept);
 
 /* Points re-acquired since create. */
 int ctl_live_reacquired(const ctl_live *lm);

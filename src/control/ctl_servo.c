@@ -149,6 +149,36 @@ mv_status ctl_servo_reseed_held(ctl_servo *sr, const ctl_cell *cell, double max_
     return MV_OK;
 }
 
+mv_status ctl_servo_seed_tracked(ctl_servo *sr, const ctl_cell *cell, const uint8_t *ref_grey,
+                                 const uint16_t *ref_depth, const float *u0, const float *v0, int n,
+                                 const double *tip_dir, double fb_max_px, int *kept)
+{
+    int k = 0;
+    if (kept)
+        *kept = 0;
+    if (!sr || !cell || sr->fn)
+        return MV_FAIL(MV_ERR_ARG, "need a servo loop on the live points and a cell");
+    mv_status s = ctl_live_seed_tracked(sr->live, ref_grey, ref_depth, u0, v0, n, cell->grey, cell->depth_mm, tip_dir,
+                                        fb_max_px, sr->p.live.lk.depth_gate_mm > 0 ? sr->p.live.lk.depth_gate_mm
+                                                                                   : CTL_SEED_TRACKED_DEPTH_MM,
+                                        sr->p.min_points, &k);
+    if (kept)
+        *kept = k;
+    if (s != MV_OK)
+        return s;
+    sr->offset[0] = sr->offset[1] = sr->offset[2] = 0.0;
+    ctl_change_reset(&sr->change);
+    servo_restart(&sr->core);
+    return MV_OK;
+}
+
+int ctl_servo_points(const ctl_servo *sr, float *u, float *v, int max, double dir[2])
+{
+    if (dir)
+        dir[0] = dir[1] = 0.0;
+    return sr && !sr->fn ? ctl_live_points(sr->live, u, v, max, dir) : 0;
+}
+
 void ctl_servo_restart(ctl_servo *sr)
 {
     if (sr)
@@ -203,7 +233,8 @@ void ctl_servo_last(const ctl_servo *sr, double S[3], int *n_points)
 void ctl_servo_hold_tip(ctl_servo *sr, int hold)
 {
     if (sr)
-        ctl_live_hold_tip(sr->live, hold);
+        ctl_live_hold_tip(sr->live, !hold ? CTL_LIVE_HOLD_OFF : sr->p.hold_rigid ? CTL_LIVE_HOLD_RIGID
+                                                                                : CTL_LIVE_HOLD_IMAGE);
 }
 
 void ctl_servo_set_offset(ctl_servo *sr, const double offset[3])

@@ -32,6 +32,8 @@ typedef struct {
     int detect_change;   /* 1: a change of the end-effector (control/ctl_change.h) ends the goal with
                             CTL_END_CHANGED, robot stopped (0: off, the default) */
     ctl_change_params change;
+    int hold_rigid;      /* 1: ctl_servo_hold_tip holds the tip rigidly with the points (CTL_LIVE_HOLD_RIGID);
+                            0 (the zeroed default): in the image (CTL_LIVE_HOLD_IMAGE) */
     int probe_no_guess;  /* 1: a probe's frame is searched without the last pair's motion as the guess
                             (ctl_servo.c says why); 0 (the default, the ideal cell's tables): with it */
 } ctl_servo_params;
@@ -87,6 +89,19 @@ mv_status ctl_servo_seed(ctl_servo *sr, const ctl_cell *cell, const float *u, co
  * max_grey_rel) on the cell's current frame and starts the servo afresh.
  * MV_ERR_STATE when fewer than min_points of them do (nothing changed). */
 mv_status ctl_servo_reseed_held(ctl_servo *sr, const ctl_cell *cell, double max_grey_rel, int *kept);
+/* The live points again from a reference frame taken where the arm is now
+ * (ctl_live_seed_tracked: searched from ref_grey, ref_depth at u0, v0 onto
+ * the cell's current frame, tracked back within fb_max_px, depth within the
+ * live tracker's depth gate, or CTL_SEED_TRACKED_DEPTH_MM without one);
+ * the servo starts afresh. MV_ERR_STATE when fewer than min_points pass
+ * (*kept says how many): the live set is then not seeded. */
+#define CTL_SEED_TRACKED_DEPTH_MM 30.0
+mv_status ctl_servo_seed_tracked(ctl_servo *sr, const ctl_cell *cell, const uint8_t *ref_grey,
+                                 const uint16_t *ref_depth, const float *u0, const float *v0, int n,
+                                 const double *tip_dir, double fb_max_px, int *kept);
+/* The live points on the last frame and the tip's direction
+ * (ctl_live_points); 0 with an external source. */
+int ctl_servo_points(const ctl_servo *sr, float *u, float *v, int max, double dir[2]);
 /* Starts the servo afresh (a new Jacobian for a new goal) and keeps the
  * live points as they are. */
 void ctl_servo_restart(ctl_servo *sr);

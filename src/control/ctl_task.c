@@ -27,6 +27,11 @@ void ctl_task_params_default(ctl_task_params *p)
      * new tool: the cell's blue marker and yellow pencil differ by half)
      * by more. A ratio, so a darker or brighter cell scales both. */
     p->reseed_grey_rel = 0.25;
+    p->return_search = 1;
+    /* The same pose seen again: Lucas-Kanade's own error on the sensor's
+     * noise is a fraction of a pixel; a point that went to another surface
+     * (the shadow, the table) comes back elsewhere. */
+    p->return_fb_px = 1.0;
 }
 
 void ctl_task_destroy(ctl_task *t)
@@ -35,6 +40,8 @@ void ctl_task_destroy(ctl_task *t)
         return;
     recog_destroy(t->rec);
     ctl_servo_destroy(t->sr);
+    free(t->ref_grey);
+    free(t->ref_depth);
     free(t);
 }
 
@@ -47,6 +54,7 @@ mv_status ctl_task_create(const ctl_task_params *p, const ctl_cell *cell, ctl_ta
     if (!t)
         return MV_FAIL(MV_ERR_NOMEM, "no memory for the task");
     t->p = *p;
+    t->trace = getenv("MV_REACH_TRACE") != NULL; /* read once here, never per step */
     /* The live tracker takes recognition's depth gate. */
     if (!p->source)
         t->p.servo.live.lk = ctl_live_lk(&p->recog);
@@ -57,6 +65,13 @@ mv_status ctl_task_create(const ctl_task_params *p, const ctl_cell *cell, ctl_ta
         t->p.recog.max_steps = p->explore.steps;
         t->p.recog.max_dof = cell->dof;
         s = recog_init(&t->p.recog, &t->rec);
+    }
+    t->width = cell->width;
+    t->height = cell->height;
+    if (s == MV_OK && !p->source && p->return_search) {
+        const size_t n = (size_t)cell->width * (size_t)cell->height;
+        if (!(t->ref_grey = malloc(n)) || !(t->ref_depth = malloc(n * sizeof *t->ref_depth)))
+            s = MV_FAIL(MV_ERR_NOMEM, "no memory for a %dx%d reference frame", cell->width, cell->height);
     }
     if (s != MV_OK) {
         ctl_task_destroy(t);
@@ -72,6 +87,11 @@ static mv_status recognise(ctl_task *t, ctl_cell *cell)
     explore_params ep = t->p.explore;
     ep.seed += (uint64_t)t->recognitions * 7919u; /* a new plan for a new look */
     ctl_explore_options eo = {.progress = t->p.progress};
+    const int first = t->recognitions == 0 && t->ref_grey;
+    if (first) {
+        eo.grey_first = t->ref_grey;
+        eo.depth_first = t->ref_depth;
+    }
     mv_status s = ctl_explore(cell, &ep, t->rec, &eo);
     if (s != MV_OK)
         return s;
@@ -83,6 +103,15 @@ static mv_status recognise(ctl_task *t, ctl_cell *cell)
     t->recognitions++;
     if (s != MV_OK)
         return s;
+    t->first_line = first;
+    if (first) {
+        t->have_ref = 1;
+        t->ref_tip = t->p.point.kind == CTL_POINT_MRCP;
+        t->ref_dir[0] = t->res.tip_dir0[0];
+        t->ref_dir[1] = t->res.tip_dir0[1];
+        t->ref_gap = t->res.mrcp_source == RECOG_MRCP_TIP ? t->res.tip_walk.gap_px : 0;
+        t->ref_n = mrcp_top_k(&t->res, t->ref_u, t->ref_v, NULL, NULL, NULL);
+    }
     if (cell->sink.recog)
         cell->sink.recog(cell->sink.ctx, ctl_time_s(cell), &t->p.recog, &t->res);
     ctl_servo_set_change_scale(t->sr, t->res.motion_px);
@@ -117,6 +146,10 @@ static mv_status recognise(ctl_task *t, ctl_cell *cell)
     }
     float u[RECOG_MAX_TOP_K], v[RECOG_MAX_TOP_K];
     int n = mrcp_top_k(&t->res, NULL, NULL, u, v, NULL);
+    if (t->trace)
+        for (int i = 0; i < n; i++)
+            fprintf(stderr, "recog-trace top %d u0 %.1f %.1f u %.1f %.1f\n", i, t->res.top[i].u0_px,
+                    t->res.top[i].v0_px, u[i], v[i]);
     ctl_report_phase(cell, "servo");
     /* The live walk crosses the holes recognition's walk crossed to the tip
      * (a glossy cap, a dark link): else it stops where they begin, short of
@@ -213,6 +246,12 @@ static mv_status drive_back(ctl_task *t, ctl_cell *cell, int *steps, int *lost)
         cap[i] = sp->vel_cap_rad_s > 0 && (lim <= 0 || sp->vel_cap_rad_s < lim) ? sp->vel_cap_rad_s : lim;
     }
     *lost = !points_held(t);
+    if (t->trace) {
+        double S[3];
+        int np;
+        ctl_servo_last(t->sr, S, &np);
+        fprintf(stderr, "return-trace start S %.1f %.1f %.0f points %d lost %d\n", S[0], S[1], S[2], np, *lost);
+    }
     /* Each step covers at most cap x step_s on its slowest-to-finish joint;
      * the bound on steps only guards a robot whose bound is zero. */
     for (int step = 0; step < 1000; step++) {
@@ -240,8 +279,62 @@ static mv_status drive_back(ctl_task *t, ctl_cell *cell, int *steps, int *lost)
         (*steps)++;
         if (!*lost && ctl_servo_measure(t->sr, cell, NULL, NULL) != MV_OK)
             *lost = 1;
+        if (t->trace) {
+            double S[3];
+            int np;
+            ctl_servo_last(t->sr, S, &np);
+            fprintf(stderr, "return-trace step %d S %.1f %.1f %.0f points %d lost %d\n", step, S[0], S[1], S[2], np,
+                    *lost);
+        }
     }
     return robot_stop(cell->robot) == MV_OK ? MV_OK : MV_ERR_DEVICE;
+}
+
+/* At the start pose: the first recognition's points searched from its
+ * frame 0 onto this frame (p.return_search). 1 when enough passed (the live
+ * set seeded with them); 0 when not (the live set is then not seeded). */
+static int search_from_first(ctl_task *t, ctl_cell *cell)
+{
+    if (!t->have_ref || t->ref_n < 1)
+        return 0;
+    int kept = 0;
+    ctl_servo_set_tip_gap(t->sr, t->ref_gap);
+    const mv_status s = ctl_servo_seed_tracked(t->sr, cell, t->ref_grey, t->ref_depth, t->ref_u, t->ref_v, t->ref_n,
+                                               t->ref_tip ? t->ref_dir : NULL, t->p.return_fb_px, &kept);
+    if (t->trace) {
+        double S[3];
+        int np;
+        ctl_servo_last(t->sr, S, &np);
+        fprintf(stderr, "return-trace search from the reference: %d of %d kept, S %.1f %.1f %.0f\n", kept, t->ref_n, S[0],
+                S[1], S[2]);
+    }
+    if (s != MV_OK)
+        return 0;
+    t->return_found++;
+    t->first_line = 1;
+    return 1;
+}
+
+/* At the start pose with the live points held: this frame and those points
+ * become the reference, while they descend from the first recognition. */
+static void keep_reference(ctl_task *t, const ctl_cell *cell)
+{
+    if (!t->have_ref || !t->first_line)
+        return;
+    double dir[2];
+    const int n = ctl_servo_points(t->sr, t->ref_u, t->ref_v, RECOG_MAX_TOP_K, dir);
+    if (n < 1)
+        return;
+    const size_t px = (size_t)cell->width * (size_t)cell->height;
+    memcpy(t->ref_grey, cell->grey, px);
+    if (cell->depth_mm)
+        memcpy(t->ref_depth, cell->depth_mm, px * sizeof *t->ref_depth);
+    else
+        memset(t->ref_depth, 0, px * sizeof *t->ref_depth);
+    t->ref_n = n;
+    t->ref_tip = dir[0] != 0.0 || dir[1] != 0.0;
+    t->ref_dir[0] = dir[0];
+    t->ref_dir[1] = dir[1];
 }
 
 mv_status ctl_task_return(ctl_task *t, ctl_cell *cell, int *steps)
@@ -253,7 +346,19 @@ mv_status ctl_task_return(ctl_task *t, ctl_cell *cell, int *steps)
     ctl_report_phase(cell, "return");
     for (int tries = 0;; tries++) {
         s = drive_back(t, cell, &n, &lost);
-        if (s != MV_OK || !lost || t->p.source || tries >= t->p.max_rerecog)
+        if (s != MV_OK || t->p.source)
+            break;
+        if ((lost && t->p.return_search >= 1) || t->p.return_search == 2) {
+            if (search_from_first(t, cell)) {
+                if (lost)
+                    fprintf(stderr, "mavric: the live points were lost on the way back to the start: found again "
+                                    "from the start pose's reference frame\n");
+                lost = 0;
+                break;
+            }
+            lost = 1; /* the search left the live set unseeded */
+        }
+        if (!lost || tries >= t->p.max_rerecog)
             break;
         fprintf(stderr, "mavric: the live points were lost on the way back to the start: robot stopped, "
                         "running self-recognition again\n");
@@ -268,6 +373,8 @@ mv_status ctl_task_return(ctl_task *t, ctl_cell *cell, int *steps)
         return s;
     if (lost && !t->p.source)
         return MV_ERR_STATE;
+    if (!t->p.source)
+        keep_reference(t, cell);
     if (t->p.source)
         ctl_servo_set_source(t->sr, t->p.source, t->p.source_ctx);
     else
@@ -330,7 +437,7 @@ static int reseed(ctl_task *t, ctl_cell *cell, const ctl_goal_result *out, int *
 mv_status ctl_task_goal(ctl_task *t, ctl_cell *cell, const double *G, int goal_index, ctl_step_fn fn, void *ctx,
                         ctl_goal_result *out)
 {
-    int steps = 0, rerecog = 0, changed = 0, reseeds = 0;
+    int steps = 0, rerecog = 0, changed = 0, reseeds = 0, returns = 0;
     for (;;) {
         mv_status s = ctl_servo_goal(t->sr, cell, G, goal_index, fn, ctx, out);
         if (s != MV_OK)
@@ -350,6 +457,24 @@ mv_status ctl_task_goal(ctl_task *t, ctl_cell *cell, const double *G, int goal_i
                    reseed(t, cell, out, &steps)) {
             reseeds++;
             continue;
+        } else if (out->end == CTL_END_LOST && returns < t->p.lost_return && t->have_ref &&
+                   t->p.point.kind == CTL_POINT_MRCP) {
+            returns++;
+            int n = 0, lost = 0;
+            fprintf(stderr, "mavric: goal %d: only %d of the top-K points still tracked: robot stopped, back to the "
+                            "start to find them again from its reference frame\n", goal_index,
+                    out->points);
+            ctl_report_phase(cell, "return");
+            if ((s = drive_back(t, cell, &n, &lost)) != MV_OK)
+                return s;
+            steps += n;
+            ctl_report_phase(cell, "servo");
+            if (search_from_first(t, cell))
+                continue;
+            fprintf(stderr, "mavric: goal %d: too few found again at the start\n", goal_index);
+            if (rerecog >= t->p.max_rerecog)
+                return MV_OK;
+            rerecog++;
         } else if (out->end == CTL_END_LOST && rerecog < t->p.max_rerecog) {
             rerecog++;
             fprintf(stderr, "mavric: goal %d: only %d of the top-K points still tracked: robot stopped, "

@@ -33,6 +33,16 @@ typedef struct {
                               seeded again where they look as they did (ctl_servo_reseed_held), before
                               self-recognition runs again (0, the default: never) */
     double reseed_grey_rel;/* ... a point's grey within this fraction of its grey then (0.25) */
+    int return_search;     /* ctl_task_return, at the start pose: the first recognition's frame-0 points are
+                              searched from its frame 0 onto the frame there (ctl_servo_seed_tracked)
+                              0: never; 1 (the default): when the live points were lost on the way back,
+                              before self-recognition runs again; 2: after every return, in place of
+                              the points tracked back (self-recognition again when too few pass) */
+    double return_fb_px;   /* ... a point kept when tracked back onto frame 0 within this (1 px) */
+    int lost_return;       /* live points lost toward a goal: up to this many times per goal the arm is
+                              driven back to the start pose (as ctl_task_return) and the points are searched
+                              from the first recognition's frame 0 there, before self-recognition runs again
+                              (0, the default: never; reach --between return sets 1) */
 } ctl_task_params;
 
 /* The recog and servo defaults, the default plan, two re-recognitions; the
@@ -61,6 +71,19 @@ typedef struct {
     } events[CTL_TASK_MAX_EVENTS];
     double recog_ms;              /* wall time of the first recog_run */
     int reseeds;                  /* lost points seeded again without recognition (reseed_lost) */
+    int trace;                    /* MV_REACH_TRACE set: the return's steps on stderr */
+    /* The start pose's reference (return_search): grey and depth (width x
+     * height), the points there, the tip's direction and the walk's gap.
+     * First the first recognition's frame 0 and top-K; then the frame at
+     * the start pose after each return that kept the points, while they
+     * descend from the first recognition (first_line). */
+    int width, height;
+    uint8_t *ref_grey;
+    uint16_t *ref_depth;
+    int have_ref, ref_tip, ref_gap, ref_n, first_line;
+    float ref_u[RECOG_MAX_TOP_K], ref_v[RECOG_MAX_TOP_K];
+    double ref_dir[2];
+    int return_found;             /* returns whose points came from frame 0 (return_search) */
 } ctl_task;
 
 mv_status ctl_task_create(const ctl_task_params *p, const ctl_cell *cell, ctl_task **out);
@@ -102,7 +125,10 @@ int ctl_between_parse(const char *s);
  * the driver's goals come back to the start goals exactly and the servos
  * settle within their deadband and backlash. The live points are tracked
  * on every frame of the return (never copied from frame 0); when fewer than
- * min_points survive it, self-recognition runs again from the start pose
+ * min_points survive it (or always, p.return_search 2), the first
+ * recognition's top-K are searched from its frame 0 onto the frame at the
+ * start pose (p.return_search, ctl_servo_seed_tracked); when fewer than
+ * min_points pass that too, self-recognition runs again from the start pose
  * and the arm returns again (at most max_rerecog times), and MV_ERR_STATE
  * says the points are still lost. *steps (may be NULL) counts the actions
  * of every return and exploration. Starts the servo afresh. A robot or

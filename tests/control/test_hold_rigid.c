@@ -1,0 +1,160 @@
+/* The tip held rigidly with the live points (ctl_live_hold_tip,
+ * CTL_LIVE_HOLD_RIGID; README "C following and imitation"): a textured bar
+ * (depth 800 mm on a 1000 mm table) turns about a point near its base, where
+ * the live points are; the tip is seeded at the bar's far end. Held in the
+ * image, S* stays where the tip was while the tip swings away; held rigidly
+ * it turns with the points and stays on the tip. A set that loses points
+ * below three takes its anchor again without a jump; and tracking while held
+ * allocates nothing. */
+#include "mv_test.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "../recog/synth_scene.h"
+#include "alloc_count.h"
+#include "control/ctl_live.h"
+
+#define W SYN_W
+#define H SYN_H
+/* The bar: from its pivot (50, 60) along +u, BAR_L long, BAR_HW each side
+ * (wider than the tracker's window around the points, whose coarse levels
+ * are not depth-gated: the table's edge would hold them back). */
+#define PIV_U 50.0
+#define PIV_V 60.0
+#define BAR_L 50.0
+#define BAR_HW 16.0
+
+static uint8_t grey[W * H], bg[W * H], tex[W * H];
+static uint16_t depth[W * H];
+
+/* The bar turned by th (rad) about the pivot: texture sampled in the bar's
+ * own frame (bilinear), the table's texture around it. */
+static void render(double th)
+{
+    const double c = cos(th), s = sin(th);
+    for (int y = 0; y < H; y++)
+        for (int x = 0; x < W; x++) {
+            const double dx = x - PIV_U, dy = y - PIV_V;
+            const double bu = c * dx + s * dy, bv = -s * dx + c * dy; /* in the bar's frame */
+            const int i = y * W + x;
+            if (bu >= -10 && bu <= BAR_L && fabs(bv) <= BAR_HW) {
+                const double tu = bu + 20, tv = bv + 20;
+                const int iu = (int)tu, iv = (int)tv;
+                const double fu = tu - iu, fv = tv - iv;
+                const double g = (1 - fu) * (1 - fv) * tex[iv * W + iu] + fu * (1 - fv) * tex[iv * W + iu + 1] +
+                                 (1 - fu) * fv * tex[(iv + 1) * W + iu] + fu * fv * tex[(iv + 1) * W + iu + 1];
+                grey[i] = (uint8_t)(g + 0.5);
+                depth[i] = 800;
+            } else {
+                grey[i] = bg[i];
+                depth[i] = 1000;
+            }
+        }
+}
+
+/* A live set with re-acquisition off, seeded on a 3 x 3 grid near the pivot
+ * with the tip direction +u: the tip found at the bar's far end. */
+static ctl_live *seeded(float *pu, float *pv)
+{
+    mv_rng r;
+    mv_rng_seed(&r, 3);
+    syn_texture(&r, bg, W, H);
+    for (int i = 0; i < W * H; i++)
+        bg[i] = (uint8_t)(bg[i] * 2 / 3 + 20);
+    syn_texture(&r, tex, W, H);
+    render(0.0);
+    for (int a = 0; a < 3; a++)
+        for (int b = 0; b < 3; b++) {
+            pu[3 * a + b] = (float)(PIV_U + 2.0 + 5.0 * b);
+            pv[3 * a + b] = (float)(PIV_V - 5.0 + 5.0 * a);
+        }
+    /* recognition's depth gate keeps the windows off the table */
+    recog_params rp = {.lk = lk_params_default()};
+    rp.lk.depth_gate_mm = 20;
+    ctl_live_params p = {.lk = ctl_live_lk(&rp), .tip = tip_params_default()};
+    ctl_live *lm = NULL;
+    assert_int_equal(ctl_live_create(&p, W, H, &lm), MV_OK);
+    const double dir[2] = {1.0, 0.0};
+    assert_int_equal(ctl_live_seed(lm, grey, depth, pu, pv, 9, dir), MV_OK);
+    return lm;
+}
+
+/* Turns the bar to th_end in steps of 1 degree with the hold given, and
+ * returns S*'s distance from where the seed's tip has turned to. */
+static double turn(int hold, double th_end, double *S_out)
+{
+    float pu[9], pv[9];
+    ctl_live *lm = seeded(pu, pv);
+    double S0[3], S[3];
+    int n;
+    ctl_live_get(lm, S0, &n);
+    assert_int_equal(n, 9);
+    assert_true(S0[0] > PIV_U + BAR_L - 6.0); /* the tip: the bar's far end */
+    ctl_live_hold_tip(lm, hold);
+    const unsigned long before = alloc_count();
+    const int steps = (int)lrint(th_end / (M_PI / 180.0));
+    for (int k = 1; k <= steps; k++) {
+        render(k * M_PI / 180.0);
+        assert_int_equal(ctl_live_track(lm, grey, depth), MV_OK);
+    }
+    assert_int_equal(alloc_count(), before);
+    ctl_live_get(lm, S, &n);
+    const double c = cos(th_end), s = sin(th_end), du = S0[0] - PIV_U, dv = S0[1] - PIV_V;
+    const double tu = PIV_U + c * du - s * dv, tv = PIV_V + s * du + c * dv;
+    if (S_out)
+        memcpy(S_out, S, sizeof S);
+    if (getenv("HOLD_DEBUG")) {
+        float u[64], v[64];
+        int m = ctl_live_points(lm, u, v, 64, NULL);
+        printf("hold %d: S0 %.2f %.2f S %.2f %.2f turned tip %.2f %.2f, %d points\n", hold, S0[0], S0[1], S[0], S[1], tu, tv, m);
+        for (int i = 0; i < m; i++) {
+            double ou = pu[i] - PIV_U, ov = pv[i] - PIV_V;
+            printf("  %.2f %.2f (exp %.2f %.2f)\n", u[i], v[i], PIV_U + c * ou - s * ov, PIV_V + s * ou + c * ov);
+        }
+    }
+    ctl_live_destroy(lm);
+    return hypot(S[0] - tu, S[1] - tv);
+}
+
+static void test_that_a_rigid_hold_turns_the_tip_with_the_points(void **state)
+{
+    const double th = 10.0 * M_PI / 180.0;
+    const double off_image = turn(CTL_LIVE_HOLD_IMAGE, th, NULL);
+    const double off_rigid = turn(CTL_LIVE_HOLD_RIGID, th, NULL);
+    printf("after a 10 deg turn, S* from the turned tip: %.2f px held in the image, %.2f px held rigidly\n",
+           off_image, off_rigid);
+    assert_true(off_image > 5.0); /* ~ 0.17 x the tip's 45-50 px from the points */
+    assert_true(off_rigid < 2.0);
+}
+
+static void test_that_a_rigid_hold_takes_its_anchor_again_without_a_jump(void **state)
+{
+    float pu[9], pv[9];
+    ctl_live *lm = seeded(pu, pv);
+    ctl_live_hold_tip(lm, CTL_LIVE_HOLD_RIGID);
+    render(1.0 * M_PI / 180.0);
+    assert_int_equal(ctl_live_track(lm, grey, depth), MV_OK);
+    double S1[3], S2[3];
+    int n;
+    ctl_live_get(lm, S1, &n);
+    for (int i = 0; i < 7; i++) /* 2 of the 9 left: below the anchor's 3 */
+        ctl_live_lose_point(lm, i);
+    assert_int_equal(ctl_live_track(lm, grey, depth), MV_OK); /* the same frame again: no motion */
+    ctl_live_get(lm, S2, &n);
+    assert_int_equal(n, 2);
+    assert_near(S2[0], S1[0], 0.3);
+    assert_near(S2[1], S1[1], 0.3);
+    ctl_live_destroy(lm);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_that_a_rigid_hold_turns_the_tip_with_the_points),
+        cmocka_unit_test(test_that_a_rigid_hold_takes_its_anchor_again_without_a_jump),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
