@@ -976,15 +976,16 @@ mv_status ctl_live_seed_tracked(ctl_live *lm, const uint8_t *ref_grey, const uin
         *kept = 0;
     if (!lm || !ref_grey || !grey || !u0 || !v0 || n < 1 || n > RECOG_MAX_TOP_K)
         return MV_FAIL(MV_ERR_ARG, "need a live MRCP, two frames and 1..%d points, got %d", RECOG_MAX_TOP_K, n);
-    lm->seeded = 0; /* the frames are overwritten: seeded again below, or not at all */
-    /* Seeded on the reference first, so that a seed of one or two points is
-     * filled there as ctl_live_seed fills it; those points are searched. */
-    mv_status s = ctl_live_seed(lm, ref_grey, ref_depth, u0, v0, n, NULL);
-    if (s != MV_OK)
-        return s;
-    lm->seeded = 0;
+    /* A seed of one or two points is filled on the reference first, as
+     * ctl_live_seed fills it, and those points are searched; the set as it
+     * was is then gone. With more, the set is kept until the search passes. */
+    const int was_seeded = lm->seeded;
     float ur[RECOG_MAX_TOP_K], vr[RECOG_MAX_TOP_K];
-    {
+    if (lm->reacquire && n < CTL_LIVE_SEED_FILL_BELOW) {
+        mv_status s0 = ctl_live_seed(lm, ref_grey, ref_depth, u0, v0, n, NULL);
+        lm->seeded = lm->n_points = 0;
+        if (s0 != MV_OK)
+            return s0;
         const trackset *ts = &lm->ts;
         int m = 0;
         for (int i = 0; i < ts->n && m < RECOG_MAX_TOP_K; i++)
@@ -997,21 +998,25 @@ mv_status ctl_live_seed_tracked(ctl_live *lm, const uint8_t *ref_grey, const uin
         u0 = ur;
         v0 = vr;
     }
+    const int keep_set = lm->seeded && was_seeded;
     /* The reference in slot 1, the current frame in slot 0 (where
      * ctl_live_seed puts it again; the next track's frame goes to slot 1). */
-    s = take_frame(lm, ref_grey, ref_depth, 1);
+    mv_status s = take_frame(lm, ref_grey, ref_depth, 1);
     if (s == MV_OK)
         s = take_frame(lm, grey, depth_mm, 0);
-    if (s != MV_OK)
+    if (s != MV_OK) {
+        lm->seeded = lm->n_points = 0;
         return s;
+    }
     const mv_image_u16 d_ref = depth_view(lm, 1), d_cur = depth_view(lm, 0);
     float u1[RECOG_MAX_TOP_K], v1[RECOG_MAX_TOP_K], ub[RECOG_MAX_TOP_K], vb[RECOG_MAX_TOP_K];
     uint8_t st[RECOG_MAX_TOP_K], stb[RECOG_MAX_TOP_K];
     /* No guess: the arm is back where the reference was taken. */
-    if ((s = lk_track_depth(&lm->lk, &lm->pyr[1], &lm->pyr[0], &d_ref, &d_cur, n, u0, v0, u1, v1, st, 0)) != MV_OK)
+    if ((s = lk_track_depth(&lm->lk, &lm->pyr[1], &lm->pyr[0], &d_ref, &d_cur, n, u0, v0, u1, v1, st, 0)) != MV_OK ||
+        (s = lk_track_depth(&lm->lk, &lm->pyr[0], &lm->pyr[1], &d_cur, &d_ref, n, u1, v1, ub, vb, stb, 0)) != MV_OK) {
+        lm->seeded = lm->n_points = 0;
         return s;
-    if ((s = lk_track_depth(&lm->lk, &lm->pyr[0], &lm->pyr[1], &d_cur, &d_ref, n, u1, v1, ub, vb, stb, 0)) != MV_OK)
-        return s;
+    }
     float u[RECOG_MAX_TOP_K], v[RECOG_MAX_TOP_K];
     int k = 0;
     for (int i = 0; i < n; i++) {
@@ -1029,8 +1034,15 @@ mv_status ctl_live_seed_tracked(ctl_live *lm, const uint8_t *ref_grey, const uin
     }
     if (kept)
         *kept = k;
-    if (k < 1 || k < min_n)
-        return MV_ERR_STATE;
+    if (k < 1 || k < min_n) {
+        /* The set goes on from this frame (the one it was last tracked on,
+         * the caller says), taken again into its slot. */
+        if (keep_set && (s = take_frame(lm, grey, depth_mm, lm->cur)) != MV_OK)
+            lm->seeded = lm->n_points = 0;
+        else if (!keep_set)
+            lm->seeded = lm->n_points = 0;
+        return s != MV_OK ? s : MV_ERR_STATE;
+    }
     return ctl_live_seed(lm, grey, depth_mm, u, v, k, tip_dir);
 }
 

@@ -163,9 +163,14 @@ mv_status ctl_live_reseed_held(ctl_live *lm, const uint8_t *grey, const uint16_t
  * searches tracked, the way back ends within fb_max_px of where they began,
  * and their depth there matches the reference's within max_depth_mm (or
  * none on both). The kept ones seed the live set on grey, depth_mm (with
- * tip_dir as ctl_live_seed). *kept: how many; MV_ERR_STATE when fewer than
- * min_n (at least 1): the live set is then not seeded (its frames were
- * overwritten) until the next seed. Allocates nothing. */
+ * tip_dir as ctl_live_seed). With p.reacquire, fewer than
+ * CTL_LIVE_SEED_FILL_BELOW points are filled on the reference first (as
+ * ctl_live_seed does) and those are searched. *kept: how many passed;
+ * MV_ERR_STATE when fewer than min_n (at least 1): a set seeded before goes
+ * on as it was, with grey, depth_mm as its frame (it must be the frame it
+ * was last tracked on), unless the reference was filled: then, as on any
+ * other error, the set is not seeded until the next seed. Allocates
+ * nothing. */
 mv_status ctl_live_seed_tracked(ctl_live *lm, const uint8_t *ref_grey, const uint16_t *ref_depth, const float *u0,
                                 const float *v0, int n, const uint8_t *grey, const uint16_t *depth_mm,
                                 const double *tip_dir, double fb_max_px, double max_depth_mm, int min_n, int *kept);

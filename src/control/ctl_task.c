@@ -111,6 +111,9 @@ static mv_status recognise(ctl_task *t, ctl_cell *cell)
         t->ref_dir[1] = t->res.tip_dir0[1];
         t->ref_gap = t->res.mrcp_source == RECOG_MRCP_TIP ? t->res.tip_walk.gap_px : 0;
         t->ref_n = mrcp_top_k(&t->res, t->ref_u, t->ref_v, NULL, NULL, NULL);
+        /* Frame 0 stays the reference when it holds enough of the top-K;
+         * else the first return that keeps the points gives it. */
+        t->ref_fixed = t->ref_n >= ctl_servo_get_params(t->sr)->min_points;
     }
     if (cell->sink.recog)
         cell->sink.recog(cell->sink.ctx, ctl_time_s(cell), &t->p.recog, &t->res);
@@ -319,7 +322,7 @@ static int search_from_first(ctl_task *t, ctl_cell *cell)
  * become the reference, while they descend from the first recognition. */
 static void keep_reference(ctl_task *t, const ctl_cell *cell)
 {
-    if (!t->have_ref || !t->first_line)
+    if (!t->have_ref || !t->first_line || t->ref_fixed)
         return;
     double dir[2];
     const int n = ctl_servo_points(t->sr, t->ref_u, t->ref_v, RECOG_MAX_TOP_K, dir);
@@ -335,6 +338,7 @@ static void keep_reference(ctl_task *t, const ctl_cell *cell)
     t->ref_tip = dir[0] != 0.0 || dir[1] != 0.0;
     t->ref_dir[0] = dir[0];
     t->ref_dir[1] = dir[1];
+    t->ref_fixed = n >= ctl_servo_get_params(t->sr)->min_points;
 }
 
 mv_status ctl_task_return(ctl_task *t, ctl_cell *cell, int *steps)
@@ -348,7 +352,7 @@ mv_status ctl_task_return(ctl_task *t, ctl_cell *cell, int *steps)
         s = drive_back(t, cell, &n, &lost);
         if (s != MV_OK || t->p.source)
             break;
-        if ((lost && t->p.return_search >= 1) || t->p.return_search == 2) {
+        if ((lost && t->p.return_search >= 1) || (t->p.return_search == 2 && t->ref_fixed)) {
             if (search_from_first(t, cell)) {
                 if (lost)
                     fprintf(stderr, "mavric: the live points were lost on the way back to the start: found again "
@@ -356,7 +360,7 @@ mv_status ctl_task_return(ctl_task *t, ctl_cell *cell, int *steps)
                 lost = 0;
                 break;
             }
-            lost = 1; /* the search left the live set unseeded */
+            lost = !points_held(t); /* a failed search keeps a set of 3 or more as it was */
         }
         if (!lost || tries >= t->p.max_rerecog)
             break;

@@ -36,8 +36,8 @@ typedef struct {
     int return_search;     /* ctl_task_return, at the start pose: the first recognition's frame-0 points are
                               searched from its frame 0 onto the frame there (ctl_servo_seed_tracked)
                               0: never; 1 (the default): when the live points were lost on the way back,
-                              before self-recognition runs again; 2: after every return, in place of
-                              the points tracked back (self-recognition again when too few pass) */
+                              before self-recognition runs again; 2: also after every return that kept
+                              them, in their place (the points tracked back stay when too few pass) */
     double return_fb_px;   /* ... a point kept when tracked back onto frame 0 within this (1 px) */
     int lost_return;       /* live points lost toward a goal: up to this many times per goal the arm is
                               driven back to the start pose (as ctl_task_return) and the points are searched
@@ -74,13 +74,14 @@ typedef struct {
     int trace;                    /* MV_REACH_TRACE set: the return's steps on stderr */
     /* The start pose's reference (return_search): grey and depth (width x
      * height), the points there, the tip's direction and the walk's gap.
-     * First the first recognition's frame 0 and top-K; then the frame at
-     * the start pose after each return that kept the points, while they
-     * descend from the first recognition (first_line). */
+     * The first recognition's frame 0 and top-K when they are min_points or
+     * more (ref_fixed); else the frame at the start pose after the first
+     * return that kept the points descended from the first recognition
+     * (first_line) and min_points of them; then fixed. */
     int width, height;
     uint8_t *ref_grey;
     uint16_t *ref_depth;
-    int have_ref, ref_tip, ref_gap, ref_n, first_line;
+    int have_ref, ref_tip, ref_gap, ref_n, first_line, ref_fixed;
     float ref_u[RECOG_MAX_TOP_K], ref_v[RECOG_MAX_TOP_K];
     double ref_dir[2];
     int return_found;             /* returns whose points came from frame 0 (return_search) */

@@ -5,7 +5,8 @@
  *  - the reference's points are searched onto a frame where the arm is a
  *    little off the reference pose (backlash) and land where the part went;
  *  - where the part looks otherwise (the table in its place) none pass the
- *    check, MV_ERR_STATE, and the set is left unseeded;
+ *    check, MV_ERR_STATE, and the set goes on as it was; a set of one point
+ *    filled on a reference that fails is left unseeded;
  *  - one point with re-acquisition on becomes a set of several around it,
  *    S* where the point is; without re-acquisition it stays one;
  *  - and neither allocates. */
@@ -70,21 +71,51 @@ static void test_that_the_reference_points_are_found_where_the_part_went(void **
 static void test_that_a_part_that_looks_otherwise_passes_nothing(void **state)
 {
     syn_scene s;
-    ctl_live *lm = live_grid_seeded(&s, grey0, depth0, pu, pv);
-    int kept = -1;
-    /* the table where the part was: 100 mm farther */
+    ctl_live *lm = live_grid_seeded(&s, grey0, depth0, pu, pv); /* tracked last on grey0, depth0 */
+    double S[3], S1[3];
+    int n = 0, n1 = 0, kept = -1;
+    ctl_live_get(lm, S, &n);
+    /* a reference where the table was in the part's place: 100 mm farther */
     for (int i = 0; i < SYN_W * SYN_H; i++)
         depth[i] = (uint16_t)(depth0[i] + 100);
-    assert_int_equal(ctl_live_seed_tracked(lm, grey0, depth0, pu, pv, N_PTS, grey0, depth, NULL, 1.0, 20.0, 3, &kept),
+    assert_int_equal(ctl_live_seed_tracked(lm, grey0, depth, pu, pv, N_PTS, grey0, depth0, NULL, 1.0, 20.0, 3, &kept),
                      MV_ERR_STATE);
     assert_int_equal(kept, 0);
-    assert_int_equal(ctl_live_seeded(lm), 0);
-    assert_int_equal(ctl_live_track(lm, grey0, depth0), MV_ERR_STATE); /* seed first */
-    /* the part gone from view: a flat frame has nothing to track */
-    memset(grey, 128, sizeof grey);
-    assert_int_equal(ctl_live_seed_tracked(lm, grey0, depth0, pu, pv, N_PTS, grey, depth0, NULL, 1.0, 20.0, 3, &kept),
+    /* the set goes on as it was */
+    assert_int_equal(ctl_live_seeded(lm), 1);
+    ctl_live_get(lm, S1, &n1);
+    assert_int_equal(n1, n);
+    assert_memory_equal(S1, S, sizeof S);
+    const double a[SYN_DOF] = {0.1, 0.05, 0.0}; /* 2.2, 2.0 px */
+    syn_step(&s, a);
+    syn_render(&s, grey, depth);
+    assert_int_equal(ctl_live_track(lm, grey, depth), MV_OK);
+    ctl_live_get(lm, S1, &n1);
+    assert_int_equal(n1, n);
+    assert_near(S1[0], 48.0 + 2.2, 0.5);
+    assert_near(S1[1], 54.0 + 2.0, 0.5);
+    ctl_live_destroy(lm);
+}
+
+static void test_that_a_filled_reference_that_fails_leaves_the_set_unseeded(void **state)
+{
+    syn_scene s;
+    syn_init(&s, 7);
+    syn_render(&s, grey0, depth0);
+    ctl_live *lm = make(1);
+    const float u1[1] = {48.0f}, v1[1] = {54.0f};
+    assert_int_equal(ctl_live_seed(lm, grey0, depth0, u1, v1, 1, NULL), MV_OK);
+    int kept = -1, n = -1;
+    memset(grey, 128, sizeof grey); /* nothing in view */
+    for (int i = 0; i < SYN_W * SYN_H; i++)
+        depth[i] = 1000;
+    assert_int_equal(ctl_live_seed_tracked(lm, grey0, depth0, u1, v1, 1, grey, depth, NULL, 1.0, 20.0, 3, &kept),
                      MV_ERR_STATE);
     assert_true(kept < 3);
+    assert_int_equal(ctl_live_seeded(lm), 0);
+    ctl_live_get(lm, NULL, &n);
+    assert_int_equal(n, 0);
+    assert_int_equal(ctl_live_track(lm, grey, depth), MV_ERR_STATE); /* seed first */
     ctl_live_destroy(lm);
 }
 
@@ -132,6 +163,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_that_the_reference_points_are_found_where_the_part_went),
         cmocka_unit_test(test_that_a_part_that_looks_otherwise_passes_nothing),
+        cmocka_unit_test(test_that_a_filled_reference_that_fails_leaves_the_set_unseeded),
         cmocka_unit_test(test_that_one_seeded_point_is_filled_around_it_with_reacquisition),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
