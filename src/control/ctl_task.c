@@ -40,8 +40,10 @@ void ctl_task_destroy(ctl_task *t)
         return;
     recog_destroy(t->rec);
     ctl_servo_destroy(t->sr);
-    free(t->ref_grey);
-    free(t->ref_depth);
+    for (int r = 0; r < 2; r++) {
+        free(t->ref[r].grey);
+        free(t->ref[r].depth);
+    }
     free(t);
 }
 
@@ -70,8 +72,9 @@ mv_status ctl_task_create(const ctl_task_params *p, const ctl_cell *cell, ctl_ta
     t->height = cell->height;
     if (s == MV_OK && !p->source && p->return_search) {
         const size_t n = (size_t)cell->width * (size_t)cell->height;
-        if (!(t->ref_grey = malloc(n)) || !(t->ref_depth = malloc(n * sizeof *t->ref_depth)))
-            s = MV_FAIL(MV_ERR_NOMEM, "no memory for a %dx%d reference frame", cell->width, cell->height);
+        for (int r = 0; r < 2 && s == MV_OK; r++)
+            if (!(t->ref[r].grey = malloc(n)) || !(t->ref[r].depth = malloc(n * sizeof *t->ref[r].depth)))
+                s = MV_FAIL(MV_ERR_NOMEM, "no memory for a %dx%d reference frame", cell->width, cell->height);
     }
     if (s != MV_OK) {
         ctl_task_destroy(t);
@@ -87,10 +90,10 @@ static mv_status recognise(ctl_task *t, ctl_cell *cell)
     explore_params ep = t->p.explore;
     ep.seed += (uint64_t)t->recognitions * 7919u; /* a new plan for a new look */
     ctl_explore_options eo = {.progress = t->p.progress};
-    const int first = t->recognitions == 0 && t->ref_grey;
+    const int first = t->recognitions == 0 && t->ref[0].grey;
     if (first) {
-        eo.grey_first = t->ref_grey;
-        eo.depth_first = t->ref_depth;
+        eo.grey_first = t->ref[0].grey;
+        eo.depth_first = t->ref[0].depth;
     }
     mv_status s = ctl_explore(cell, &ep, t->rec, &eo);
     if (s != MV_OK)
@@ -105,15 +108,15 @@ static mv_status recognise(ctl_task *t, ctl_cell *cell)
         return s;
     t->first_line = first;
     if (first) {
-        t->have_ref = 1;
-        t->ref_tip = t->p.point.kind == CTL_POINT_MRCP;
-        t->ref_dir[0] = t->res.tip_dir0[0];
-        t->ref_dir[1] = t->res.tip_dir0[1];
-        t->ref_gap = t->res.mrcp_source == RECOG_MRCP_TIP ? t->res.tip_walk.gap_px : 0;
-        t->ref_n = mrcp_top_k(&t->res, t->ref_u, t->ref_v, NULL, NULL, NULL);
+        ctl_task_ref *r = &t->ref[0];
+        r->tip = t->p.point.kind == CTL_POINT_MRCP;
+        r->dir[0] = t->res.tip_dir0[0];
+        r->dir[1] = t->res.tip_dir0[1];
+        r->n = mrcp_top_k(&t->res, r->u, r->v, NULL, NULL, NULL);
         /* Frame 0 stays the reference when it holds enough of the top-K;
          * else the first return that keeps the points gives it. */
-        t->ref_fixed = t->ref_n >= ctl_servo_get_params(t->sr)->min_points;
+        r->have = r->n >= ctl_servo_get_params(t->sr)->min_points;
+        t->ref_gap = t->res.mrcp_source == RECOG_MRCP_TIP ? t->res.tip_walk.gap_px : 0;
     }
     if (cell->sink.recog)
         cell->sink.recog(cell->sink.ctx, ctl_time_s(cell), &t->p.recog, &t->res);
@@ -293,52 +296,61 @@ static mv_status drive_back(ctl_task *t, ctl_cell *cell, int *steps, int *lost)
     return robot_stop(cell->robot) == MV_OK ? MV_OK : MV_ERR_DEVICE;
 }
 
-/* At the start pose: the first recognition's points searched from its
- * frame 0 onto this frame (p.return_search). 1 when enough passed (the live
- * set seeded with them); 0 when not (the live set is then not seeded). */
-static int search_from_first(ctl_task *t, ctl_cell *cell)
+/* At the start pose: the points of the references (the fixed one first,
+ * then the last) searched from there onto this frame (p.return_search). 1
+ * when enough passed (the live set seeded with them); 0 when not (the live
+ * set then goes on as it was when it had 3 points or more, else it is not
+ * seeded). */
+static int search_from_reference(ctl_task *t, ctl_cell *cell)
 {
-    if (!t->have_ref || t->ref_n < 1)
-        return 0;
-    int kept = 0;
-    ctl_servo_set_tip_gap(t->sr, t->ref_gap);
-    const mv_status s = ctl_servo_seed_tracked(t->sr, cell, t->ref_grey, t->ref_depth, t->ref_u, t->ref_v, t->ref_n,
-                                               t->ref_tip ? t->ref_dir : NULL, t->p.return_fb_px, &kept);
-    if (t->trace) {
-        double S[3];
-        int np;
-        ctl_servo_last(t->sr, S, &np);
-        fprintf(stderr, "return-trace search from the reference: %d of %d kept, S %.1f %.1f %.0f\n", kept, t->ref_n, S[0],
-                S[1], S[2]);
+    for (int k = 0; k < 2; k++) {
+        const ctl_task_ref *r = &t->ref[k];
+        if (!r->have)
+            continue;
+        int kept = 0;
+        ctl_servo_set_tip_gap(t->sr, t->ref_gap);
+        const mv_status s = ctl_servo_seed_tracked(t->sr, cell, r->grey, r->depth, r->u, r->v, r->n,
+                                                   r->tip ? r->dir : NULL, t->p.return_fb_px, &kept);
+        if (t->trace) {
+            double S[3];
+            int np;
+            ctl_servo_last(t->sr, S, &np);
+            fprintf(stderr, "return-trace search from reference %d: %d of %d kept, S %.1f %.1f %.0f\n", k, kept,
+                    r->n, S[0], S[1], S[2]);
+        }
+        if (s == MV_OK) {
+            t->return_found++;
+            t->first_line = 1;
+            return 1;
+        }
     }
-    if (s != MV_OK)
-        return 0;
-    t->return_found++;
-    t->first_line = 1;
-    return 1;
+    return 0;
 }
 
 /* At the start pose with the live points held: this frame and those points
- * become the reference, while they descend from the first recognition. */
+ * become the last reference (and the fixed one, when it has none yet), while
+ * they descend from the first recognition. */
 static void keep_reference(ctl_task *t, const ctl_cell *cell)
 {
-    if (!t->have_ref || !t->first_line || t->ref_fixed)
+    if (!t->ref[1].grey || !t->first_line)
         return;
-    double dir[2];
-    const int n = ctl_servo_points(t->sr, t->ref_u, t->ref_v, RECOG_MAX_TOP_K, dir);
-    if (n < 1)
-        return;
-    const size_t px = (size_t)cell->width * (size_t)cell->height;
-    memcpy(t->ref_grey, cell->grey, px);
-    if (cell->depth_mm)
-        memcpy(t->ref_depth, cell->depth_mm, px * sizeof *t->ref_depth);
-    else
-        memset(t->ref_depth, 0, px * sizeof *t->ref_depth);
-    t->ref_n = n;
-    t->ref_tip = dir[0] != 0.0 || dir[1] != 0.0;
-    t->ref_dir[0] = dir[0];
-    t->ref_dir[1] = dir[1];
-    t->ref_fixed = n >= ctl_servo_get_params(t->sr)->min_points;
+    const int min_n = ctl_servo_get_params(t->sr)->min_points;
+    for (int k = t->ref[0].have ? 1 : 0; k < 2; k++) {
+        ctl_task_ref *r = &t->ref[k];
+        double dir[2];
+        const int n = ctl_servo_points(t->sr, r->u, r->v, RECOG_MAX_TOP_K, dir);
+        const size_t px = (size_t)cell->width * (size_t)cell->height;
+        memcpy(r->grey, cell->grey, px);
+        if (cell->depth_mm)
+            memcpy(r->depth, cell->depth_mm, px * sizeof *r->depth);
+        else
+            memset(r->depth, 0, px * sizeof *r->depth);
+        r->n = n;
+        r->tip = dir[0] != 0.0 || dir[1] != 0.0;
+        r->dir[0] = dir[0];
+        r->dir[1] = dir[1];
+        r->have = n >= min_n;
+    }
 }
 
 mv_status ctl_task_return(ctl_task *t, ctl_cell *cell, int *steps)
@@ -352,8 +364,8 @@ mv_status ctl_task_return(ctl_task *t, ctl_cell *cell, int *steps)
         s = drive_back(t, cell, &n, &lost);
         if (s != MV_OK || t->p.source)
             break;
-        if ((lost && t->p.return_search >= 1) || (t->p.return_search == 2 && t->ref_fixed)) {
-            if (search_from_first(t, cell)) {
+        if ((lost && t->p.return_search >= 1) || (t->p.return_search == 2 && t->ref[0].have)) {
+            if (search_from_reference(t, cell)) {
                 if (lost)
                     fprintf(stderr, "mavric: the live points were lost on the way back to the start: found again "
                                     "from the start pose's reference frame\n");
@@ -461,7 +473,7 @@ mv_status ctl_task_goal(ctl_task *t, ctl_cell *cell, const double *G, int goal_i
                    reseed(t, cell, out, &steps)) {
             reseeds++;
             continue;
-        } else if (out->end == CTL_END_LOST && returns < t->p.lost_return && t->have_ref &&
+        } else if (out->end == CTL_END_LOST && returns < t->p.lost_return && (t->ref[0].have || t->ref[1].have) &&
                    t->p.point.kind == CTL_POINT_MRCP) {
             returns++;
             int n = 0, lost = 0;
@@ -473,7 +485,7 @@ mv_status ctl_task_goal(ctl_task *t, ctl_cell *cell, const double *G, int goal_i
                 return s;
             steps += n;
             ctl_report_phase(cell, "servo");
-            if (search_from_first(t, cell))
+            if (search_from_reference(t, cell))
                 continue;
             fprintf(stderr, "mavric: goal %d: too few found again at the start\n", goal_index);
             if (rerecog >= t->p.max_rerecog)

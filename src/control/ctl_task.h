@@ -49,6 +49,16 @@ typedef struct {
  * caller sets the seeds and the plan of its scene. */
 void ctl_task_params_default(ctl_task_params *p);
 
+/* A frame at the start pose and the live points there (ctl_task.c). */
+typedef struct {
+    uint8_t *grey;      /* width x height */
+    uint16_t *depth;    /* width x height */
+    int have;           /* 1: holds min_points (ref[0] is then fixed) */
+    int n, tip;
+    float u[RECOG_MAX_TOP_K], v[RECOG_MAX_TOP_K];
+    double dir[2];      /* the tip's direction there (tip 1) */
+} ctl_task_ref;
+
 typedef struct {
     ctl_task_params p;
     recog *rec;
@@ -72,18 +82,14 @@ typedef struct {
     double recog_ms;              /* wall time of the first recog_run */
     int reseeds;                  /* lost points seeded again without recognition (reseed_lost) */
     int trace;                    /* MV_REACH_TRACE set: the return's steps on stderr */
-    /* The start pose's reference (return_search): grey and depth (width x
-     * height), the points there, the tip's direction and the walk's gap.
-     * The first recognition's frame 0 and top-K when they are min_points or
-     * more (ref_fixed); else the frame at the start pose after the first
-     * return that kept the points descended from the first recognition
-     * (first_line) and min_points of them; then fixed. */
+    /* The start pose's references (return_search): ref[0], fixed, is the
+     * first recognition's frame 0 and top-K when they are min_points or
+     * more, else the first start-pose frame after a return that kept
+     * min_points of the points descended from the first recognition
+     * (first_line); ref[1] is the last such frame. */
     int width, height;
-    uint8_t *ref_grey;
-    uint16_t *ref_depth;
-    int have_ref, ref_tip, ref_gap, ref_n, first_line, ref_fixed;
-    float ref_u[RECOG_MAX_TOP_K], ref_v[RECOG_MAX_TOP_K];
-    double ref_dir[2];
+    ctl_task_ref ref[2];
+    int ref_gap, first_line;
     int return_found;             /* returns whose points came from frame 0 (return_search) */
 } ctl_task;
 
