@@ -676,6 +676,15 @@ static void anchor_hold(ctl_live *lm)
  * offset is kept. With fewer (or the set renumbered) the anchor is taken
  * again where S* is: it does not jump. */
 #define RIGID_HOLD_MIN 3
+/* A fit that moves the offset by more than RIGID_HOLD_STEP_PX or
+ * RIGID_HOLD_STEP_FRAC of its length in one frame, or scales by more than
+ * RIGID_HOLD_MAX_SCALE, is not a turn of the part (a drawing's steps turn it
+ * by well under a degree a frame) but points sliding or a few points close
+ * together (real/default C following, tuning seed 2: four points a few px
+ * apart, S* 45 px off in a few frames): the offset stays. */
+#define RIGID_HOLD_STEP_PX 2.0
+#define RIGID_HOLD_STEP_FRAC 0.05
+#define RIGID_HOLD_MAX_SCALE 0.2
 static void carry_held_tip(ctl_live *lm)
 {
     const trackset *ts = &lm->ts;
@@ -694,8 +703,15 @@ static void carry_held_tip(ctl_live *lm)
         return; /* the anchor is taken again after place_tip (ctl_live_track) */
     const double su = m[0] * lm->hold_S[0] - m[1] * lm->hold_S[1] + m[2];
     const double sv = m[1] * lm->hold_S[0] + m[0] * lm->hold_S[1] + m[3];
-    lm->tip.offset[0] = su - lm->S_points[0];
-    lm->tip.offset[1] = sv - lm->S_points[1];
+    const double ou = su - lm->S_points[0], ov = sv - lm->S_points[1];
+    const double len = hypot(lm->tip.offset[0], lm->tip.offset[1]);
+    if (hypot(ou - lm->tip.offset[0], ov - lm->tip.offset[1]) > fmax(RIGID_HOLD_STEP_PX, RIGID_HOLD_STEP_FRAC * len) ||
+        fabs(hypot(m[0], m[1]) - 1.0) > RIGID_HOLD_MAX_SCALE) {
+        lm->hold_stale = 1; /* the offset stays; the anchor is taken again where S* is */
+        return;
+    }
+    lm->tip.offset[0] = ou;
+    lm->tip.offset[1] = ov;
 }
 
 /* 1 when the rigid hold's anchor has fewer than RIGID_HOLD_MIN points

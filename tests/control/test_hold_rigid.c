@@ -4,8 +4,8 @@
  * the live points are; the tip is seeded at the bar's far end. Held in the
  * image, S* stays where the tip was while the tip swings away; held rigidly
  * it turns with the points and stays on the tip. A set that loses points
- * below three takes its anchor again without a jump; and tracking while held
- * allocates nothing. */
+ * below three takes its anchor again without a jump; a turn too large for
+ * one frame is refused; and tracking while held allocates nothing. */
 #include "mv_test.h"
 
 #include <math.h>
@@ -150,11 +150,33 @@ static void test_that_a_rigid_hold_takes_its_anchor_again_without_a_jump(void **
     ctl_live_destroy(lm);
 }
 
+/* A turn of 8 degrees in one frame moves the rigid offset by ~6 px, more
+ * than a drawing's step can turn the part: taken as points that slid, the
+ * offset stays as it was (S* where the image hold puts it). */
+static void test_that_a_rigid_hold_refuses_a_turn_too_large_for_one_frame(void **state)
+{
+    float pu[9], pv[9];
+    double S_img[3], S_rig[3];
+    for (int hold = CTL_LIVE_HOLD_IMAGE; hold <= CTL_LIVE_HOLD_RIGID; hold++) {
+        ctl_live *lm = seeded(pu, pv);
+        ctl_live_hold_tip(lm, hold);
+        render(8.0 * M_PI / 180.0);
+        assert_int_equal(ctl_live_track(lm, grey, depth), MV_OK);
+        ctl_live_get(lm, hold == CTL_LIVE_HOLD_RIGID ? S_rig : S_img, NULL);
+        ctl_live_destroy(lm);
+    }
+    printf("8 deg in one frame: S* %.2f, %.2f held rigidly, %.2f, %.2f in the image\n", S_rig[0], S_rig[1],
+           S_img[0], S_img[1]);
+    assert_near(S_rig[0], S_img[0], 1e-6);
+    assert_near(S_rig[1], S_img[1], 1e-6);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_that_a_rigid_hold_turns_the_tip_with_the_points),
         cmocka_unit_test(test_that_a_rigid_hold_takes_its_anchor_again_without_a_jump),
+        cmocka_unit_test(test_that_a_rigid_hold_refuses_a_turn_too_large_for_one_frame),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
