@@ -685,6 +685,7 @@ static void anchor_hold(ctl_live *lm)
 #define RIGID_HOLD_STEP_PX 2.0
 #define RIGID_HOLD_STEP_FRAC 0.05
 #define RIGID_HOLD_MAX_SCALE 0.2
+#define RIGID_HOLD_MAX_GAIN 5.0
 static void carry_held_tip(ctl_live *lm)
 {
     const trackset *ts = &lm->ts;
@@ -701,6 +702,20 @@ static void carry_held_tip(ctl_live *lm)
     double m[4];
     if (k < RIGID_HOLD_MIN || !fit_similarity(lm->hold_u, lm->hold_v, u1, v1, use, ts->n, m))
         return; /* the anchor is taken again after place_tip (ctl_live_track) */
+    /* The turn is seen at the points' spread and used at the tip's distance:
+     * past RIGID_HOLD_MAX_GAIN times the spread, the fit's noise would move
+     * S* more than the turn does, and the offset is held as in the image. */
+    double cu = 0, cv = 0, r2 = 0;
+    for (int i = 0; i < ts->n; i++)
+        if (use[i]) {
+            cu += lm->hold_u[i] / k;
+            cv += lm->hold_v[i] / k;
+        }
+    for (int i = 0; i < ts->n; i++)
+        if (use[i])
+            r2 += ((lm->hold_u[i] - cu) * (lm->hold_u[i] - cu) + (lm->hold_v[i] - cv) * (lm->hold_v[i] - cv)) / k;
+    if (hypot(lm->hold_S[0] - cu, lm->hold_S[1] - cv) > RIGID_HOLD_MAX_GAIN * sqrt(r2))
+        return;
     const double su = m[0] * lm->hold_S[0] - m[1] * lm->hold_S[1] + m[2];
     const double sv = m[1] * lm->hold_S[0] + m[0] * lm->hold_S[1] + m[3];
     const double ou = su - lm->S_points[0], ov = sv - lm->S_points[1];

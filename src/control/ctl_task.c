@@ -27,7 +27,12 @@ void ctl_task_params_default(ctl_task_params *p)
      * new tool: the cell's blue marker and yellow pencil differ by half)
      * by more. A ratio, so a darker or brighter cell scales both. */
     p->reseed_grey_rel = 0.25;
-    p->return_search = 1;
+    /* 2: real/no-tool return, tuning seeds 1-10, 0.95 cm and ETR 0.94 over
+     * the 90 goals (4.36 cm, 0.79 without the search): the points searched
+     * from the fixed reference after every return do not drift from goal to
+     * goal (seed 3: 3.79 -> 1.35 cm, where 1 searched only after a loss
+     * left it at 3.79). */
+    p->return_search = 2;
     /* The same pose seen again: Lucas-Kanade's own error on the sensor's
      * noise is a fraction of a pixel; a point that went to another surface
      * (the shadow, the table) comes back elsewhere. */

@@ -35,9 +35,9 @@ typedef struct {
     double reseed_grey_rel;/* ... a point's grey within this fraction of its grey then (0.25) */
     int return_search;     /* ctl_task_return, at the start pose: the first recognition's frame-0 points are
                               searched from its frame 0 onto the frame there (ctl_servo_seed_tracked)
-                              0: never; 1 (the default): when the live points were lost on the way back,
-                              before self-recognition runs again; 2: also after every return that kept
-                              them, in their place (the points tracked back stay when too few pass) */
+                              0: never; 1: when the live points were lost on the way back, before
+                              self-recognition runs again; 2 (the default): also after every return that
+                              kept them, in their place (the points tracked back stay when too few pass) */
     double return_fb_px;   /* ... a point kept when tracked back onto frame 0 within this (1 px) */
     int lost_return;       /* live points lost toward a goal: up to this many times per goal the arm is
                               driven back to the start pose (as ctl_task_return) and the points are searched

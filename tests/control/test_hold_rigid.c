@@ -55,7 +55,8 @@ static void render(double th)
         }
 }
 
-/* A live set with re-acquisition off, seeded on a 3 x 3 grid near the pivot
+/* A live set with re-acquisition off, seeded on a 3 x 3 grid (8 px apart:
+ * the tip within RIGID_HOLD_MAX_GAIN of their spread) near the pivot
  * with the tip direction +u: the tip found at the bar's far end. */
 static ctl_live *seeded(float *pu, float *pv)
 {
@@ -68,8 +69,8 @@ static ctl_live *seeded(float *pu, float *pv)
     render(0.0);
     for (int a = 0; a < 3; a++)
         for (int b = 0; b < 3; b++) {
-            pu[3 * a + b] = (float)(PIV_U + 2.0 + 5.0 * b);
-            pv[3 * a + b] = (float)(PIV_V - 5.0 + 5.0 * a);
+            pu[3 * a + b] = (float)(PIV_U + 2.0 + 8.0 * b);
+            pv[3 * a + b] = (float)(PIV_V - 8.0 + 8.0 * a);
         }
     /* recognition's depth gate keeps the windows off the table */
     recog_params rp = {.lk = lk_params_default()};
@@ -153,6 +154,48 @@ static void test_that_a_rigid_hold_takes_its_anchor_again_without_a_jump(void **
 /* A turn of 8 degrees in one frame moves the rigid offset by ~6 px, more
  * than a drawing's step can turn the part: taken as points that slid, the
  * offset stays as it was (S* where the image hold puts it). */
+/* S* less the tracked points' mean. */
+static void s_less_mean(const ctl_live *lm, double d[2])
+{
+    double S[3];
+    float u[9], v[9];
+    ctl_live_get(lm, S, NULL);
+    const int n = ctl_live_points(lm, u, v, 9, NULL);
+    d[0] = S[0];
+    d[1] = S[1];
+    for (int i = 0; i < n; i++) {
+        d[0] -= u[i] / n;
+        d[1] -= v[i] / n;
+    }
+}
+
+static void test_that_a_rigid_hold_turns_nothing_seen_by_points_too_close_together(void **state)
+{
+    float pu[9], pv[9];
+    ctl_live *lm = seeded(pu, pv);
+    /* the 3 points of the middle row (6.5 px rms from their mean): less
+     * than a fifth of the tip's 36 px from them */
+    for (int i = 0; i < 9; i++)
+        if (i / 3 != 1)
+            ctl_live_lose_point(lm, i);
+    render(0.0);
+    assert_int_equal(ctl_live_track(lm, grey, depth), MV_OK);
+    double d0[2], d[2];
+    s_less_mean(lm, d0);
+    ctl_live_hold_tip(lm, CTL_LIVE_HOLD_RIGID);
+    for (int k = 1; k <= 5; k++) {
+        render(k * M_PI / 180.0);
+        assert_int_equal(ctl_live_track(lm, grey, depth), MV_OK);
+    }
+    s_less_mean(lm, d);
+    printf("3 points in a row, 5 deg: S* less their mean %.2f, %.2f at pen down, %.2f, %.2f now\n", d0[0], d0[1],
+           d[0], d[1]);
+    /* held as in the image: S* keeps its place from the points' mean */
+    assert_near(d[0], d0[0], 1e-6);
+    assert_near(d[1], d0[1], 1e-6);
+    ctl_live_destroy(lm);
+}
+
 static void test_that_a_rigid_hold_refuses_a_turn_too_large_for_one_frame(void **state)
 {
     float pu[9], pv[9];
@@ -177,6 +220,7 @@ int main(void)
         cmocka_unit_test(test_that_a_rigid_hold_turns_the_tip_with_the_points),
         cmocka_unit_test(test_that_a_rigid_hold_takes_its_anchor_again_without_a_jump),
         cmocka_unit_test(test_that_a_rigid_hold_refuses_a_turn_too_large_for_one_frame),
+        cmocka_unit_test(test_that_a_rigid_hold_turns_nothing_seen_by_points_too_close_together),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
