@@ -338,9 +338,4 @@ void rig_task_params(const mv_rig *rig, ctl_task_params *p)
     /* ... and searches a probe's frame without the last motion as a guess
      * (the ideal cell's tables were measured with it). */
     p->servo.probe_no_guess = p->servo.live.reacquire;
-    /* The same cells hold the tip rigidly with the points while drawing
-     * (control/ctl_live.h, CTL_LIVE_HOLD_RIGID): real/default C following,
-     * tuning seed 1, 16.15 px held in the image, 2.06 px held rigidly.
-     * follow --hold-rigid overrides it. */
-    p->servo.hold_rigid = p->servo.live.reacquire;
 }
