@@ -10,7 +10,6 @@
 
 #include <math.h>
 #include <stdio.h>
-#include <stdlib.h>
 #include <string.h>
 
 #include "../recog/synth_scene.h"
@@ -107,15 +106,6 @@ static double turn(int hold, double th_end, double *S_out)
     const double tu = PIV_U + c * du - s * dv, tv = PIV_V + s * du + c * dv;
     if (S_out)
         memcpy(S_out, S, sizeof S);
-    if (getenv("HOLD_DEBUG")) {
-        float u[64], v[64];
-        int m = ctl_live_points(lm, u, v, 64, NULL);
-        printf("hold %d: S0 %.2f %.2f S %.2f %.2f turned tip %.2f %.2f, %d points\n", hold, S0[0], S0[1], S[0], S[1], tu, tv, m);
-        for (int i = 0; i < m; i++) {
-            double ou = pu[i] - PIV_U, ov = pv[i] - PIV_V;
-            printf("  %.2f %.2f (exp %.2f %.2f)\n", u[i], v[i], PIV_U + c * ou - s * ov, PIV_V + s * ou + c * ov);
-        }
-    }
     ctl_live_destroy(lm);
     return hypot(S[0] - tu, S[1] - tv);
 }
