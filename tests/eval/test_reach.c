@@ -68,6 +68,10 @@ static void test_that_the_return_brings_the_arm_back_within_deadband_and_backlas
      * re-acquired points (which have none) in it. */
     assert_int_equal(tp.servo.live.reacquire, 1); /* on by default for a cell that cannot be reset */
     tp.servo.live.reacquire = 0;
+    /* ... and the points tracked back, not searched again from frame 0 at
+     * the start pose (ctl_task_return's return_search, whose kept points are
+     * numbered afresh). */
+    tp.return_search = 0;
     ctl_task *t = NULL;
     assert_int_equal(ctl_task_create(&tp, &rig.cell, &t), MV_OK);
     ctl_cell_mark_start(&rig.cell);
