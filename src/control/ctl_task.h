@@ -33,11 +33,31 @@ typedef struct {
                               seeded again where they look as they did (ctl_servo_reseed_held), before
                               self-recognition runs again (0, the default: never) */
     double reseed_grey_rel;/* ... a point's grey within this fraction of its grey then (0.25) */
+    int return_search;     /* ctl_task_return, at the start pose: the first recognition's frame-0 points are
+                              searched from its frame 0 onto the frame there (ctl_servo_seed_tracked)
+                              0: never; 1: when the live points were lost on the way back, before
+                              self-recognition runs again; 2 (the default): also after every return that
+                              kept them, in their place (the points tracked back stay when too few pass) */
+    double return_fb_px;   /* ... a point kept when tracked back onto frame 0 within this (1 px) */
+    int lost_return;       /* live points lost toward a goal: up to this many times per goal the arm is
+                              driven back to the start pose (as ctl_task_return) and the points are searched
+                              from the first recognition's frame 0 there, before self-recognition runs again
+                              (0, the default: never; reach --between return sets 1) */
 } ctl_task_params;
 
 /* The recog and servo defaults, the default plan, two re-recognitions; the
  * caller sets the seeds and the plan of its scene. */
 void ctl_task_params_default(ctl_task_params *p);
+
+/* A frame at the start pose and the live points there (ctl_task.c). */
+typedef struct {
+    uint8_t *grey;      /* width x height */
+    uint16_t *depth;    /* width x height */
+    int have;           /* 1: holds min_points (ref[0] is then fixed) */
+    int n, tip;
+    float u[RECOG_MAX_TOP_K], v[RECOG_MAX_TOP_K];
+    double dir[2];      /* the tip's direction there (tip 1) */
+} ctl_task_ref;
 
 typedef struct {
     ctl_task_params p;
@@ -61,6 +81,16 @@ typedef struct {
     } events[CTL_TASK_MAX_EVENTS];
     double recog_ms;              /* wall time of the first recog_run */
     int reseeds;                  /* lost points seeded again without recognition (reseed_lost) */
+    int trace;                    /* MV_REACH_TRACE set: the return's steps on stderr */
+    /* The start pose's references (return_search): ref[0], fixed, is the
+     * first recognition's frame 0 and top-K when they are min_points or
+     * more, else the first start-pose frame after a return that kept
+     * min_points of the points descended from the first recognition
+     * (first_line); ref[1] is the last such frame. */
+    int width, height;
+    ctl_task_ref ref[2];
+    int ref_gap, first_line;
+    int return_found;             /* returns whose points came from frame 0 (return_search) */
 } ctl_task;
 
 mv_status ctl_task_create(const ctl_task_params *p, const ctl_cell *cell, ctl_task **out);
@@ -102,7 +132,10 @@ int ctl_between_parse(const char *s);
  * the driver's goals come back to the start goals exactly and the servos
  * settle within their deadband and backlash. The live points are tracked
  * on every frame of the return (never copied from frame 0); when fewer than
- * min_points survive it, self-recognition runs again from the start pose
+ * min_points survive it (or always, p.return_search 2), the first
+ * recognition's top-K are searched from its frame 0 onto the frame at the
+ * start pose (p.return_search, ctl_servo_seed_tracked); when fewer than
+ * min_points pass that too, self-recognition runs again from the start pose
  * and the arm returns again (at most max_rerecog times), and MV_ERR_STATE
  * says the points are still lost. *steps (may be NULL) counts the actions
  * of every return and exploration. Starts the servo afresh. A robot or
