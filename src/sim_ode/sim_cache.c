@@ -70,8 +70,17 @@ void sim_cache_destroy(sim_world *w)
     free(w->cache_zmix);
     free(w->cache_arm);
     free(w->cache_armz);
-    free(w->cache_uv);
-    w->cache_uv = NULL;
+    free(w->cache_texel);
+    free(w->cache_smap);
+    free(w->cache_fmap);
+    free(w->cache_near);
+    free(w->shade_rgba);
+    free(w->shade_z);
+    free(w->pic_z);
+    w->cache_texel = NULL;
+    w->cache_smap = w->cache_fmap = w->shade_z = w->pic_z = NULL;
+    w->cache_near = w->shade_rgba = NULL;
+    w->smap_read = 0;
     w->cache_rgba = w->cache_frame = w->cache_arm = NULL;
     w->cache_z = w->cache_zmix = w->cache_armz = NULL;
     w->cache_state = SIM_CACHE_NONE;
@@ -144,6 +153,55 @@ void sim_cache_merge_row(uint8_t *out, uint32_t *oz, const uint8_t *s, const uin
         x = merge_avx2(out, oz, s, sz, a, az, n, shift);
 #endif
     merge_c(out, oz, s, sz, a, az, x, n, shift);
+}
+
+/* The same with the static side's depth as the arms': 24 bits on top (sz,
+ * read back from the exposure framebuffer); oz as Mesa's z-buffer. Where
+ * the arms drew nothing (their depth is the far plane's) the static side's
+ * pixel is taken: where that is the far plane too, both are the clear
+ * colour (no fragment passes GL_LESS there), so the arms' colour buffer
+ * need not be cleared. */
+static void merge_shaded_c(uint8_t *out, uint32_t *oz, const uint8_t *s, const uint32_t *sz, const uint8_t *a,
+                           const uint32_t *az, int x0, int n, int shift)
+{
+    for (int x = x0; x < n; x++) {
+        uint32_t ds = sz[x] >> 8, da = az[x] >> 8;
+        int st = ds < da || da == 0xffffffu;
+        memcpy(out + 4 * x, (st ? s : a) + 4 * x, 4);
+        oz[x] = (st ? ds : da) << shift;
+    }
+}
+
+#ifdef SC_X86
+AVX2 static int merge_shaded_avx2(uint8_t *out, uint32_t *oz, const uint8_t *s, const uint32_t *sz,
+                                  const uint8_t *a, const uint32_t *az, int n, int shift)
+{
+    const __m128i sh = _mm_cvtsi32_si128(shift);
+    const __m256i far = _mm256_set1_epi32(0xffffff);
+    int x = 0;
+    for (; x + 8 <= n; x += 8) {
+        __m256i ds = _mm256_srli_epi32(_mm256_loadu_si256((const __m256i *)(sz + x)), 8);
+        __m256i da = _mm256_srli_epi32(_mm256_loadu_si256((const __m256i *)(az + x)), 8);
+        __m256i st = _mm256_or_si256(_mm256_cmpgt_epi32(da, ds), /* both below 2^24: the signed compare is exact */
+                                     _mm256_cmpeq_epi32(da, far));
+        __m256i c = _mm256_blendv_epi8(_mm256_loadu_si256((const __m256i *)(a + 4 * x)),
+                                       _mm256_loadu_si256((const __m256i *)(s + 4 * x)), st);
+        _mm256_storeu_si256((__m256i *)(out + 4 * x), c);
+        _mm256_storeu_si256((__m256i *)(oz + x), _mm256_sll_epi32(_mm256_blendv_epi8(da, ds, st), sh));
+    }
+    return x;
+}
+#endif
+
+void sim_cache_merge_shaded_row(uint8_t *out, uint32_t *oz, const uint8_t *s, const uint32_t *sz, const uint8_t *a,
+                                const uint32_t *az, int n, int shift, int simd)
+{
+    int x = 0;
+#ifdef SC_X86
+    if (simd)
+        x = merge_shaded_avx2(out, oz, s, sz, a, az, n, shift);
+#endif
+    merge_shaded_c(out, oz, s, sz, a, az, x, n, shift);
 }
 
 /* Grow b by the image extent of a sphere (centre c in the camera frame,
@@ -273,20 +331,26 @@ int sim_cache_frame(sim_world *w)
     return 1;
 }
 
-/* ---- with shadows: the real camera's middle render --------------------
+/* ---- with shadows: the real camera's static scene ---------------------
  *
  * The arms' shadow falls on the static scene, so the picture cannot stand
- * in for it everywhere. It is drawn with the static scene's part of the
- * shadow map alone, which the frame's map equals except in the texels the
- * arms cover (the map is the least depth of the static part and the arms,
- * sim_shade.c). A static fragment's shadow is filtered from the 2 x 2
- * texels about where it falls in the map; so where that is more than a
- * texel from every texel the arms can cover, and no arm covers the pixel,
- * the middle render's pixel is the picture's. Where each pixel's static
- * surface falls in the map is found once, with the picture, from its depth;
- * each frame takes the box of the pixels that fall within three texels of
- * the arms' bounding spheres seen from the light, with the arms' own box,
- * and draws the whole scene inside it only. */
+ * in for it everywhere. It is drawn under the static scene's part of the
+ * shadow map alone, which the frame's map equals except in the texels
+ * where an arm is nearer the light (the map is the least depth of the
+ * static part and the arms, sim_shade.c). Those texels are found each frame
+ * by reading the frame's map back where the arms' bounding spheres can
+ * reach, against the static part read back once. A static fragment's
+ * shadow is filtered from the 2 x 2 texels about where it falls, so where
+ * that is more than SHADE_MARGIN texels (one for the filter, the rest for
+ * the rounding of where it falls) from every such texel, the static scene
+ * alone under the frame's map is the picture. Where each pixel's static
+ * surface falls in the map is found once, with the picture, from its
+ * depth; each frame the static scene is drawn again only inside the box of
+ * the pixels that fall near a changed texel. The arms are then drawn alone
+ * and merged with it by depth (sim_timing.c), so no render of the exposure
+ * draws the static scene outside that box. */
+
+#define SHADE_MARGIN 3
 
 int sim_cache_shadow_wanted(const sim_world *w)
 {
@@ -296,45 +360,61 @@ int sim_cache_shadow_wanted(const sim_world *w)
 static mv_status sim_cache_shadow_init(sim_world *w)
 {
     size_t n = (size_t)w->p.camera.width * (size_t)w->p.camera.height;
+    size_t m = (size_t)w->shadow_size * (size_t)w->shadow_size;
     w->cache_rgba = malloc(4 * n);
     w->cache_z = malloc(n * sizeof w->cache_z[0]);
     w->cache_zmix = malloc(n * sizeof w->cache_zmix[0]);
-    w->cache_uv = malloc(2 * n * sizeof w->cache_uv[0]);
+    w->cache_texel = malloc(n * sizeof w->cache_texel[0]);
     w->cache_frame = malloc(4 * n);
-    if (!w->cache_rgba || !w->cache_z || !w->cache_zmix || !w->cache_uv || !w->cache_frame)
+    w->cache_smap = malloc(m * sizeof w->cache_smap[0]);
+    w->cache_fmap = malloc(m * sizeof w->cache_fmap[0]);
+    w->cache_near = calloc(2 * m, 1);
+    w->shade_rgba = malloc(4 * n);
+    w->shade_z = malloc(n * sizeof w->shade_z[0]);
+    w->pic_z = malloc(n * sizeof w->pic_z[0]);
+    if (!w->cache_rgba || !w->cache_z || !w->cache_zmix || !w->cache_texel || !w->cache_frame || !w->cache_smap ||
+        !w->cache_fmap || !w->cache_near || !w->shade_rgba || !w->shade_z || !w->pic_z)
         return MV_FAIL(MV_ERR_NOMEM, "no memory for the static scene's picture");
     w->cache_state = SIM_CACHE_NONE;
+    w->smap_read = 0;
     return MV_OK;
 }
 
-static void picture_uv(sim_world *w)
+/* Where each pixel's static surface falls in the shadow map (its texel, or
+ * -1 where there is none or it falls more than SHADE_MARGIN texels outside
+ * the map: no shadow there), and the picture's depth as the exposure
+ * framebuffer reads it back. */
+static void picture_texels(sim_world *w)
 {
     const sim_camera_params *c = &w->p.camera;
-    const int W = c->width, H = c->height;
+    const int W = c->width, H = c->height, S = w->shadow_size;
     sim_pose lp;
     double s;
     sim_shade_light_uv(w, &lp, &s);
     const double n = c->near_m, f = c->far_m, M = w->zmax;
     for (int y = 0; y < H; y++)
         for (int x = 0; x < W; x++) {
-            float *uv = w->cache_uv + 2 * ((size_t)W * y + x);
+            size_t i = (size_t)W * y + x;
             uint32_t raw = w->cache_z[(size_t)W * (H - 1 - y) + x] >> w->zshift & w->zmask;
-            if (raw >= w->zmask) {
-                uv[0] = uv[1] = NAN;
+            w->pic_z[i] = raw << 8;
+            w->cache_texel[i] = -1;
+            if (raw >= w->zmask)
                 continue;
-            }
             double z = f * n * M / (f * M - (f - n) * raw);
             double pc[3] = {(x - c->cx) / c->fx * z, (y - c->cy) / c->fy * z, z}, pw[3], pl[3];
             sim_pose_apply_inv(&w->cam.pose, pc, pw);
             sim_pose_apply(&lp, pw, pl);
-            uv[0] = (float)(s * pl[0] + 0.5);
-            uv[1] = (float)(s * pl[1] + 0.5);
+            double tu = floor(S * (s * pl[0] + 0.5)), tv = floor(S * (s * pl[1] + 0.5));
+            if (tu < -SHADE_MARGIN || tv < -SHADE_MARGIN || tu >= S + SHADE_MARGIN || tv >= S + SHADE_MARGIN)
+                continue;
+            int iu = (int)fmin(fmax(tu, 0), S - 1), iv = (int)fmin(fmax(tv, 0), S - 1);
+            w->cache_texel[i] = iv * S + iu;
         }
 }
 
 void sim_cache_shadow_prepare(sim_world *w)
 {
-    if (!w->cache_uv || w->cache_off)
+    if (!w->cache_texel || w->cache_off)
         return;
     const sim_pose *pose = &w->cam.pose;
     int same = memcmp(&w->cache_pose, pose, sizeof *pose) == 0;
@@ -346,7 +426,8 @@ void sim_cache_shadow_prepare(sim_world *w)
         return;
     }
     /* The static scene alone under its own part of the shadow map. */
-    const size_t n = (size_t)w->p.camera.width * (size_t)w->p.camera.height;
+    const int W = w->p.camera.width, H = w->p.camera.height;
+    const size_t n = (size_t)W * (size_t)H;
     glDisable(GL_SCISSOR_TEST);
     w->shadow_statics_only = 1;
     w->shadow_done = 0;
@@ -364,17 +445,90 @@ void sim_cache_shadow_prepare(sim_world *w)
     }
     memcpy(w->cache_rgba, w->rgba, 4 * n);
     memcpy(w->cache_z, zb, n * sizeof w->cache_z[0]);
-    picture_uv(w);
+    picture_texels(w);
+    memcpy(w->shade_rgba, w->cache_rgba, 4 * n);
+    memcpy(w->shade_z, w->pic_z, n * sizeof w->shade_z[0]);
+    memcpy(w->cache_zmix, w->cache_z, n * sizeof w->cache_z[0]);
+    memset(w->shade_dirty, 0, sizeof w->shade_dirty);
+    memset(w->cache_dirty, 0, sizeof w->cache_dirty);
     w->cache_state = SIM_CACHE_DRAWN;
 }
 
-int sim_cache_middle(sim_world *w, const sim_pose *const shadow_views[SIM_MAX_ARMS], const uint32_t **zmix)
+/* Read a rectangle of a depth framebuffer's texels (GL_UNSIGNED_INT) into
+ * map, a size*size array, at the same place. */
+static void read_map(GLuint fbo, int S, const int r[4], uint32_t *map)
 {
-    if (!w->cache_uv || w->cache_off || w->cache_state != SIM_CACHE_DRAWN ||
+    GLint prev = 0;
+    glGetIntegerv(GL_READ_FRAMEBUFFER_BINDING, &prev);
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, fbo);
+    glPixelStorei(GL_PACK_ROW_LENGTH, S);
+    glReadPixels(r[0], r[1], r[2] - r[0], r[3] - r[1], GL_DEPTH_COMPONENT, GL_UNSIGNED_INT,
+                 map + (size_t)S * r[1] + r[0]);
+    glPixelStorei(GL_PACK_ROW_LENGTH, 0);
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, (GLuint)prev);
+}
+
+/* cache_near over rect t (texels, end exclusive, already grown by the
+ * margin): 1 where a texel of the frame's map inside rect a differs from
+ * the static part's within SHADE_MARGIN texels either way. cache_near's
+ * second half holds the changes spread along rows. */
+static int near_changed(sim_world *w, const int a[4], const int t[4])
+{
+    const int S = w->shadow_size;
+    uint8_t *row = w->cache_near + (size_t)S * S, *out = w->cache_near;
+    int any = 0;
+    for (int v = a[1]; v < a[3]; v++) {
+        const uint32_t *fm = w->cache_fmap + (size_t)S * v, *sm = w->cache_smap + (size_t)S * v;
+        uint8_t *h = row + (size_t)S * v;
+        memset(h + t[0], 0, (size_t)(t[2] - t[0]));
+        for (int u = a[0]; u < a[2]; u++)
+            if (fm[u] != sm[u]) {
+                any = 1;
+                int u0 = u - SHADE_MARGIN < t[0] ? t[0] : u - SHADE_MARGIN;
+                int u1 = u + SHADE_MARGIN >= t[2] ? t[2] - 1 : u + SHADE_MARGIN;
+                memset(h + u0, 1, (size_t)(u1 - u0 + 1));
+            }
+    }
+    for (int v = t[1]; v < t[3]; v++) {
+        uint8_t *o = out + (size_t)S * v;
+        memset(o + t[0], 0, (size_t)(t[2] - t[0]));
+        int v0 = v - SHADE_MARGIN < a[1] ? a[1] : v - SHADE_MARGIN;
+        int v1 = v + SHADE_MARGIN >= a[3] ? a[3] - 1 : v + SHADE_MARGIN;
+        for (int k = v0; k <= v1; k++) {
+            const uint8_t *h = row + (size_t)S * k;
+            for (int u = t[0]; u < t[2]; u++)
+                o[u] |= h[u];
+        }
+    }
+    return any;
+}
+
+/* Put the picture back into shade_* over box b. */
+static void shade_restore(sim_world *w, const int b[4])
+{
+    const size_t W = (size_t)w->p.camera.width;
+    for (int y = b[1]; y < b[3]; y++) {
+        size_t i = W * (size_t)y + (size_t)b[0], len = (size_t)(b[2] - b[0]);
+        memcpy(w->shade_rgba + 4 * i, w->cache_rgba + 4 * i, 4 * len);
+        memcpy(w->shade_z + i, w->pic_z + i, len * sizeof w->shade_z[0]);
+    }
+}
+
+int sim_cache_shaded(sim_world *w, const sim_pose *const shadow_views[SIM_MAX_ARMS], int redraw[4])
+{
+    if (!w->cache_texel || w->cache_off || w->cache_state != SIM_CACHE_DRAWN ||
         memcmp(&w->cache_pose, &w->cam.pose, sizeof w->cam.pose) != 0)
         return 0;
     const sim_camera_params *c = &w->p.camera;
-    const int W = c->width, H = c->height;
+    const int W = c->width, H = c->height, S = w->shadow_size;
+    if (!w->smap_read) {
+        const int all[4] = {0, 0, S, S};
+        read_map(w->static_fbo, S, all, w->cache_smap);
+        w->smap_read = 1;
+    }
+    shade_restore(w, w->shade_dirty);
+    memset(w->shade_dirty, 0, sizeof w->shade_dirty);
+    redraw[0] = redraw[1] = redraw[2] = redraw[3] = 0;
     /* The texels the arms can cover in this frame's map. */
     const sim_pose *mid[SIM_MAX_ARMS];
     memcpy(mid, w->view, sizeof mid);
@@ -394,57 +548,52 @@ int sim_cache_middle(sim_world *w, const sim_pose *const shadow_views[SIM_MAX_AR
             }
         }
     memcpy(w->view, mid, sizeof mid);
-    const double margin = 3.0 / w->shadow_size;
-    const float u0 = (float)(d[0] - margin), v0 = (float)(d[1] - margin), u1 = (float)(d[2] + margin),
-                v1 = (float)(d[3] + margin);
-    /* Its pixels, and the arms' own. */
-    double b[4] = {1e9, 1e9, -1e9, -1e9};
+    /* A texel is covered when its centre is; two texels more for safety. */
+    int ar[4], tr[4];
+    for (int k = 0; k < 2; k++) {
+        ar[k] = (int)fmax(0, floor(S * d[k]) - 2);
+        ar[2 + k] = (int)fmin(S, ceil(S * d[2 + k]) + 3);
+    }
+    if (ar[2] <= ar[0] || ar[3] <= ar[1])
+        return 1;
+    for (int k = 0; k < 2; k++) {
+        tr[k] = ar[k] - SHADE_MARGIN < 0 ? 0 : ar[k] - SHADE_MARGIN;
+        tr[2 + k] = ar[2 + k] + SHADE_MARGIN > S ? S : ar[2 + k] + SHADE_MARGIN;
+    }
+    read_map(w->shadow_fbo, S, ar, w->cache_fmap);
+    if (!near_changed(w, ar, tr)) {
+        for (int v = tr[1]; v < tr[3]; v++)
+            memset(w->cache_near + (size_t)S * v + tr[0], 0, (size_t)(tr[2] - tr[0]));
+        return 1;
+    }
+    /* The pixels whose static surface falls near a changed texel. */
+    const int32_t lo = tr[1] * S, hi = (tr[3] - 1) * S + S;
+    const uint8_t *nr = w->cache_near;
+    int b[4] = {W, H, -1, -1};
     for (int y = 0; y < H; y++) {
-        const float *uv = w->cache_uv + 2 * (size_t)W * y;
+        const int32_t *t = w->cache_texel + (size_t)W * y;
         int x0 = -1, x1 = -1;
         for (int x = 0; x < W; x++)
-            if (uv[2 * x] >= u0 && uv[2 * x] <= u1 && uv[2 * x + 1] >= v0 && uv[2 * x + 1] <= v1) {
+            if (t[x] >= lo && t[x] < hi && nr[t[x]]) {
                 if (x0 < 0)
                     x0 = x;
                 x1 = x;
             }
         if (x0 >= 0) {
-            b[0] = fmin(b[0], x0);
-            b[2] = fmax(b[2], x1);
-            b[1] = fmin(b[1], y);
-            b[3] = fmax(b[3], y);
+            b[0] = x0 < b[0] ? x0 : b[0];
+            b[2] = x1 > b[2] ? x1 : b[2];
+            b[1] = y < b[1] ? y : b[1];
+            b[3] = y;
         }
     }
-    sim_arms_box_grow(w, b);
-    int box[4];
-    sim_box_pixels(w, b, box);
-    const int bw = box[2] - box[0], bh = box[3] - box[1];
-    if (bw > 0 && bh > 0) {
-        glEnable(GL_SCISSOR_TEST);
-        glScissor(box[0], H - box[3], bw, bh); /* window rows run bottom up */
-        sim_render_draw(w);
-        glDisable(GL_SCISSOR_TEST);
-    } else {
-        box[0] = box[1] = box[2] = box[3] = 0;
-    }
-    GLint dw, dh, bytes;
-    void *zb;
-    if (!OSMesaGetDepthBuffer(w->gl, &dw, &dh, &bytes, &zb) || bytes != 4)
-        return 0; /* cannot happen once the picture was drawn */
-    const uint32_t *wz = zb;
-    for (int y = 0; y < H; y++) {
-        size_t i = (size_t)W * y, zi = (size_t)W * (H - 1 - y);
-        if (y < box[1] || y >= box[3]) {
-            memcpy(w->rgba + 4 * i, w->cache_rgba + 4 * i, 4 * (size_t)W);
-            memcpy(w->cache_zmix + zi, w->cache_z + zi, sizeof w->cache_z[0] * (size_t)W);
-            continue;
-        }
-        memcpy(w->rgba + 4 * i, w->cache_rgba + 4 * i, 4 * (size_t)box[0]);
-        memcpy(w->rgba + 4 * (i + box[2]), w->cache_rgba + 4 * (i + box[2]), 4 * (size_t)(W - box[2]));
-        memcpy(w->cache_zmix + zi, w->cache_z + zi, sizeof w->cache_z[0] * (size_t)box[0]);
-        memcpy(w->cache_zmix + zi + box[0], wz + zi + box[0], sizeof w->cache_z[0] * (size_t)bw);
-        memcpy(w->cache_zmix + zi + box[2], w->cache_z + zi + box[2], sizeof w->cache_z[0] * (size_t)(W - box[2]));
-    }
-    *zmix = w->cache_zmix;
+    for (int v = tr[1]; v < tr[3]; v++) /* cache_near is 0 outside the rectangle in use */
+        memset(w->cache_near + (size_t)S * v + tr[0], 0, (size_t)(tr[2] - tr[0]));
+    if (b[2] < 0)
+        return 1;
+    redraw[0] = b[0];
+    redraw[1] = b[1];
+    redraw[2] = b[2] + 1;
+    redraw[3] = b[3] + 1;
+    memcpy(w->shade_dirty, redraw, sizeof w->shade_dirty);
     return 1;
 }

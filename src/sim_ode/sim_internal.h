@@ -219,6 +219,7 @@ struct sim_world {
     sim_pose *hist;                 /* SIM_HIST_LEN x SIM_MAX_ARMS x SIM_ARM_JOINTS body poses */
     const sim_pose *view[SIM_MAX_ARMS]; /* bodies to draw (NULL: ODE's, now) */
     int draw_only;                  /* sim_render_draw draws SIM_DRAW_ARMS or SIM_DRAW_STATIC alone (0: both) */
+    int clear_depth_only;           /* and clears only the depth buffer (the colour is not read where nothing drew) */
     long long frame_step;           /* the physics step the last frame's middle shows */
     uint16_t *acc;                  /* W*H*4 sums (rgba) of the renders a row integrates */
     GLuint blur_fbo, blur_rb[2];    /* the renders other than the middle one go here (0: to the window) */
@@ -239,8 +240,17 @@ struct sim_world {
     int cache_state;                /* SIM_CACHE_* */
     int cache_dirty[4];             /* the box of cache_frame and cache_zmix that the last frame changed */
     int cache_off;                  /* tests: always the full render */
-    const uint32_t *mid_z;          /* the middle render's z-buffer when sim_cache_middle made it */
-    float *cache_uv;                /* W*H*2: where each pixel's static surface falls in the shadow map (NaN: none) */
+    /* with shadows (sim_cache.c's second half) */
+    int32_t *cache_texel;           /* W*H: the shadow-map texel (row * size + column) each pixel's static
+                                     * surface falls in (-1: none) */
+    uint32_t *cache_smap;           /* size*size: the static scene's part of the shadow map, read back */
+    uint32_t *cache_fmap;           /* size*size: this frame's map, read back inside the arms' reach */
+    uint8_t *cache_near;            /* size*size: texels within SHADE_MARGIN of one the arms cover (0 elsewhere) */
+    uint8_t *shade_rgba;            /* W*H*4: the static scene under this frame's map, rows top first */
+    uint32_t *shade_z;              /* and its depth as glReadPixels gives it (24 bits on top), rows top first */
+    uint32_t *pic_z;                /* the picture's depth in that form */
+    int shade_dirty[4];             /* the box where shade_* are not the picture's */
+    int smap_read;                  /* cache_smap holds the static map */
 };
 
 /* sim_cache.c: the untimed camera's frame from the static scene drawn once.
@@ -252,17 +262,22 @@ int sim_cache_shadow_wanted(const sim_world *w);
 mv_status sim_cache_init(sim_world *w);
 void sim_cache_destroy(sim_world *w);
 int sim_cache_frame(sim_world *w);
-/* With shadows, the real camera's middle render (sim_timing.c's
- * exposure_offscreen), the arms at w->view: drawn only inside the box the
- * arms and their shadow (in this frame's map, drawn at shadow_views) can
- * change, the rest taken from the picture; returns 1 and sets zmix to the
- * frame's z-buffer, or 0 when the caller must draw it whole (call
- * sim_cache_shadow_prepare before the frame's shadow pass). */
+/* With shadows, the static scene alone under this frame's shadow map (drawn
+ * at shadow_views), for the real camera's exposure (sim_timing.c's
+ * exposure_offscreen): w->shade_rgba and w->shade_z are the picture's
+ * except inside the box `redraw` it returns, where the arms' shadow can
+ * change it and the caller draws the static scene alone and reads it back
+ * into them. Returns 0 when the picture cannot stand in (not drawn yet,
+ * the camera moved): the caller renders whole. Call
+ * sim_cache_shadow_prepare before the frame's shadow pass. */
 void sim_cache_shadow_prepare(sim_world *w);
-int sim_cache_middle(sim_world *w, const sim_pose *const shadow_views[SIM_MAX_ARMS], const uint32_t **zmix);
+int sim_cache_shaded(sim_world *w, const sim_pose *const shadow_views[SIM_MAX_ARMS], int redraw[4]);
 /* One row of the merge, n pixels (the vector kernel when simd). */
 void sim_cache_merge_row(uint8_t *out, uint32_t *oz, const uint8_t *s, const uint32_t *sz, const uint8_t *a,
                          const uint32_t *az, int n, int shift, int simd);
+/* The same, the static side's depth (sz) read back as the arms' (24 bits on top). */
+void sim_cache_merge_shaded_row(uint8_t *out, uint32_t *oz, const uint8_t *s, const uint32_t *sz, const uint8_t *a,
+                                const uint32_t *az, int n, int shift, int simd);
 /* Grow b (x0, y0, x1, y1: image coordinates) by the image of the
  * bounding sphere of every arm part at the pose it is drawn at
  * (sim_part_drawn_pose); and b as whole pixels in the image with a pixel

@@ -180,7 +180,12 @@ void sim_render_draw(sim_world *w)
     GLboolean scissor = glIsEnabled(GL_SCISSOR_TEST);
     if (scissor)
         glDisable(GL_SCISSOR_TEST);
-    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    /* The stencil too, though nothing uses it: llvmpipe clears a depth
+     * buffer with stencil bits (the exposure framebuffer's) by storing
+     * whole words when both are cleared, and by a read-modify-write of
+     * every pixel when the depth alone is (six times the instructions). */
+    GLbitfield zs = GL_DEPTH_BUFFER_BIT | GL_STENCIL_BUFFER_BIT;
+    glClear(w->clear_depth_only ? zs : GL_COLOR_BUFFER_BIT | zs);
     if (scissor)
         glEnable(GL_SCISSOR_TEST);
     sim_pose id;

@@ -236,8 +236,9 @@ static void span(uint16_t *acc, const uint8_t *rgba, int x0, int x1, int wgt, in
 
 /* acc += one render's pixels over n pixels, from the arms drawn alone (arm,
  * its depth az) and the static scene drawn alone (st, sz): the static
- * scene's pixel where it is nearer, else the arms' (their clear colour where
- * neither drew). That is the pixel the whole scene drawn at once gives: the
+ * scene's pixel where it is nearer or the arms drew nothing (where neither
+ * drew, the static scene's is the clear colour, so the arms' colour buffer
+ * need not be cleared), else the arms'. That is the pixel the whole scene drawn at once gives: the
  * arms are drawn first there and a static fragment replaces them only if
  * it passes GL_LESS, and among the static fragments the one kept is the
  * first of the least depth either way. Depth is in the top 24 bits. */
@@ -245,11 +246,13 @@ static void span(uint16_t *acc, const uint8_t *rgba, int x0, int x1, int wgt, in
 AVX2 static int merge_avx2(uint16_t *acc, const uint8_t *arm, const uint32_t *az, const uint8_t *st,
                            const uint32_t *sz, int n)
 {
+    const __m256i far = _mm256_set1_epi32(0xffffff);
     int x = 0;
     for (; x + 8 <= n; x += 8) {
         __m256i za = _mm256_srli_epi32(_mm256_loadu_si256((const __m256i *)(az + x)), 8);
         __m256i zs = _mm256_srli_epi32(_mm256_loadu_si256((const __m256i *)(sz + x)), 8);
-        __m256i nearer = _mm256_cmpgt_epi32(za, zs); /* both below 2^24: signed compare is exact */
+        __m256i nearer = _mm256_or_si256(_mm256_cmpgt_epi32(za, zs), /* both below 2^24: signed compare is exact */
+                                         _mm256_cmpeq_epi32(za, far));
         __m256i v = _mm256_blendv_epi8(_mm256_loadu_si256((const __m256i *)(arm + 4 * x)),
                                        _mm256_loadu_si256((const __m256i *)(st + 4 * x)), nearer);
         __m256i lo = _mm256_cvtepu8_epi16(_mm256_castsi256_si128(v)),
@@ -271,7 +274,7 @@ static void span_merge(uint16_t *acc, const uint8_t *arm, const uint32_t *az, co
         x = merge_avx2(acc, arm, az, st, sz, n);
 #endif
     for (; x < n; x++) {
-        const uint8_t *q = sz[x] >> 8 < az[x] >> 8 ? st + 4 * x : arm + 4 * x;
+        const uint8_t *q = sz[x] >> 8 < az[x] >> 8 || az[x] >> 8 == 0xffffffu ? st + 4 * x : arm + 4 * x;
         for (int ch = 0; ch < 4; ch++)
             acc[4 * x + ch] += q[ch];
     }
@@ -483,6 +486,95 @@ static void read_box(const int box[4], uint8_t *rgba, uint32_t *z)
     glReadPixels(box[0], box[1], bw, bh, GL_DEPTH_STENCIL, GL_UNSIGNED_INT_24_8, z);
 }
 
+/* One box of the exposure framebuffer read back into full-frame buffers
+ * (rows of W pixels, top first) at the same place. */
+static void read_into(const int b[4], int W, uint8_t *rgba, uint32_t *z)
+{
+    const int bw = b[2] - b[0], bh = b[3] - b[1];
+    size_t at = (size_t)W * b[1] + b[0];
+    glPixelStorei(GL_PACK_ROW_LENGTH, W);
+    glReadPixels(b[0], b[1], bw, bh, GL_RGBA, GL_UNSIGNED_BYTE, rgba + 4 * at);
+    glReadPixels(b[0], b[1], bw, bh, GL_DEPTH_STENCIL, GL_UNSIGNED_INT_24_8, z + at);
+    glPixelStorei(GL_PACK_ROW_LENGTH, 0);
+}
+
+static void scissor(const int b[4]) { glScissor(b[0], b[1], b[2] - b[0], b[3] - b[1]); }
+
+/* The exposure with the kept picture (sim_cache.c): the static scene alone
+ * under the frame's shadow map is the picture except in `redraw`, where it
+ * is drawn again; every render, the middle one too, draws the arms alone
+ * in the exposure framebuffer and is merged with it by depth, the middle
+ * inside the arms' own box into the frame (w->cache_frame) and its
+ * z-buffer (w->cache_zmix), the others inside the moving box into the
+ * sums. Nothing draws the static scene outside `redraw`. */
+static void exposure_cached(sim_world *w, int S, int mid, const long long *step, const uint8_t *rows,
+                            const int box[4], const int redraw[4], int sums[4])
+{
+    const int W = w->p.camera.width, H = w->p.camera.height, bw = box[2] - box[0], bh = box[3] - box[1];
+    flipped_begin(w);
+    glEnable(GL_SCISSOR_TEST); /* the framebuffer's rows, drawn flipped, run top down */
+    if (redraw[2] > redraw[0] && redraw[3] > redraw[1]) {
+        scissor(redraw);
+        w->draw_only = SIM_DRAW_STATIC;
+        sim_render_draw(w);
+        read_into(redraw, W, w->shade_rgba, w->shade_z);
+    }
+    w->draw_only = SIM_DRAW_ARMS;
+    w->clear_depth_only = 1; /* the merges read no colour where the arms drew nothing */
+    /* The middle render: the static scene's, with the arms in their box. */
+    set_views(w, step[mid]);
+    double bb[4] = {1e9, 1e9, -1e9, -1e9};
+    int mb[4];
+    sim_arms_box_grow(w, bb);
+    sim_box_pixels(w, bb, mb);
+    const int *cd = w->cache_dirty;
+    for (int y = cd[1]; y < cd[3]; y++) {
+        size_t zi = (size_t)W * (H - 1 - y) + cd[0];
+        memcpy(w->cache_zmix + zi, w->cache_z + zi, (size_t)(cd[2] - cd[0]) * sizeof w->cache_z[0]);
+    }
+    memcpy(w->cache_dirty, mb, sizeof mb);
+    memcpy(w->cache_frame, w->shade_rgba, 4 * (size_t)W * (size_t)H);
+    const int mw = mb[2] - mb[0];
+    if (mw > 0 && mb[3] > mb[1]) {
+        scissor(mb);
+        sim_render_draw(w);
+        read_box(mb, w->blur_rgba, w->blur_z);
+        for (int y = mb[1]; y < mb[3]; y++) {
+            size_t i = (size_t)W * y + mb[0], zi = (size_t)W * (H - 1 - y) + mb[0];
+            size_t r = (size_t)mw * (size_t)(y - mb[1]);
+            sim_cache_merge_shaded_row(w->cache_frame + 4 * i, w->cache_zmix + zi, w->shade_rgba + 4 * i,
+                                       w->shade_z + i, w->blur_rgba + 4 * r, w->blur_z + r, mw, w->zshift, w->simd);
+        }
+    }
+    /* The others, inside the moving box; outside it the sums are the
+     * middle render times the row's count, taken from the frame. */
+    for (int i = 0; i < 4; i++)
+        sums[i] = bw > 0 && bh > 0 ? box[i] : 0;
+    if (bw > 0 && bh > 0) {
+        for (int y = box[1]; y < box[3]; y++)
+            span(w->acc + 4 * (size_t)W * y, w->cache_frame + 4 * (size_t)W * y, box[0], box[2], rows[y] >> mid & 1,
+                 1, w->simd);
+        scissor(box);
+        for (int i = 0; i < S; i++) {
+            if (i == mid)
+                continue;
+            set_views(w, step[i]);
+            sim_render_draw(w);
+            read_box(box, w->blur_rgba, w->blur_z);
+            for (int y = box[1]; y < box[3]; y++)
+                if (rows[y] >> i & 1) {
+                    size_t r = (size_t)bw * (size_t)(y - box[1]), k = (size_t)W * y + box[0];
+                    span_merge(w->acc + 4 * k, w->blur_rgba + 4 * r, w->blur_z + r, w->shade_rgba + 4 * k,
+                               w->shade_z + k, bw, w->simd);
+                }
+        }
+    }
+    w->draw_only = 0;
+    w->clear_depth_only = 0;
+    flipped_end(w);
+    glDisable(GL_SCISSOR_TEST);
+}
+
 /* The same sums with the middle render drawn first, in the window, and the
  * others in the box only, in the exposure framebuffer (flipped like the
  * window: bit-equal pixels). Outside the box every render is the middle
@@ -490,9 +582,11 @@ static void read_box(const int box[4], uint8_t *rgba, uint32_t *z)
  * map. Inside it the static scene is the same in every render, so it is
  * drawn once, alone, and each other render draws only the arms; the two
  * are merged pixel by pixel by depth (span_merge). The shadow map is drawn
- * first, at the first render's poses, as the in-window order does. */
+ * first, at the first render's poses, as the in-window order does. With
+ * the kept picture (sim_cache.c) exposure_cached does it instead, and
+ * *cached says so: the frame is then w->cache_frame. */
 static void exposure_offscreen(sim_world *w, int S, int mid, const long long *step, const uint8_t *rows,
-                               const int box[4], int sums[4])
+                               const int box[4], int sums[4], int *cached)
 {
     const int W = w->p.camera.width, bw = box[2] - box[0], bh = box[3] - box[1];
     sim_cache_shadow_prepare(w);
@@ -503,11 +597,15 @@ static void exposure_offscreen(sim_world *w, int S, int mid, const long long *st
     }
     const sim_pose *shadow_views[SIM_MAX_ARMS];
     memcpy(shadow_views, w->view, sizeof shadow_views);
+    int redraw[4];
+    *cached = w->p.shadows && sim_cache_shaded(w, shadow_views, redraw);
+    if (*cached) {
+        exposure_cached(w, S, mid, step, rows, box, redraw, sums);
+        return;
+    }
     set_views(w, step[mid]);
     glDisable(GL_SCISSOR_TEST);
-    w->mid_z = NULL;
-    if (!sim_cache_middle(w, shadow_views, &w->mid_z))
-        sim_render_draw(w);
+    sim_render_draw(w);
     /* Outside the box the sums are the middle render times the row's count:
      * the composition takes them from the frame (sums[] is where w->acc
      * holds them). */
@@ -586,11 +684,12 @@ mv_status sim_timing_frame(sim_world *w, sim_frame *f)
     if (S > 1)
         moving_box(w, step, S, box);
 
-    int sums[4];
+    int sums[4], cached = 0;
     if (w->blur_fbo)
-        exposure_offscreen(w, S, mid, step, rows, box, sums);
+        exposure_offscreen(w, S, mid, step, rows, box, sums, &cached);
     else
         exposure_in_window(w, S, mid, step, rows, box, sums);
+    uint8_t *img = cached ? w->cache_frame : w->rgba;
     for (int a = 0; a < SIM_MAX_ARMS; a++)
         w->view[a] = NULL;
     if (w->compose) {
@@ -598,7 +697,7 @@ mv_status sim_timing_frame(sim_world *w, sim_frame *f)
         for (int y = 0; y < H; y++) {
             int cnt = __builtin_popcount(rows[y]);
             float g = gain / (float)cnt;
-            uint8_t *q = w->rgba + 4 * (size_t)W * y;
+            uint8_t *q = img + 4 * (size_t)W * y;
             const uint16_t *acc = w->acc + 4 * (size_t)W * y;
             const float *vig = w->vig + (size_t)W * y;
             if (y < sums[1] || y >= sums[3]) {
@@ -614,16 +713,11 @@ mv_status sim_timing_frame(sim_world *w, sim_frame *f)
     void *zb;
     if (!OSMesaGetDepthBuffer(w->gl, &dw, &dh, &bytes, &zb))
         return MV_FAIL(MV_ERR_DEVICE, "no OSMesa depth buffer");
-    w->zbuf = w->mid_z ? (const void *)w->mid_z : zb;
-    w->frame = w->rgba;
-    if (w->mid_z) {
-        /* OSMesa copies its window (here not the frame outside the middle
-         * render's box) into w->rgba when this context is made current
-         * again: the frame is kept apart (see sim_cache.c). */
-        memcpy(w->cache_frame, w->rgba, 4 * (size_t)W * (size_t)H);
-        w->frame = w->cache_frame;
-    }
-    w->mid_z = NULL;
+    /* With the kept picture the window is not drawn: OSMesa copies it
+     * into w->rgba when this context is made current again, so the frame
+     * is kept apart (see sim_cache.c). */
+    w->zbuf = cached ? (const void *)w->cache_zmix : zb;
+    w->frame = img;
     w->rendered = 1;
     w->frame_step = w->timed ? step[mid] : w->steps;
     if (w->frame_step > w->steps)
