@@ -478,6 +478,24 @@ static void exposure_in_window(sim_world *w, int S, int mid, const long long *st
     }
 }
 
+/* The part of box (its columns, the rows between the first and the last
+ * whose exposure integrates render i) that render i is needed in, in rb;
+ * 0 if none. With a rolling shutter the first and last renders of an
+ * exposure reach only the top or the bottom of the image. */
+static int rows_of(const uint8_t *rows, int i, const int box[4], int rb[4])
+{
+    int y0 = box[1], y1 = box[3];
+    while (y0 < y1 && !(rows[y0] >> i & 1))
+        y0++;
+    while (y1 > y0 && !(rows[y1 - 1] >> i & 1))
+        y1--;
+    rb[0] = box[0];
+    rb[1] = y0;
+    rb[2] = box[2];
+    rb[3] = y1;
+    return y1 > y0 && box[2] > box[0];
+}
+
 /* One render's box from the exposure framebuffer: colour and depth. */
 static void read_box(const int box[4], uint8_t *rgba, uint32_t *z)
 {
@@ -556,14 +574,16 @@ static void exposure_cached(sim_world *w, int S, int mid, const long long *step,
                  1, w->simd);
         scissor(box);
         for (int i = 0; i < S; i++) {
-            if (i == mid)
+            int rb[4];
+            if (i == mid || !rows_of(rows, i, box, rb))
                 continue;
             set_views(w, step[i]);
+            scissor(rb);
             sim_render_draw(w);
-            read_box(box, w->blur_rgba, w->blur_z);
-            for (int y = box[1]; y < box[3]; y++)
+            read_box(rb, w->blur_rgba, w->blur_z);
+            for (int y = rb[1]; y < rb[3]; y++)
                 if (rows[y] >> i & 1) {
-                    size_t r = (size_t)bw * (size_t)(y - box[1]), k = (size_t)W * y + box[0];
+                    size_t r = (size_t)bw * (size_t)(y - rb[1]), k = (size_t)W * y + box[0];
                     span_merge(w->acc + 4 * k, w->blur_rgba + 4 * r, w->blur_z + r, w->shade_rgba + 4 * k,
                                w->shade_z + k, bw, w->simd);
                 }
@@ -623,16 +643,18 @@ static void exposure_offscreen(sim_world *w, int S, int mid, const long long *st
     read_box(box, w->stat_rgba, w->stat_z);
     w->draw_only = SIM_DRAW_ARMS;
     for (int i = 0; i < S; i++) {
-        if (i == mid)
+        int rb[4];
+        if (i == mid || !rows_of(rows, i, box, rb))
             continue;
         set_views(w, step[i]);
+        glScissor(rb[0], rb[1], bw, rb[3] - rb[1]);
         sim_render_draw(w);
-        read_box(box, w->blur_rgba, w->blur_z);
-        for (int y = box[1]; y < box[3]; y++)
+        read_box(rb, w->blur_rgba, w->blur_z);
+        for (int y = rb[1]; y < rb[3]; y++)
             if (rows[y] >> i & 1) {
-                size_t r = (size_t)bw * (size_t)(y - box[1]);
+                size_t r = (size_t)bw * (size_t)(y - rb[1]), q = (size_t)bw * (size_t)(y - box[1]);
                 span_merge(w->acc + 4 * ((size_t)W * y + box[0]), w->blur_rgba + 4 * r, w->blur_z + r,
-                           w->stat_rgba + 4 * r, w->stat_z + r, bw, w->simd);
+                           w->stat_rgba + 4 * q, w->stat_z + q, bw, w->simd);
             }
     }
     w->draw_only = 0;
