@@ -26,6 +26,7 @@
 
 #include <GL/glext.h>
 #include <math.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -71,6 +72,8 @@ void sim_cache_destroy(sim_world *w)
     free(w->cache_arm);
     free(w->cache_armz);
     free(w->cache_texel);
+    free(w->cache_texel_rows);
+    w->cache_texel_rows = NULL;
     free(w->cache_smap);
     free(w->cache_fmap);
     free(w->cache_near);
@@ -365,6 +368,7 @@ static mv_status sim_cache_shadow_init(sim_world *w)
     w->cache_z = malloc(n * sizeof w->cache_z[0]);
     w->cache_zmix = malloc(n * sizeof w->cache_zmix[0]);
     w->cache_texel = malloc(n * sizeof w->cache_texel[0]);
+    w->cache_texel_rows = malloc(2 * (size_t)w->p.camera.height * sizeof w->cache_texel_rows[0]);
     w->cache_frame = malloc(4 * n);
     w->cache_smap = malloc(m * sizeof w->cache_smap[0]);
     w->cache_fmap = malloc(m * sizeof w->cache_fmap[0]);
@@ -372,7 +376,7 @@ static mv_status sim_cache_shadow_init(sim_world *w)
     w->shade_rgba = malloc(4 * n);
     w->shade_z = malloc(n * sizeof w->shade_z[0]);
     w->pic_z = malloc(n * sizeof w->pic_z[0]);
-    if (!w->cache_rgba || !w->cache_z || !w->cache_zmix || !w->cache_texel || !w->cache_frame || !w->cache_smap ||
+    if (!w->cache_rgba || !w->cache_z || !w->cache_zmix || !w->cache_texel || !w->cache_texel_rows || !w->cache_frame || !w->cache_smap ||
         !w->cache_fmap || !w->cache_near || !w->shade_rgba || !w->shade_z || !w->pic_z)
         return MV_FAIL(MV_ERR_NOMEM, "no memory for the static scene's picture");
     w->cache_state = SIM_CACHE_NONE;
@@ -410,6 +414,18 @@ static void picture_texels(sim_world *w)
             int iu = (int)fmin(fmax(tu, 0), S - 1), iv = (int)fmin(fmax(tv, 0), S - 1);
             w->cache_texel[i] = iv * S + iu;
         }
+    for (int y = 0; y < H; y++) { /* each row's least and greatest texel */
+        int32_t a = INT32_MAX, b = -1;
+        for (int x = 0; x < W; x++) {
+            int32_t t = w->cache_texel[(size_t)W * y + x];
+            if (t >= 0) {
+                a = t < a ? t : a;
+                b = t > b ? t : b;
+            }
+        }
+        w->cache_texel_rows[2 * y] = a;
+        w->cache_texel_rows[2 * y + 1] = b;
+    }
 }
 
 void sim_cache_shadow_prepare(sim_world *w)
@@ -503,6 +519,53 @@ static int near_changed(sim_world *w, const int a[4], const int t[4])
     return any;
 }
 
+/* The first and last of pixels 0..n-1 whose texel t (in lo..hi-1) is
+ * near a changed one; *x0 stays -1 if none is. */
+static void near_span_c(const int32_t *t, int x, int n, int32_t lo, int32_t hi, const uint8_t *nr, int *x0, int *x1)
+{
+    for (; x < n; x++)
+        if (t[x] >= lo && t[x] < hi && nr[t[x]]) {
+            if (*x0 < 0)
+                *x0 = x;
+            *x1 = x;
+        }
+}
+
+#ifdef SC_X86
+/* Eight pixels at a time: their texels' flags gathered (four bytes from
+ * each texel's: cache_near has room after its last). */
+AVX2 static int near_span_avx2(const int32_t *t, int n, int32_t lo, int32_t hi, const uint8_t *nr, int *x0, int *x1)
+{
+    const __m256i vlo = _mm256_set1_epi32(lo - 1), vhi = _mm256_set1_epi32(hi), byte = _mm256_set1_epi32(0xff);
+    int x = 0;
+    for (; x + 8 <= n; x += 8) {
+        __m256i v = _mm256_loadu_si256((const __m256i *)(t + x));
+        __m256i in = _mm256_and_si256(_mm256_cmpgt_epi32(v, vlo), _mm256_cmpgt_epi32(vhi, v));
+        if (_mm256_testz_si256(in, in))
+            continue;
+        __m256i g = _mm256_mask_i32gather_epi32(_mm256_setzero_si256(), (const int *)nr, v, in, 1);
+        g = _mm256_and_si256(_mm256_and_si256(g, byte), in);
+        int hit = _mm256_movemask_ps(_mm256_castsi256_ps(_mm256_cmpgt_epi32(g, _mm256_setzero_si256())));
+        if (!hit)
+            continue;
+        if (*x0 < 0)
+            *x0 = x + __builtin_ctz((unsigned)hit);
+        *x1 = x + 31 - __builtin_clz((unsigned)hit);
+    }
+    return x;
+}
+#endif
+
+static void near_span(const int32_t *t, int n, int32_t lo, int32_t hi, const uint8_t *nr, int simd, int *x0, int *x1)
+{
+    int x = 0;
+#ifdef SC_X86
+    if (simd)
+        x = near_span_avx2(t, n, lo, hi, nr, x0, x1);
+#endif
+    near_span_c(t, x, n, lo, hi, nr, x0, x1);
+}
+
 /* Put the picture back into shade_* over box b. */
 static void shade_restore(sim_world *w, const int b[4])
 {
@@ -566,19 +629,16 @@ int sim_cache_shaded(sim_world *w, const sim_pose *const shadow_views[SIM_MAX_AR
             memset(w->cache_near + (size_t)S * v + tr[0], 0, (size_t)(tr[2] - tr[0]));
         return 1;
     }
-    /* The pixels whose static surface falls near a changed texel. */
+    /* The pixels whose static surface falls near a changed texel (rows
+     * whose pixels all fall in other rows of the map are skipped). */
     const int32_t lo = tr[1] * S, hi = (tr[3] - 1) * S + S;
     const uint8_t *nr = w->cache_near;
     int b[4] = {W, H, -1, -1};
     for (int y = 0; y < H; y++) {
-        const int32_t *t = w->cache_texel + (size_t)W * y;
+        if (w->cache_texel_rows[2 * y + 1] < lo || w->cache_texel_rows[2 * y] >= hi)
+            continue;
         int x0 = -1, x1 = -1;
-        for (int x = 0; x < W; x++)
-            if (t[x] >= lo && t[x] < hi && nr[t[x]]) {
-                if (x0 < 0)
-                    x0 = x;
-                x1 = x;
-            }
+        near_span(w->cache_texel + (size_t)W * y, W, lo, hi, nr, w->simd, &x0, &x1);
         if (x0 >= 0) {
             b[0] = x0 < b[0] ? x0 : b[0];
             b[2] = x1 > b[2] ? x1 : b[2];

@@ -243,6 +243,7 @@ struct sim_world {
     /* with shadows (sim_cache.c's second half) */
     int32_t *cache_texel;           /* W*H: the shadow-map texel (row * size + column) each pixel's static
                                      * surface falls in (-1: none) */
+    int32_t *cache_texel_rows;      /* H*2: the least and greatest of each row's (INT32_MAX, -1: none) */
     uint32_t *cache_smap;           /* size*size: the static scene's part of the shadow map, read back */
     uint32_t *cache_fmap;           /* size*size: this frame's map, read back inside the arms' reach */
     uint8_t *cache_near;            /* size*size: texels within SHADE_MARGIN of one the arms cover (0 elsewhere) */
