@@ -209,6 +209,19 @@ static void test_the_vector_merge_gives_the_portable_bytes(void **state)
             assert_memory_equal(out[1] + 4 * i, (st ? s : a) + 4 * i, 4);
             assert_int_equal(oz[1][i], st ? sz[i] : (az[i] >> 8) << shift);
         }
+        /* The static side read back as the arms' (24 bits on top, then
+         * stencil), where the arms drew nothing taken from it. */
+        for (int i = 0; i < N; i++)
+            sz[i] = (sz[i] >> shift & 0xffffffu) << 8 | (uint32_t)mv_rng_below(&r, 256);
+        for (int k = 0; k < 2; k++)
+            sim_cache_merge_shaded_row(out[k], oz[k], s, sz, a, az, N, shift, k == 0 && sim_px_simd_available());
+        assert_memory_equal(out[0], out[1], sizeof out[0]);
+        assert_memory_equal(oz[0], oz[1], sizeof oz[0]);
+        for (int i = 0; i < N; i++) {
+            int st = sz[i] >> 8 < az[i] >> 8 || az[i] >> 8 == 0xffffffu;
+            assert_memory_equal(out[1] + 4 * i, (st ? s : a) + 4 * i, 4);
+            assert_int_equal(oz[1][i], (st ? sz[i] >> 8 : az[i] >> 8) << shift);
+        }
     }
 }
 
