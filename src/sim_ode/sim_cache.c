@@ -44,7 +44,22 @@ int sim_cache_wanted(const sim_world *w)
     return !w->p.shadows && !w->timed && !w->compose && w->zbytes == 4 && w->zmask == 0xffffffu;
 }
 
+static mv_status cache_init(sim_world *w);
+
 mv_status sim_cache_init(sim_world *w)
+{
+    mv_status s = cache_init(w);
+    if (s == MV_OK && w->cache_zmix && w->depth_fx) {
+        /* the picture's depth in mm, for sim_depthfx.c (converted when first used) */
+        w->fx_pic_z = malloc((size_t)w->p.camera.width * (size_t)w->p.camera.height * sizeof w->fx_pic_z[0]);
+        if (!w->fx_pic_z)
+            return MV_FAIL(MV_ERR_NOMEM, "no memory for the static scene's picture");
+        w->fx_pic_gen = w->cache_gen - 1;
+    }
+    return s;
+}
+
+static mv_status cache_init(sim_world *w)
 {
     if (sim_cache_shadow_wanted(w))
         return sim_cache_shadow_init(w);
@@ -72,6 +87,8 @@ void sim_cache_destroy(sim_world *w)
     free(w->cache_arm);
     free(w->cache_armz);
     free(w->cache_texel);
+    free(w->fx_pic_z);
+    w->fx_pic_z = NULL;
     free(w->cache_texel_rows);
     w->cache_texel_rows = NULL;
     free(w->cache_smap);
@@ -108,6 +125,7 @@ static mv_status draw_static(sim_world *w)
     memcpy(w->cache_z, zb, n * sizeof w->cache_z[0]);
     memcpy(w->cache_zmix, zb, n * sizeof w->cache_z[0]);
     w->cache_dirty[0] = w->cache_dirty[1] = w->cache_dirty[2] = w->cache_dirty[3] = 0;
+    w->cache_gen++;
     return MV_OK;
 }
 
@@ -467,6 +485,7 @@ void sim_cache_shadow_prepare(sim_world *w)
     memcpy(w->cache_zmix, w->cache_z, n * sizeof w->cache_z[0]);
     memset(w->shade_dirty, 0, sizeof w->shade_dirty);
     memset(w->cache_dirty, 0, sizeof w->cache_dirty);
+    w->cache_gen++;
     w->cache_state = SIM_CACHE_DRAWN;
 }
 

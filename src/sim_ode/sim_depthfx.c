@@ -197,6 +197,21 @@ static void thin_runs_columns(const float *z, uint8_t *m, int W, int H, int min_
     }
 }
 
+/* Pixels x0..x1-1 of a z-buffer row (bottom-first row zrow) into camera z
+ * in mm, 0 where nothing was drawn. */
+static void z_span(const sim_world *w, const void *zrow, int x0, int x1, float A, float B, double M, float *zr)
+{
+    int x = x0;
+#ifdef FX_X86
+    if (w->simd && w->zbytes == 4 && w->zmask <= 0xffffffu)
+        x = x0 + z_row_avx2((const uint32_t *)zrow + x0, x1 - x0, w->zshift, w->zmask, A, B, (float)M, zr + x0);
+#endif
+    for (; x < x1; x++) {
+        uint32_t raw = w->zbytes == 2 ? ((const uint16_t *)zrow)[x] : (((const uint32_t *)zrow)[x] >> w->zshift) & w->zmask;
+        zr[x] = (double)raw >= M ? 0.0f : A / (B - (float)raw);
+    }
+}
+
 void sim_depth_artefacts(sim_world *w, sim_frame *fr, uint64_t seed)
 {
     const sim_camera_params *c = &w->p.camera;
@@ -208,19 +223,34 @@ void sim_depth_artefacts(sim_world *w, sim_frame *fr, uint64_t seed)
      * sim_postproc; z-buffer rows are bottom first. */
     const double zn = c->near_m, zf = c->far_m, M = w->zmax;
     const float A = (float)(1000.0 * zf * zn * M / (zf - zn)), B = (float)(zf * M / (zf - zn));
-    for (int y = 0; y < H; y++) {
-        size_t zrow = (size_t)(H - 1 - y) * W;
-        float *zr = z + (size_t)y * W;
-        int x0 = 0;
-#ifdef FX_X86
-        if (w->simd && w->zbytes == 4 && w->zmask <= 0xffffffu)
-            x0 = z_row_avx2((const uint32_t *)w->zbuf + zrow, W, w->zshift, w->zmask, A, B, (float)M, zr);
-#endif
-        for (int x = x0; x < W; x++) {
-            uint32_t raw = w->zbytes == 2 ? ((const uint16_t *)w->zbuf)[zrow + x]
-                                          : (((const uint32_t *)w->zbuf)[zrow + x] >> w->zshift) & w->zmask;
-            zr[x] = (double)raw >= M ? 0.0f : A / (B - (float)raw);
+    /* Where the frame's z-buffer is the kept picture's (sim_cache.c: all but
+     * the box cache_dirty), its depth is the picture's, converted once. */
+    const float *pic = NULL;
+    const int *cd = w->cache_dirty;
+    if (w->fx_pic_z && w->zbuf == (const void *)w->cache_zmix && w->cache_state == SIM_CACHE_DRAWN) {
+        if (w->fx_pic_gen != w->cache_gen) {
+            for (int y = 0; y < H; y++)
+                z_span(w, w->cache_z + (size_t)(H - 1 - y) * W, 0, W, A, B, M, w->fx_pic_z + (size_t)y * W);
+            w->fx_pic_gen = w->cache_gen;
         }
+        pic = w->fx_pic_z;
+    }
+    for (int y = 0; y < H; y++) {
+        const void *zrow = w->zbytes == 2 ? (const void *)((const uint16_t *)w->zbuf + (size_t)(H - 1 - y) * W)
+                                          : (const void *)((const uint32_t *)w->zbuf + (size_t)(H - 1 - y) * W);
+        float *zr = z + (size_t)y * W;
+        if (!pic) {
+            z_span(w, zrow, 0, W, A, B, M, zr);
+            continue;
+        }
+        const float *pr = pic + (size_t)y * W;
+        if (y < cd[1] || y >= cd[3] || cd[2] <= cd[0]) {
+            memcpy(zr, pr, (size_t)W * sizeof zr[0]);
+            continue;
+        }
+        memcpy(zr, pr, (size_t)cd[0] * sizeof zr[0]);
+        z_span(w, zrow, cd[0], cd[2], A, B, M, zr);
+        memcpy(zr + cd[2], pr + cd[2], (size_t)(W - cd[2]) * sizeof zr[0]);
     }
     memset(m, 0, (size_t)W * H);
 

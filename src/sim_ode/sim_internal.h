@@ -252,6 +252,9 @@ struct sim_world {
     uint32_t *pic_z;                /* the picture's depth in that form */
     int shade_dirty[4];             /* the box where shade_* are not the picture's */
     int smap_read;                  /* cache_smap holds the static map */
+    unsigned cache_gen;             /* counts the pictures drawn */
+    float *fx_pic_z;                /* W*H: the picture's noise-free depth in mm, rows top first (depth artefacts) */
+    unsigned fx_pic_gen;            /* the picture fx_pic_z is of (cache_gen) */
 };
 
 /* sim_cache.c: the untimed camera's frame from the static scene drawn once.
