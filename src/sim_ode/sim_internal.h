@@ -222,7 +222,8 @@ struct sim_world {
     int clear_depth_only;           /* and clears only the depth buffer (the colour is not read where nothing drew) */
     long long frame_step;           /* the physics step the last frame's middle shows */
     uint16_t *acc;                  /* W*H*4 sums (rgba) of the renders a row integrates */
-    GLuint blur_fbo, blur_rb[2];    /* the renders other than the middle one go here (0: to the window) */
+    GLuint blur_fbo, blur_rb[2];    /* the renders other than the middle one go here, and with the kept
+                                     * picture the middle one's arms too (0: to the window) */
     uint8_t *blur_rgba;             /* their box, read back: rows bottom first, box width * 4 bytes each */
     uint32_t *blur_z;               /* and its depth (24 bits, then 8 of stencil) */
     uint8_t *stat_rgba;             /* the box with the static scene alone */
@@ -231,7 +232,7 @@ struct sim_world {
     /* the untimed camera's static scene, drawn once (sim_cache.c) */
     uint8_t *cache_rgba;            /* W*H*4: the static scene alone, rows top first (NULL: not used) */
     uint8_t *cache_frame;           /* the frame: the static scene, merged with the arms in their box
-                                     * (with shadows: a copy of the composed frame) */
+                                     * (with shadows: the middle render, composed in place) */
     uint32_t *cache_z;              /* its z-buffer, as Mesa's (rows bottom first) */
     uint32_t *cache_zmix;           /* the frame's z-buffer: the static scene's, merged with the arms' in their box */
     uint8_t *cache_arm;             /* the arms' box read back, rows bottom first */
