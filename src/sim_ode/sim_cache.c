@@ -97,6 +97,9 @@ void sim_cache_destroy(sim_world *w)
     free(w->shade_rgba);
     free(w->shade_z);
     free(w->pic_z);
+    free(w->pic_rgba);
+    free(w->shade_win);
+    w->pic_rgba = w->shade_win = NULL;
     w->cache_texel = NULL;
     w->cache_smap = w->cache_fmap = w->shade_z = w->pic_z = NULL;
     w->cache_near = w->shade_rgba = NULL;
@@ -174,55 +177,6 @@ void sim_cache_merge_row(uint8_t *out, uint32_t *oz, const uint8_t *s, const uin
         x = merge_avx2(out, oz, s, sz, a, az, n, shift);
 #endif
     merge_c(out, oz, s, sz, a, az, x, n, shift);
-}
-
-/* The same with the static side's depth as the arms': 24 bits on top (sz,
- * read back from the exposure framebuffer); oz as Mesa's z-buffer. Where
- * the arms drew nothing (their depth is the far plane's) the static side's
- * pixel is taken: where that is the far plane too, both are the clear
- * colour (no fragment passes GL_LESS there), so the arms' colour buffer
- * need not be cleared. */
-static void merge_shaded_c(uint8_t *out, uint32_t *oz, const uint8_t *s, const uint32_t *sz, const uint8_t *a,
-                           const uint32_t *az, int x0, int n, int shift)
-{
-    for (int x = x0; x < n; x++) {
-        uint32_t ds = sz[x] >> 8, da = az[x] >> 8;
-        int st = ds < da || da == 0xffffffu;
-        memcpy(out + 4 * x, (st ? s : a) + 4 * x, 4);
-        oz[x] = (st ? ds : da) << shift;
-    }
-}
-
-#ifdef SC_X86
-AVX2 static int merge_shaded_avx2(uint8_t *out, uint32_t *oz, const uint8_t *s, const uint32_t *sz,
-                                  const uint8_t *a, const uint32_t *az, int n, int shift)
-{
-    const __m128i sh = _mm_cvtsi32_si128(shift);
-    const __m256i far = _mm256_set1_epi32(0xffffff);
-    int x = 0;
-    for (; x + 8 <= n; x += 8) {
-        __m256i ds = _mm256_srli_epi32(_mm256_loadu_si256((const __m256i *)(sz + x)), 8);
-        __m256i da = _mm256_srli_epi32(_mm256_loadu_si256((const __m256i *)(az + x)), 8);
-        __m256i st = _mm256_or_si256(_mm256_cmpgt_epi32(da, ds), /* both below 2^24: the signed compare is exact */
-                                     _mm256_cmpeq_epi32(da, far));
-        __m256i c = _mm256_blendv_epi8(_mm256_loadu_si256((const __m256i *)(a + 4 * x)),
-                                       _mm256_loadu_si256((const __m256i *)(s + 4 * x)), st);
-        _mm256_storeu_si256((__m256i *)(out + 4 * x), c);
-        _mm256_storeu_si256((__m256i *)(oz + x), _mm256_sll_epi32(_mm256_blendv_epi8(da, ds, st), sh));
-    }
-    return x;
-}
-#endif
-
-void sim_cache_merge_shaded_row(uint8_t *out, uint32_t *oz, const uint8_t *s, const uint32_t *sz, const uint8_t *a,
-                                const uint32_t *az, int n, int shift, int simd)
-{
-    int x = 0;
-#ifdef SC_X86
-    if (simd)
-        x = merge_shaded_avx2(out, oz, s, sz, a, az, n, shift);
-#endif
-    merge_shaded_c(out, oz, s, sz, a, az, x, n, shift);
 }
 
 /* Grow b by the image extent of a sphere (centre c in the camera frame,
@@ -393,9 +347,14 @@ static mv_status sim_cache_shadow_init(sim_world *w)
     w->cache_near = calloc(2 * m, 1);
     w->shade_rgba = malloc(4 * n);
     w->shade_z = malloc(n * sizeof w->shade_z[0]);
+    w->pic_rgba = malloc(4 * n);
     w->pic_z = malloc(n * sizeof w->pic_z[0]);
-    if (!w->cache_rgba || !w->cache_z || !w->cache_zmix || !w->cache_texel || !w->cache_texel_rows || !w->cache_frame || !w->cache_smap ||
-        !w->cache_fmap || !w->cache_near || !w->shade_rgba || !w->shade_z || !w->pic_z)
+    w->shade_win = malloc(4 * n);
+    w->cache_arm = malloc(4 * n);
+    w->cache_armz = malloc(n * sizeof w->cache_armz[0]);
+    if (!w->cache_rgba || !w->cache_z || !w->cache_zmix || !w->cache_texel || !w->cache_texel_rows || !w->cache_frame ||
+        !w->cache_smap || !w->cache_fmap || !w->cache_near || !w->shade_rgba || !w->shade_z || !w->pic_rgba ||
+        !w->pic_z || !w->shade_win || !w->cache_arm || !w->cache_armz)
         return MV_FAIL(MV_ERR_NOMEM, "no memory for the static scene's picture");
     w->cache_state = SIM_CACHE_NONE;
     w->smap_read = 0;
@@ -404,8 +363,7 @@ static mv_status sim_cache_shadow_init(sim_world *w)
 
 /* Where each pixel's static surface falls in the shadow map (its texel, or
  * -1 where there is none or it falls more than SHADE_MARGIN texels outside
- * the map: no shadow there), and the picture's depth as the exposure
- * framebuffer reads it back. */
+ * the map: no shadow there). */
 static void picture_texels(sim_world *w)
 {
     const sim_camera_params *c = &w->p.camera;
@@ -418,7 +376,6 @@ static void picture_texels(sim_world *w)
         for (int x = 0; x < W; x++) {
             size_t i = (size_t)W * y + x;
             uint32_t raw = w->cache_z[(size_t)W * (H - 1 - y) + x] >> w->zshift & w->zmask;
-            w->pic_z[i] = raw << 8;
             w->cache_texel[i] = -1;
             if (raw >= w->zmask)
                 continue;
@@ -459,7 +416,9 @@ void sim_cache_shadow_prepare(sim_world *w)
         w->cache_state = SIM_CACHE_POSE;
         return;
     }
-    /* The static scene alone under its own part of the shadow map. */
+    /* The static scene alone under its own part of the shadow map, in the
+     * window (for the exposure's middle render) and in the exposure
+     * framebuffer (for the others): each as that render draws it. */
     const int W = w->p.camera.width, H = w->p.camera.height;
     const size_t n = (size_t)W * (size_t)H;
     glDisable(GL_SCISSOR_TEST);
@@ -467,21 +426,32 @@ void sim_cache_shadow_prepare(sim_world *w)
     w->shadow_done = 0;
     w->draw_only = SIM_DRAW_STATIC;
     sim_render_draw(w);
-    w->draw_only = 0;
-    w->shadow_statics_only = 0;
-    w->shadow_done = 0; /* the frame's own map is drawn next */
     glFinish();
     GLint dw, dh, bytes;
     void *zb;
-    if (!OSMesaGetDepthBuffer(w->gl, &dw, &dh, &bytes, &zb) || bytes != 4) {
+    int ok = OSMesaGetDepthBuffer(w->gl, &dw, &dh, &bytes, &zb) && bytes == 4;
+    if (ok) {
+        memcpy(w->cache_rgba, w->rgba, 4 * n);
+        memcpy(w->cache_z, zb, n * sizeof w->cache_z[0]);
+        sim_flipped_begin(w);
+        sim_render_draw(w); /* the same static map: shadow_done */
+        const int all[4] = {0, 0, W, H};
+        glPixelStorei(GL_PACK_ROW_LENGTH, 0);
+        glReadPixels(all[0], all[1], W, H, GL_RGBA, GL_UNSIGNED_BYTE, w->pic_rgba);
+        glReadPixels(all[0], all[1], W, H, GL_DEPTH_STENCIL, GL_UNSIGNED_INT_24_8, w->pic_z);
+        sim_flipped_end(w);
+    }
+    w->draw_only = 0;
+    w->shadow_statics_only = 0;
+    w->shadow_done = 0; /* the frame's own map is drawn next */
+    if (!ok) {
         w->cache_state = SIM_CACHE_NONE;
         return;
     }
-    memcpy(w->cache_rgba, w->rgba, 4 * n);
-    memcpy(w->cache_z, zb, n * sizeof w->cache_z[0]);
     picture_texels(w);
-    memcpy(w->shade_rgba, w->cache_rgba, 4 * n);
+    memcpy(w->shade_rgba, w->pic_rgba, 4 * n);
     memcpy(w->shade_z, w->pic_z, n * sizeof w->shade_z[0]);
+    memcpy(w->shade_win, w->cache_rgba, 4 * n);
     memcpy(w->cache_zmix, w->cache_z, n * sizeof w->cache_z[0]);
     memset(w->shade_dirty, 0, sizeof w->shade_dirty);
     memset(w->cache_dirty, 0, sizeof w->cache_dirty);
@@ -591,8 +561,9 @@ static void shade_restore(sim_world *w, const int b[4])
     const size_t W = (size_t)w->p.camera.width;
     for (int y = b[1]; y < b[3]; y++) {
         size_t i = W * (size_t)y + (size_t)b[0], len = (size_t)(b[2] - b[0]);
-        memcpy(w->shade_rgba + 4 * i, w->cache_rgba + 4 * i, 4 * len);
+        memcpy(w->shade_rgba + 4 * i, w->pic_rgba + 4 * i, 4 * len);
         memcpy(w->shade_z + i, w->pic_z + i, len * sizeof w->shade_z[0]);
+        memcpy(w->shade_win + 4 * i, w->cache_rgba + 4 * i, 4 * len);
     }
 }
 

@@ -248,9 +248,13 @@ struct sim_world {
     uint32_t *cache_smap;           /* size*size: the static scene's part of the shadow map, read back */
     uint32_t *cache_fmap;           /* size*size: this frame's map, read back inside the arms' reach */
     uint8_t *cache_near;            /* size*size: texels within SHADE_MARGIN of one the arms cover (0 elsewhere) */
-    uint8_t *shade_rgba;            /* W*H*4: the static scene under this frame's map, rows top first */
+    uint8_t *shade_rgba;            /* W*H*4: the static scene under this frame's map, drawn in the exposure
+                                     * framebuffer, rows top first */
     uint32_t *shade_z;              /* and its depth as glReadPixels gives it (24 bits on top), rows top first */
-    uint32_t *pic_z;                /* the picture's depth in that form */
+    uint8_t *pic_rgba;              /* the picture drawn there: W*H*4, rows top first */
+    uint32_t *pic_z;                /* and its depth in the same form */
+    uint8_t *shade_win;             /* W*H*4: the static scene under this frame's map drawn in the window, rows
+                                     * top first (its depth is cache_z's) */
     int shade_dirty[4];             /* the box where shade_* are not the picture's */
     int smap_read;                  /* cache_smap holds the static map */
     unsigned cache_gen;             /* counts the pictures drawn */
@@ -277,12 +281,13 @@ int sim_cache_frame(sim_world *w);
  * sim_cache_shadow_prepare before the frame's shadow pass. */
 void sim_cache_shadow_prepare(sim_world *w);
 int sim_cache_shaded(sim_world *w, const sim_pose *const shadow_views[SIM_MAX_ARMS], int redraw[4]);
+/* sim_timing.c: draw into the exposure framebuffer, flipped in y so that its
+ * rows run top down (and until sim_flipped_end). */
+void sim_flipped_begin(sim_world *w);
+void sim_flipped_end(sim_world *w);
 /* One row of the merge, n pixels (the vector kernel when simd). */
 void sim_cache_merge_row(uint8_t *out, uint32_t *oz, const uint8_t *s, const uint32_t *sz, const uint8_t *a,
                          const uint32_t *az, int n, int shift, int simd);
-/* The same, the static side's depth (sz) read back as the arms' (24 bits on top). */
-void sim_cache_merge_shaded_row(uint8_t *out, uint32_t *oz, const uint8_t *s, const uint32_t *sz, const uint8_t *a,
-                                const uint32_t *az, int n, int shift, int simd);
 /* Grow b (x0, y0, x1, y1: image coordinates) by the image of the
  * bounding sphere of every arm part at the pose it is drawn at
  * (sim_part_drawn_pose); and b as whole pixels in the image with a pixel

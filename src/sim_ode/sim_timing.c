@@ -399,7 +399,7 @@ static void moving_box(const sim_world *w, const long long *steps, int n, int ou
  * upside down against a framebuffer object, so the projection is flipped
  * in y (and with it which side of a triangle is its front): the pixels then
  * come out the same as in the window, bit for bit, only with rows top down. */
-static void flipped_begin(sim_world *w)
+void sim_flipped_begin(sim_world *w)
 {
     double m[16];
     sim_camera_gl_projection(&w->p.camera, m);
@@ -412,7 +412,7 @@ static void flipped_begin(sim_world *w)
     glFrontFace(GL_CW);
 }
 
-static void flipped_end(sim_world *w)
+void sim_flipped_end(sim_world *w)
 {
     double m[16];
     sim_camera_gl_projection(&w->p.camera, m);
@@ -529,17 +529,22 @@ static void exposure_cached(sim_world *w, int S, int mid, const long long *step,
                             const int box[4], const int redraw[4], int sums[4])
 {
     const int W = w->p.camera.width, H = w->p.camera.height, bw = box[2] - box[0], bh = box[3] - box[1];
-    flipped_begin(w);
-    glEnable(GL_SCISSOR_TEST); /* the framebuffer's rows, drawn flipped, run top down */
-    if (redraw[2] > redraw[0] && redraw[3] > redraw[1]) {
-        scissor(redraw);
-        w->draw_only = SIM_DRAW_STATIC;
+    const int rw = redraw[2] - redraw[0], rh = redraw[3] - redraw[1];
+    glEnable(GL_SCISSOR_TEST);
+    /* The middle render, in the window as the full render draws it: the
+     * static scene there (the window's picture, drawn again in redraw),
+     * with the arms drawn alone in their box and merged by depth (as
+     * sim_cache_frame does). */
+    w->draw_only = SIM_DRAW_STATIC;
+    if (rw > 0 && rh > 0) {
+        glScissor(redraw[0], H - redraw[3], rw, rh); /* window rows run bottom up */
         sim_render_draw(w);
-        read_into(redraw, W, w->shade_rgba, w->shade_z);
+        glReadPixels(redraw[0], H - redraw[3], rw, rh, GL_RGBA, GL_UNSIGNED_BYTE, w->blur_rgba); /* bottom row first */
+        for (int y = redraw[1]; y < redraw[3]; y++)
+            memcpy(w->shade_win + 4 * ((size_t)W * y + redraw[0]), w->blur_rgba + 4 * (size_t)rw * (redraw[3] - 1 - y),
+                   4 * (size_t)rw);
     }
     w->draw_only = SIM_DRAW_ARMS;
-    w->clear_depth_only = 1; /* the merges read no colour where the arms drew nothing */
-    /* The middle render: the static scene's, with the arms in their box. */
     set_views(w, step[mid]);
     double bb[4] = {1e9, 1e9, -1e9, -1e9};
     int mb[4];
@@ -551,19 +556,32 @@ static void exposure_cached(sim_world *w, int S, int mid, const long long *step,
         memcpy(w->cache_zmix + zi, w->cache_z + zi, (size_t)(cd[2] - cd[0]) * sizeof w->cache_z[0]);
     }
     memcpy(w->cache_dirty, mb, sizeof mb);
-    memcpy(w->cache_frame, w->shade_rgba, 4 * (size_t)W * (size_t)H);
-    const int mw = mb[2] - mb[0];
-    if (mw > 0 && mb[3] > mb[1]) {
-        scissor(mb);
+    memcpy(w->cache_frame, w->shade_win, 4 * (size_t)W * (size_t)H);
+    const int mw = mb[2] - mb[0], mh = mb[3] - mb[1];
+    if (mw > 0 && mh > 0) {
+        glScissor(mb[0], H - mb[3], mw, mh);
         sim_render_draw(w);
-        read_box(mb, w->blur_rgba, w->blur_z);
+        glReadPixels(mb[0], H - mb[3], mw, mh, GL_RGBA, GL_UNSIGNED_BYTE, w->cache_arm); /* bottom row first */
+        glReadPixels(mb[0], H - mb[3], mw, mh, GL_DEPTH_COMPONENT, GL_UNSIGNED_INT, w->cache_armz);
         for (int y = mb[1]; y < mb[3]; y++) {
             size_t i = (size_t)W * y + mb[0], zi = (size_t)W * (H - 1 - y) + mb[0];
-            size_t r = (size_t)mw * (size_t)(y - mb[1]);
-            sim_cache_merge_shaded_row(w->cache_frame + 4 * i, w->cache_zmix + zi, w->shade_rgba + 4 * i,
-                                       w->shade_z + i, w->blur_rgba + 4 * r, w->blur_z + r, mw, w->zshift, w->simd);
+            size_t r = (size_t)mw * (size_t)(mb[3] - 1 - y);
+            sim_cache_merge_row(w->cache_frame + 4 * i, w->cache_zmix + zi, w->shade_win + 4 * i, w->cache_z + zi,
+                                w->cache_arm + 4 * r, w->cache_armz + r, mw, w->zshift, w->simd);
         }
     }
+    /* The other renders, in the exposure framebuffer (flipped), as the full
+     * exposure draws them: the static scene there (its own picture, drawn
+     * again in redraw) and the arms alone, merged by depth. */
+    sim_flipped_begin(w);
+    if (rw > 0 && rh > 0) {
+        scissor(redraw);
+        w->draw_only = SIM_DRAW_STATIC;
+        sim_render_draw(w);
+        read_into(redraw, W, w->shade_rgba, w->shade_z);
+        w->draw_only = SIM_DRAW_ARMS;
+    }
+    w->clear_depth_only = 1; /* the merges read no colour where the arms drew nothing */
     /* The others, inside the moving box; outside it the sums are the
      * middle render times the row's count, taken from the frame. */
     for (int i = 0; i < 4; i++)
@@ -591,7 +609,7 @@ static void exposure_cached(sim_world *w, int S, int mid, const long long *step,
     }
     w->draw_only = 0;
     w->clear_depth_only = 0;
-    flipped_end(w);
+    sim_flipped_end(w);
     glDisable(GL_SCISSOR_TEST);
 }
 
@@ -637,7 +655,7 @@ static void exposure_offscreen(sim_world *w, int S, int mid, const long long *st
         span(w->acc + 4 * (size_t)W * y, w->rgba + 4 * (size_t)W * y, box[0], box[2], rows[y] >> mid & 1, 1, w->simd);
     glEnable(GL_SCISSOR_TEST);
     glScissor(box[0], box[1], bw, bh); /* the framebuffer's rows, drawn flipped, run top down */
-    flipped_begin(w);
+    sim_flipped_begin(w);
     w->draw_only = SIM_DRAW_STATIC;
     sim_render_draw(w);
     read_box(box, w->stat_rgba, w->stat_z);
@@ -658,7 +676,7 @@ static void exposure_offscreen(sim_world *w, int S, int mid, const long long *st
             }
     }
     w->draw_only = 0;
-    flipped_end(w);
+    sim_flipped_end(w);
     glDisable(GL_SCISSOR_TEST);
 }
 

@@ -122,6 +122,27 @@ static void test_the_real_camera_with_shadows_keeps_its_bytes(void **state)
     p.shadows = 1;
     p.arm.tool = SIM_TOOL_PENCIL;
     assert_int_equal(compare_runs_moving(&p, 7, 1), 6);
+    /* scenarios/real/imitate-target.ini's cell: the light from the other
+     * side. The exposure framebuffer (drawn flipped) and the window give
+     * a few shadow-edge pixels differently here, so the middle render's
+     * static scene must be the window's (taking the framebuffer's, frames
+     * differ in 4-17 rgb pixels and one depth pixel). */
+    sim_test_params(&p, 1);
+    p.camera.profile = SIM_CAM_SR300;
+    p.look = SIM_LOOK_REAL;
+    p.shadows = 1;
+    p.seed = 3;
+    p.clutter = 5;
+    const double light[3] = {-0.5, 0.3, 1}, eye[3] = {0.55, 0.25, 0.6}, target[3] = {0.15, 0.05, 0.08};
+    memcpy(p.light_dir, light, sizeof light);
+    memcpy(p.camera.eye, eye, sizeof eye);
+    memcpy(p.camera.target, target, sizeof target);
+    p.ambient = 0.5;
+    p.arm.base[0] = 0.03;
+    p.arm.base[1] = 0.04;
+    p.arm.yaw_deg = 15;
+    p.arm.tool = SIM_TOOL_NONE;
+    assert_int_equal(compare_runs(&p, 4), 3);
 }
 
 static void test_labels_survive_another_world_rendering(void **state)
@@ -208,19 +229,6 @@ static void test_the_vector_merge_gives_the_portable_bytes(void **state)
             int st = (sz[i] >> shift & 0xffffffu) < az[i] >> 8;
             assert_memory_equal(out[1] + 4 * i, (st ? s : a) + 4 * i, 4);
             assert_int_equal(oz[1][i], st ? sz[i] : (az[i] >> 8) << shift);
-        }
-        /* The static side read back as the arms' (24 bits on top, then
-         * stencil), where the arms drew nothing taken from it. */
-        for (int i = 0; i < N; i++)
-            sz[i] = (sz[i] >> shift & 0xffffffu) << 8 | (uint32_t)mv_rng_below(&r, 256);
-        for (int k = 0; k < 2; k++)
-            sim_cache_merge_shaded_row(out[k], oz[k], s, sz, a, az, N, shift, k == 0 && sim_px_simd_available());
-        assert_memory_equal(out[0], out[1], sizeof out[0]);
-        assert_memory_equal(oz[0], oz[1], sizeof oz[0]);
-        for (int i = 0; i < N; i++) {
-            int st = sz[i] >> 8 < az[i] >> 8 || az[i] >> 8 == 0xffffffu;
-            assert_memory_equal(out[1] + 4 * i, (st ? s : a) + 4 * i, 4);
-            assert_int_equal(oz[1][i], (st ? sz[i] >> 8 : az[i] >> 8) << shift);
         }
     }
 }
