@@ -323,7 +323,10 @@ int sim_cache_frame(sim_world *w)
  * depth; each frame the static scene is drawn again only inside the box of
  * the pixels that fall near a changed texel. The arms are then drawn alone
  * and merged with it by depth (sim_timing.c), so no render of the exposure
- * draws the static scene outside that box. */
+ * draws the static scene outside that box. The picture is kept as the
+ * window draws it (for the middle render, drawn there as the full render
+ * is) and as the flipped exposure framebuffer draws it (for the others):
+ * the two can differ in a few shadow-edge pixels. */
 
 #define SHADE_MARGIN 3
 
