@@ -21,7 +21,7 @@ static eval_draw g_src, g_tgt;
 
 typedef struct {
     double step_s, tol_px;
-    int max_steps, explore_steps, quiet;
+    int max_steps, explore_steps, quiet, hold_rigid;
 } imitate_opts;
 
 /* Opens one arm's rig and task (MAVRIC, 2-D servo) and recognises. */
@@ -47,6 +47,8 @@ static int open_arm(const char *role, const char *scenario, const rig_options *b
     tp.servo.step_s = io->step_s;
     tp.servo.servo.tol_px = io->tol_px;
     tp.servo.servo.max_steps = io->max_steps;
+    if (io->hold_rigid >= 0)
+        tp.servo.hold_rigid = io->hold_rigid;
     tp.progress = !io->quiet;
     if (io->explore_steps >= 0)
         tp.explore.steps = io->explore_steps;
@@ -70,7 +72,7 @@ static int cmd_imitate(int argc, char **argv)
 {
     rig_options o = {0};
     const char *source = NULL, *target = NULL;
-    imitate_opts io = {.step_s = 0.05, .tol_px = 2.0, .max_steps = 30, .explore_steps = -1};
+    imitate_opts io = {.step_s = 0.05, .tol_px = 2.0, .max_steps = 30, .explore_steps = -1, .hold_rigid = -1};
     double radius_px = 40.0, spacing_px = 4.0;
     int json = 0;
     const arg_spec specs[] = {
@@ -83,6 +85,7 @@ static int cmd_imitate(int argc, char **argv)
         {"--spacing-px", ARG_DOUBLE, &spacing_px, "D", "distance between waypoints, px (default 4)", 0.5, 50, 0},
         {"--step-s", ARG_DOUBLE, &io.step_s, "S", "how long each servo action is held, s (default 0.05)", 0.005, 5, 0},
         {"--explore-steps", ARG_INT, &io.explore_steps, "N", "self-recognition actions (default: the scenarios')", 0, 1000, 0},
+        {"--hold-rigid", ARG_INT, &io.hold_rigid, "0|1", "as follow --hold-rigid, on both arms (default 0)", 0, 1, 0},
         {"--quiet", ARG_FLAG, &io.quiet, 0, "no progress lines", 0, 0, 0},
         {"--json", ARG_FLAG, &json, 0, "print one JSON object with the results as the last line", 0, 0, 0},
         {0},

@@ -676,16 +676,25 @@ static void anchor_hold(ctl_live *lm)
  * offset is kept. With fewer (or the set renumbered) the anchor is taken
  * again where S* is: it does not jump. */
 #define RIGID_HOLD_MIN 3
-/* A fit that moves the offset by more than RIGID_HOLD_STEP_PX or
- * RIGID_HOLD_STEP_FRAC of its length in one frame, or scales by more than
- * RIGID_HOLD_MAX_SCALE, is not a turn of the part (a drawing's steps turn it
- * by well under a degree a frame) but points sliding or a few points close
- * together (real/default C following, tuning seed 2: four points a few px
- * apart, S* 45 px off in a few frames): the offset stays. */
-#define RIGID_HOLD_STEP_PX 2.0
+/* A fit that moves the offset by more than RIGID_HOLD_STEP_FRAC of the
+ * offset's length or of the points' spread (whichever is longer) in one
+ * frame, or scales by more than RIGID_HOLD_MAX_SCALE, is not a turn of the
+ * part (a drawing's steps turn it by well under a degree a frame) but
+ * points sliding or a few points close together (real/default C following,
+ * tuning seed 2: four points a few px apart, S* 45 px off in a few frames):
+ * the offset stays. Both bounds are fractions of lengths the image
+ * measures, not pixels. Before the fit is used, points whose residual is
+ * past RIGID_HOLD_OUTLIER times the median are left out, and a fit whose
+ * residual rms is past RIGID_HOLD_MAX_RESID of the points' spread is not
+ * used at all (traced on real/default, tuning seeds 1-10: on seed 1, where
+ * the rigid hold helps, it stays at 0.004-0.074 while the wrist turns
+ * 10 deg; on seeds 2, 4, 6 and 8 it is 0.1-0.6 for most of the drawing,
+ * the points not moving as one body). */
 #define RIGID_HOLD_STEP_FRAC 0.05
 #define RIGID_HOLD_MAX_SCALE 0.2
 #define RIGID_HOLD_MAX_GAIN 5.0
+#define RIGID_HOLD_OUTLIER 3.0
+#define RIGID_HOLD_MAX_RESID 0.05
 static void carry_held_tip(ctl_live *lm)
 {
     const trackset *ts = &lm->ts;
@@ -702,26 +711,66 @@ static void carry_held_tip(ctl_live *lm)
     double m[4];
     if (k < RIGID_HOLD_MIN || !fit_similarity(lm->hold_u, lm->hold_v, u1, v1, use, ts->n, m))
         return; /* the anchor is taken again after place_tip (ctl_live_track) */
+    /* Points that slid (a residual past RIGID_HOLD_OUTLIER times the
+     * median) are left out of the fit, as carry_motion leaves them out of
+     * the frame's motion. */
+    double res[N_MAX], rs[N_MAX];
+    int nr = 0;
+    for (int i = 0; i < ts->n; i++)
+        if (use[i]) {
+            res[i] = hypot(m[0] * lm->hold_u[i] - m[1] * lm->hold_v[i] + m[2] - u1[i],
+                           m[1] * lm->hold_u[i] + m[0] * lm->hold_v[i] + m[3] - v1[i]);
+            rs[nr++] = res[i];
+        }
+    const double lim = RIGID_HOLD_OUTLIER * mv_median_sort(rs, nr);
+    int dropped = 0;
+    for (int i = 0; i < ts->n; i++)
+        if (use[i] && res[i] > lim && k - dropped > RIGID_HOLD_MIN) {
+            use[i] = 0;
+            dropped++;
+        }
+    if (dropped) {
+        k -= dropped;
+        fit_similarity(lm->hold_u, lm->hold_v, u1, v1, use, ts->n, m);
+    }
+    double e2 = 0;
+    for (int i = 0; i < ts->n; i++)
+        if (use[i]) {
+            const double ru = m[0] * lm->hold_u[i] - m[1] * lm->hold_v[i] + m[2] - u1[i];
+            const double rv = m[1] * lm->hold_u[i] + m[0] * lm->hold_v[i] + m[3] - v1[i];
+            e2 += (ru * ru + rv * rv) / k;
+        }
     /* The turn is seen at the points' spread and used at the tip's distance:
      * past RIGID_HOLD_MAX_GAIN times the spread, the fit's noise would move
      * S* more than the turn does, and the offset is held as in the image. */
-    double cu = 0, cv = 0, r2 = 0;
+    double cu = 0, cv = 0, cu1 = 0, cv1 = 0, r2 = 0;
     for (int i = 0; i < ts->n; i++)
         if (use[i]) {
             cu += lm->hold_u[i] / k;
             cv += lm->hold_v[i] / k;
+            cu1 += u1[i] / k;
+            cv1 += v1[i] / k;
         }
     for (int i = 0; i < ts->n; i++)
         if (use[i])
             r2 += ((lm->hold_u[i] - cu) * (lm->hold_u[i] - cu) + (lm->hold_v[i] - cv) * (lm->hold_v[i] - cv)) / k;
-    if (hypot(lm->hold_S[0] - cu, lm->hold_S[1] - cv) > RIGID_HOLD_MAX_GAIN * sqrt(r2))
+    const double spread = sqrt(r2), scale = hypot(m[0], m[1]);
+    if (hypot(lm->hold_S[0] - cu, lm->hold_S[1] - cv) > RIGID_HOLD_MAX_GAIN * spread)
         return;
-    const double su = m[0] * lm->hold_S[0] - m[1] * lm->hold_S[1] + m[2];
-    const double sv = m[1] * lm->hold_S[0] + m[0] * lm->hold_S[1] + m[3];
+    /* Points that do not move as one rigid body (the fit's residual rms
+     * past RIGID_HOLD_MAX_RESID of their spread: points on two links, or
+     * sliding on the dark arm) do not say how the part turned: the offset
+     * stays as in the image, and the anchor is kept. */
+    if (sqrt(e2) > RIGID_HOLD_MAX_RESID * spread)
+        return;
+    const double c = m[0], sn = m[1];
+    const double du = lm->hold_S[0] - cu, dv = lm->hold_S[1] - cv;
+    const double su = cu1 + c * du - sn * dv;
+    const double sv = cv1 + sn * du + c * dv;
     const double ou = su - lm->S_points[0], ov = sv - lm->S_points[1];
     const double len = hypot(lm->tip.offset[0], lm->tip.offset[1]);
-    if (hypot(ou - lm->tip.offset[0], ov - lm->tip.offset[1]) > fmax(RIGID_HOLD_STEP_PX, RIGID_HOLD_STEP_FRAC * len) ||
-        fabs(hypot(m[0], m[1]) - 1.0) > RIGID_HOLD_MAX_SCALE) {
+    if (hypot(ou - lm->tip.offset[0], ov - lm->tip.offset[1]) > RIGID_HOLD_STEP_FRAC * fmax(len, spread) ||
+        fabs(scale - 1.0) > RIGID_HOLD_MAX_SCALE) {
         lm->hold_stale = 1; /* the offset stays; the anchor is taken again where S* is */
         return;
     }

@@ -30,7 +30,9 @@ static uint8_t grey[W * H], bg[W * H], tex[W * H];
 static uint16_t depth[W * H];
 
 /* The bar turned by th (rad) about the pivot: texture sampled in the bar's
- * own frame (bilinear), the table's texture around it. */
+ * own frame (bilinear), the table's texture around it, slid down by
+ * table_dv px (0 but in the test of points that are not one body). */
+static int table_dv;
 static void render(double th)
 {
     const double c = cos(th), s = sin(th);
@@ -48,7 +50,8 @@ static void render(double th)
                 grey[i] = (uint8_t)(g + 0.5);
                 depth[i] = 800;
             } else {
-                grey[i] = bg[i];
+                const int ys = y - table_dv < 0 ? 0 : y - table_dv;
+                grey[i] = bg[ys * W + x];
                 depth[i] = 1000;
             }
         }
@@ -204,6 +207,58 @@ static void test_that_a_rigid_hold_refuses_a_turn_too_large_for_one_frame(void *
     assert_near(S_rig[1], S_img[1], 1e-6);
 }
 
+/* Five points on the turning bar and four on the table below it, which
+ * slides down 1 px a frame: the nine fit one rigid motion worse and worse
+ * (the larger group is not far enough from the fit to leave the others
+ * out as outliers). Once the fit's residual is past a twentieth of the
+ * points' spread (after about 4 frames here), the turn is no longer taken
+ * from them: S* keeps its place from the points' mean, as in the image
+ * hold, while the bar turns on. */
+static void test_that_a_rigid_hold_stops_turning_when_the_points_are_not_one_body(void **state)
+{
+    static const float pu[9] = {52, 60, 68, 56, 64, 52, 60, 68, 76};
+    static const float pv[9] = {56, 56, 56, 64, 64, 88, 88, 88, 88};
+    float u[9], v[9];
+    ctl_live *lm = seeded(u, v); /* the scene and its textures */
+    ctl_live_destroy(lm);
+    recog_params rp = {.lk = lk_params_default()};
+    rp.lk.depth_gate_mm = 20;
+    ctl_live_params p = {.lk = ctl_live_lk(&rp), .tip = tip_params_default()};
+    assert_int_equal(ctl_live_create(&p, W, H, &lm), MV_OK);
+    const double dir[2] = {1.0, 0.0};
+    table_dv = 0;
+    render(0.0);
+    assert_int_equal(ctl_live_seed(lm, grey, depth, pu, pv, 9, dir), MV_OK);
+    ctl_live_hold_tip(lm, CTL_LIVE_HOLD_RIGID);
+    double d0[2], d2[2], d8[2], d12[2];
+    s_less_mean(lm, d0);
+    const unsigned long before = alloc_count();
+    for (int k = 1; k <= 12; k++) {
+        table_dv = k;
+        render(k * M_PI / 180.0);
+        assert_int_equal(ctl_live_track(lm, grey, depth), MV_OK);
+        if (k == 2)
+            s_less_mean(lm, d2);
+        if (k == 8)
+            s_less_mean(lm, d8);
+    }
+    assert_int_equal(alloc_count(), before);
+    s_less_mean(lm, d12);
+    int n;
+    ctl_live_get(lm, NULL, &n);
+    assert_int_equal(n, 9); /* the table's points are still tracked */
+    ctl_live_destroy(lm);
+    table_dv = 0;
+    printf("bar turning, table sliding: S* less the points' mean %.3f, %.3f at pen down, %.3f, %.3f after 2 "
+           "frames, %.3f, %.3f after 8, %.3f, %.3f after 12\n",
+           d0[0], d0[1], d2[0], d2[1], d8[0], d8[1], d12[0], d12[1]);
+    /* while the nine still fit, the turn is taken */
+    assert_true(hypot(d2[0] - d0[0], d2[1] - d0[1]) > 0.2);
+    /* then no more */
+    assert_near(d12[0], d8[0], 1e-6);
+    assert_near(d12[1], d8[1], 1e-6);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -211,6 +266,7 @@ int main(void)
         cmocka_unit_test(test_that_a_rigid_hold_takes_its_anchor_again_without_a_jump),
         cmocka_unit_test(test_that_a_rigid_hold_refuses_a_turn_too_large_for_one_frame),
         cmocka_unit_test(test_that_a_rigid_hold_turns_nothing_seen_by_points_too_close_together),
+        cmocka_unit_test(test_that_a_rigid_hold_stops_turning_when_the_points_are_not_one_body),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
