@@ -11,6 +11,17 @@ double ctl_time_s(const ctl_cell *cell) { return cell->frame.stamp_s; }
 
 void ctl_cell_mark_start(ctl_cell *cell) { memset(cell->sent_rad, 0, sizeof cell->sent_rad); }
 
+void ctl_cell_copy_frame(const ctl_cell *cell, uint8_t *grey, uint16_t *depth)
+{
+    const size_t n = (size_t)cell->width * (size_t)cell->height;
+    if (grey)
+        memcpy(grey, cell->grey, n);
+    if (depth && cell->depth_mm)
+        memcpy(depth, cell->depth_mm, n * sizeof *depth);
+    else if (depth)
+        memset(depth, 0, n * sizeof *depth);
+}
+
 /* What the robot will execute of the command: clamped to its bound. */
 static void record_sent(ctl_cell *cell, const double *vel_rad_s, double step_s)
 {

@@ -64,6 +64,10 @@ typedef struct {
 /* The arm's pose now is the start pose: zeroes sent_rad. */
 void ctl_cell_mark_start(ctl_cell *cell);
 
+/* The current frame's grey (width*height bytes) and depth (mm, 0 where the
+ * camera has none) copied into grey and depth; either may be NULL. */
+void ctl_cell_copy_frame(const ctl_cell *cell, uint8_t *grey, uint16_t *depth);
+
 /* The longest a grab may wait for a frame before a burst of dropped frames
  * is a fault: the live backends' default camera_grab timeout (camera.h,
  * mv_camera_config.timeout_s 0: 1 s), so that a camera that loses frames is

@@ -19,15 +19,8 @@ mv_status ctl_explore(ctl_cell *cell, const explore_params *ep, recog *rec, cons
             break;
         if (t == 0 && o && o->rgb_first)
             memcpy(o->rgb_first, cell->rgb, (size_t)cell->width * cell->height * 3);
-        if (t == 0 && o && o->grey_first)
-            memcpy(o->grey_first, cell->grey, (size_t)cell->width * cell->height);
-        if (t == 0 && o && o->depth_first) {
-            const size_t n = (size_t)cell->width * cell->height;
-            if (cell->depth_mm)
-                memcpy(o->depth_first, cell->depth_mm, n * sizeof *o->depth_first);
-            else
-                memset(o->depth_first, 0, n * sizeof *o->depth_first);
-        }
+        if (t == 0 && o)
+            ctl_cell_copy_frame(cell, o->grey_first, o->depth_first);
         s = recog_add_frame(rec, cell->grey, cell->depth_mm, cell->width, cell->height, cell->frame.stamp_s);
         if (s != MV_OK || t == ep->steps)
             break;

@@ -374,6 +374,12 @@ static int fit_similarity(const float *u0, const float *v0, const float *u1, con
     return 1;
 }
 
+/* How far point (u1, v1) is from where similarity m carries (u0, v0). */
+static double similarity_residual(const double m[4], float u0, float v0, float u1, float v1)
+{
+    return hypot(m[0] * u0 - m[1] * v0 + m[2] - u1, m[1] * u0 + m[0] * v0 + m[3] - v1);
+}
+
 static int carry_motion(ctl_live *lm, double m[4])
 {
     trackset *ts = &lm->ts;
@@ -399,7 +405,7 @@ static int carry_motion(ctl_live *lm, double m[4])
     int k = 0;
     for (int i = 0; i < ts->n; i++)
         if (use[i]) {
-            r[i] = hypot(m[0] * u0[i] - m[1] * v0[i] + m[2] - u1[i], m[1] * u0[i] + m[0] * v0[i] + m[3] - v1[i]);
+            r[i] = similarity_residual(m, u0[i], v0[i], u1[i], v1[i]);
             rs[k++] = r[i];
         }
     double med = mv_median_sort(rs, k), lim = fmax(RIGID_K * med, RIGID_MIN_PX);
@@ -635,19 +641,25 @@ static int lost_most(ctl_live *lm, const uint8_t *alive0)
 
 static mv_status reacquire(ctl_live *lm, int slot, int min_alive);
 
-/* S* from S_points and the tip, walked from the alive points on `slot`. */
-static void place_tip(ctl_live *lm, int slot, const double *pred)
+/* The alive points' positions on frame t (none when t < 0), at most max,
+ * into u, v; returns how many. */
+static int alive_at(const trackset *ts, int t, float *u, float *v, int max)
 {
-    const trackset *ts = &lm->ts;
-    const int t = ts->frames - 1;
-    float u[N_MAX], v[N_MAX];
     int n = 0;
-    for (int i = 0; t >= 0 && i < ts->n; i++)
+    for (int i = 0; t >= 0 && i < ts->n && n < max; i++)
         if (ts->alive[i]) {
             u[n] = trackset_u(ts, i)[t];
             v[n] = trackset_v(ts, i)[t];
             n++;
         }
+    return n;
+}
+
+/* S* from S_points and the tip, walked from the alive points on `slot`. */
+static void place_tip(ctl_live *lm, int slot, const double *pred)
+{
+    float u[N_MAX], v[N_MAX];
+    const int n = alive_at(&lm->ts, lm->ts.frames - 1, u, v, N_MAX);
     mv_image_u16 dv = depth_view(lm, slot);
     if (pred)
         ctl_tip_place_gated(&lm->tip, &dv, u, v, n, lm->S_points, pred, lm->gate_px, lm->S);
@@ -718,8 +730,7 @@ static void carry_held_tip(ctl_live *lm)
     int nr = 0;
     for (int i = 0; i < ts->n; i++)
         if (use[i]) {
-            res[i] = hypot(m[0] * lm->hold_u[i] - m[1] * lm->hold_v[i] + m[2] - u1[i],
-                           m[1] * lm->hold_u[i] + m[0] * lm->hold_v[i] + m[3] - v1[i]);
+            res[i] = similarity_residual(m, lm->hold_u[i], lm->hold_v[i], u1[i], v1[i]);
             rs[nr++] = res[i];
         }
     const double lim = RIGID_HOLD_OUTLIER * mv_median_sort(rs, nr);
@@ -736,9 +747,8 @@ static void carry_held_tip(ctl_live *lm)
     double e2 = 0;
     for (int i = 0; i < ts->n; i++)
         if (use[i]) {
-            const double ru = m[0] * lm->hold_u[i] - m[1] * lm->hold_v[i] + m[2] - u1[i];
-            const double rv = m[1] * lm->hold_u[i] + m[0] * lm->hold_v[i] + m[3] - v1[i];
-            e2 += (ru * ru + rv * rv) / k;
+            const double r = similarity_residual(m, lm->hold_u[i], lm->hold_v[i], u1[i], v1[i]);
+            e2 += r * r / k;
         }
     /* The turn is seen at the points' spread and used at the tip's distance:
      * past RIGID_HOLD_MAX_GAIN times the spread, the fit's noise would move
@@ -890,15 +900,8 @@ static void rebase_members(ctl_live *lm)
 static mv_status compact(ctl_live *lm, int slot)
 {
     trackset *ts = &lm->ts;
-    const int t = ts->frames - 1;
     float u[N_MAX], v[N_MAX];
-    int n = 0;
-    for (int i = 0; i < ts->n; i++)
-        if (ts->alive[i]) {
-            u[n] = trackset_u(ts, i)[t];
-            v[n] = trackset_v(ts, i)[t];
-            n++;
-        }
+    const int n = alive_at(ts, ts->frames - 1, u, v, N_MAX);
     mv_image_u16 dv = depth_view(lm, slot);
     trackset_clear(ts);
     mv_status s = trackset_add(ts, n, u, v, lm->width, lm->height, &dv);
@@ -1066,15 +1069,7 @@ mv_status ctl_live_seed_tracked(ctl_live *lm, const uint8_t *ref_grey, const uin
         lm->seeded = lm->n_points = 0;
         if (s0 != MV_OK)
             return s0;
-        const trackset *ts = &lm->ts;
-        int m = 0;
-        for (int i = 0; i < ts->n && m < RECOG_MAX_TOP_K; i++)
-            if (ts->alive[i]) {
-                ur[m] = trackset_u(ts, i)[0];
-                vr[m] = trackset_v(ts, i)[0];
-                m++;
-            }
-        n = m;
+        n = alive_at(&lm->ts, 0, ur, vr, RECOG_MAX_TOP_K);
         u0 = ur;
         v0 = vr;
     }
@@ -1189,15 +1184,7 @@ int ctl_live_points(const ctl_live *lm, float *u, float *v, int max, double dir[
         dir[0] = dir[1] = 0.0;
     if (!lm || !lm->seeded)
         return 0;
-    const trackset *ts = &lm->ts;
-    const int t = ts->frames - 1;
-    int n = 0;
-    for (int i = 0; t >= 0 && i < ts->n && n < max; i++)
-        if (ts->alive[i]) {
-            u[n] = trackset_u(ts, i)[t];
-            v[n] = trackset_v(ts, i)[t];
-            n++;
-        }
+    const int n = alive_at(&lm->ts, lm->ts.frames - 1, u, v, max);
     const double len = lm->tip.on ? hypot(lm->tip.offset[0], lm->tip.offset[1]) : 0.0;
     if (dir && len > 0) {
         dir[0] = lm->tip.offset[0] / len;

@@ -130,6 +130,15 @@ mv_status ctl_servo_seed(ctl_servo *sr, const ctl_cell *cell, const float *u, co
     return MV_OK;
 }
 
+/* The live set was seeded again on other points: the servo's offset, the
+ * change monitor and the Jacobian's estimate start afresh. */
+static void restart_on_new_points(ctl_servo *sr)
+{
+    sr->offset[0] = sr->offset[1] = sr->offset[2] = 0.0;
+    ctl_change_reset(&sr->change);
+    servo_restart(&sr->core);
+}
+
 mv_status ctl_servo_reseed_held(ctl_servo *sr, const ctl_cell *cell, double max_grey_rel, int *kept)
 {
     int n = 0;
@@ -141,12 +150,9 @@ mv_status ctl_servo_reseed_held(ctl_servo *sr, const ctl_cell *cell, double max_
                                        max_grey_rel, sr->p.min_points, &n);
     if (kept)
         *kept = n;
-    if (s != MV_OK)
-        return s;
-    sr->offset[0] = sr->offset[1] = sr->offset[2] = 0.0;
-    ctl_change_reset(&sr->change);
-    servo_restart(&sr->core);
-    return MV_OK;
+    if (s == MV_OK)
+        restart_on_new_points(sr);
+    return s;
 }
 
 mv_status ctl_servo_seed_tracked(ctl_servo *sr, const ctl_cell *cell, const uint8_t *ref_grey,
@@ -164,12 +170,9 @@ mv_status ctl_servo_seed_tracked(ctl_servo *sr, const ctl_cell *cell, const uint
                                         sr->p.min_points, &k);
     if (kept)
         *kept = k;
-    if (s != MV_OK)
-        return s;
-    sr->offset[0] = sr->offset[1] = sr->offset[2] = 0.0;
-    ctl_change_reset(&sr->change);
-    servo_restart(&sr->core);
-    return MV_OK;
+    if (s == MV_OK)
+        restart_on_new_points(sr);
+    return s;
 }
 
 int ctl_servo_points(const ctl_servo *sr, float *u, float *v, int max, double dir[2])

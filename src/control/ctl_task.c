@@ -344,12 +344,7 @@ static void keep_reference(ctl_task *t, const ctl_cell *cell)
         ctl_task_ref *r = &t->ref[k];
         double dir[2];
         const int n = ctl_servo_points(t->sr, r->u, r->v, RECOG_MAX_TOP_K, dir);
-        const size_t px = (size_t)cell->width * (size_t)cell->height;
-        memcpy(r->grey, cell->grey, px);
-        if (cell->depth_mm)
-            memcpy(r->depth, cell->depth_mm, px * sizeof *r->depth);
-        else
-            memset(r->depth, 0, px * sizeof *r->depth);
+        ctl_cell_copy_frame(cell, r->grey, r->depth);
         r->n = n;
         r->tip = dir[0] != 0.0 || dir[1] != 0.0;
         r->dir[0] = dir[0];
