@@ -518,6 +518,32 @@ static void read_into(const int b[4], int W, uint8_t *rgba, uint32_t *z)
 
 static void scissor(const int b[4]) { glScissor(b[0], b[1], b[2] - b[0], b[3] - b[1]); }
 
+/* Every render of the exposure but the middle one, the arms alone in the
+ * exposure framebuffer (flipped), each over the rows of box whose exposure
+ * integrates it, merged by depth with the static scene into the sums:
+ * st_rgba, st_z are the static scene's pixel at box's first row and
+ * column, rows st_stride pixels apart. */
+static void merge_other_renders(sim_world *w, int S, int mid, const long long *step, const uint8_t *rows,
+                                const int box[4], const uint8_t *st_rgba, const uint32_t *st_z, int st_stride)
+{
+    const int W = w->p.camera.width, bw = box[2] - box[0];
+    for (int i = 0; i < S; i++) {
+        int rb[4];
+        if (i == mid || !rows_of(rows, i, box, rb))
+            continue;
+        set_views(w, step[i]);
+        scissor(rb);
+        sim_render_draw(w);
+        read_box(rb, w->blur_rgba, w->blur_z);
+        for (int y = rb[1]; y < rb[3]; y++)
+            if (rows[y] >> i & 1) {
+                size_t r = (size_t)bw * (size_t)(y - rb[1]), q = (size_t)st_stride * (size_t)(y - box[1]);
+                span_merge(w->acc + 4 * ((size_t)W * y + box[0]), w->blur_rgba + 4 * r, w->blur_z + r,
+                           st_rgba + 4 * q, st_z + q, bw, w->simd);
+            }
+    }
+}
+
 /* The exposure with the kept picture (sim_cache.c): the static scene alone
  * under the frame's shadow map is the picture except in `redraw`, where it
  * is drawn again; every render, the middle one too, draws the arms alone
@@ -591,21 +617,8 @@ static void exposure_cached(sim_world *w, int S, int mid, const long long *step,
             span(w->acc + 4 * (size_t)W * y, w->cache_frame + 4 * (size_t)W * y, box[0], box[2], rows[y] >> mid & 1,
                  1, w->simd);
         scissor(box);
-        for (int i = 0; i < S; i++) {
-            int rb[4];
-            if (i == mid || !rows_of(rows, i, box, rb))
-                continue;
-            set_views(w, step[i]);
-            scissor(rb);
-            sim_render_draw(w);
-            read_box(rb, w->blur_rgba, w->blur_z);
-            for (int y = rb[1]; y < rb[3]; y++)
-                if (rows[y] >> i & 1) {
-                    size_t r = (size_t)bw * (size_t)(y - rb[1]), k = (size_t)W * y + box[0];
-                    span_merge(w->acc + 4 * k, w->blur_rgba + 4 * r, w->blur_z + r, w->shade_rgba + 4 * k,
-                               w->shade_z + k, bw, w->simd);
-                }
-        }
+        const size_t at = (size_t)W * box[1] + box[0];
+        merge_other_renders(w, S, mid, step, rows, box, w->shade_rgba + 4 * at, w->shade_z + at, W);
     }
     w->draw_only = 0;
     w->clear_depth_only = 0;
@@ -660,21 +673,7 @@ static void exposure_offscreen(sim_world *w, int S, int mid, const long long *st
     sim_render_draw(w);
     read_box(box, w->stat_rgba, w->stat_z);
     w->draw_only = SIM_DRAW_ARMS;
-    for (int i = 0; i < S; i++) {
-        int rb[4];
-        if (i == mid || !rows_of(rows, i, box, rb))
-            continue;
-        set_views(w, step[i]);
-        glScissor(rb[0], rb[1], bw, rb[3] - rb[1]);
-        sim_render_draw(w);
-        read_box(rb, w->blur_rgba, w->blur_z);
-        for (int y = rb[1]; y < rb[3]; y++)
-            if (rows[y] >> i & 1) {
-                size_t r = (size_t)bw * (size_t)(y - rb[1]), q = (size_t)bw * (size_t)(y - box[1]);
-                span_merge(w->acc + 4 * ((size_t)W * y + box[0]), w->blur_rgba + 4 * r, w->blur_z + r,
-                           w->stat_rgba + 4 * q, w->stat_z + q, bw, w->simd);
-            }
-    }
+    merge_other_renders(w, S, mid, step, rows, box, w->stat_rgba, w->stat_z, bw);
     w->draw_only = 0;
     sim_flipped_end(w);
     glDisable(GL_SCISSOR_TEST);
