@@ -46,6 +46,18 @@ static span span_start(void) { return (span){mv_clock_now_s(), cpu_s()}; }
 
 static span span_end(span s) { return (span){mv_clock_now_s() - s.wall_s, cpu_s() - s.cpu_s}; }
 
+/* n frames of a still arm, timed after 5 not timed (the GL pipeline's and
+ * the caches' first frames). */
+static span still_frames(sim_world *w, sim_frame *f, int n)
+{
+    for (int i = 0; i < 5; i++)
+        sim_render(w, f);
+    span s = span_start();
+    for (int i = 0; i < n; i++)
+        sim_render(w, f);
+    return span_end(s);
+}
+
 int main(void)
 {
     setenv("LP_NUM_THREADS", "1", 0);
@@ -104,13 +116,8 @@ int main(void)
     ph.camera.drift_trans_mm = 0.5;
     if (sim_create(&ph, &w) != MV_OK)
         return 1;
-    for (int i = 0; i < 5; i++)
-        sim_render(w, &f);
     const int hand_frames = 150;
-    span hand = span_start();
-    for (int i = 0; i < hand_frames; i++)
-        sim_render(w, &f);
-    hand = span_end(hand);
+    const span hand = still_frames(w, &f, hand_frames);
     sim_destroy(w);
     printf("{\"bench\":\"sim_render\",\"fps\":%.1f,\"step_render_fps\":%.1f,\"gl_only_fps\":%.1f,\"cpu_fps\":%.1f,"
            "\"render_cpu_ms\":%.3f,\"gl_only_cpu_ms\":%.3f,\"post_cpu_ms\":%.3f,\"step_cpu_ms\":%.3f,"
@@ -126,13 +133,8 @@ int main(void)
     p.shadows = 1;
     if (sim_create(&p, &w) != MV_OK)
         return 1;
-    for (int i = 0; i < 5; i++)
-        sim_render(w, &f);
     const int real_frames = 120;
-    span real = span_start();
-    for (int i = 0; i < real_frames; i++)
-        sim_render(w, &f);
-    real = span_end(real);
+    const span real = still_frames(w, &f, real_frames);
     span moving = span_start();
     for (int i = 0; i < real_frames; i++) {
         double v[SIM_ARM_JOINTS];
