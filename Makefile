@@ -242,6 +242,7 @@ tests: $(BUILD)/mavric $(BUILD)/mavric_types.jar $(TEST_BINS)
 test: deps
 	@$(MAKE) --no-print-directory tests
 	@tools/check-includes.sh
+	@tools/check-doc-links.sh
 	@tools/run-tests.sh $(BUILD) $(TEST_BINS)
 
 asan: deps

@@ -16,6 +16,10 @@
 # 1280x720 (the same scenario with a larger camera, a temporary file).
 # usage: tools/bench-rss.sh MAVRIC_BIN
 set -euo pipefail
+case ${1:-} in
+    -h|--help) echo "usage: tools/bench-rss.sh MAVRIC_BIN"; exit 0 ;;
+    -*) echo "usage: tools/bench-rss.sh MAVRIC_BIN" >&2; exit 2 ;;
+esac
 bin=$1
 [[ -x /usr/bin/time ]] || { echo "bench-rss: needs GNU time (apt-get install time)" >&2; exit 2; }
 out=$(mktemp -d /tmp/mavric-bench-rss-XXXXXX)

@@ -7,6 +7,10 @@
 # usage: tools/check-includes.sh [ROOT]   (ROOT: a tree with src/, default: this repository)
 # Exit status 1 and one line per forbidden include when any is found.
 set -uo pipefail
+case ${1:-} in
+    -h|--help) echo "usage: tools/check-includes.sh [ROOT]   (ROOT: a tree with src/, default: this repository)"; exit 0 ;;
+    -*) echo "usage: tools/check-includes.sh [ROOT]   (ROOT: a tree with src/, default: this repository)" >&2; exit 2 ;;
+esac
 root=${1:-"$(dirname "$0")/.."}
 cd "$root" || { echo "check-includes: no such directory: $root" >&2; exit 2; }
 [[ -d src ]] || { echo "check-includes: $root has no src/" >&2; exit 2; }

@@ -11,10 +11,24 @@
 set -uo pipefail
 cd "$(dirname "$0")/.."
 bin=build/mavric seeds="1 2 3 4 5 6 7 8 9 10" jobs=$(nproc) out=/tmp/eval-draw dir=scenarios
-while getopts "b:s:j:o:d:" opt; do
+usage() {
+    cat <<EOF
+usage: tools/eval-draw.sh [-b BIN] [-s SEEDS] [-j JOBS] [-o DIR] [-d SCENARIO_DIR]
+C following (default scene) and imitation (default -> imitate-target) over seeds:
+the median, smallest and largest rms_px of the true end-effector, and the MRCP's own.
+  -b BIN    the mavric binary (default build/mavric)
+  -s SEEDS  the seeds, e.g. "11 12 13" (default "1 2 3 4 5 6 7 8 9 10", the tuning seeds)
+  -j JOBS   runs in parallel (default: the processors online)
+  -o DIR    where the runs go (default /tmp/eval-draw)
+  -d DIR    the scenes' folder (default scenarios; scenarios/real for the real cell)
+  -h        show this help and exit
+EOF
+}
+while getopts "hb:s:j:o:d:" opt; do
     case $opt in
         b) bin=$OPTARG ;; s) seeds=$OPTARG ;; j) jobs=$OPTARG ;; o) out=$OPTARG ;; d) dir=$OPTARG ;;
-        *) echo "usage: $0 [-b BIN] [-s SEEDS] [-j JOBS] [-o DIR] [-d SCENARIO_DIR]" >&2; exit 2 ;;
+        h) usage; exit 0 ;;
+        *) usage >&2; exit 2 ;;
     esac
 done
 [[ -x $bin ]] || { echo "eval-draw: $bin not built" >&2; exit 2; }

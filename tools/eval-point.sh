@@ -15,11 +15,26 @@
 set -uo pipefail
 cd "$(dirname "$0")/.."
 bin=build/mavric seeds="1 2 3 4 5 6 7 8 9 10" jobs=2 out=$(mktemp -d) points="link:-1 link:-2" scenes="no-tool pencil marker"
-while getopts "b:s:j:o:p:t:" opt; do
+usage() {
+    cat <<EOF
+usage: tools/eval-point.sh [-b BIN] [-s SEEDS] [-j JOBS] [-o DIR] [-p POINTS] [-t SCENES]
+Reaching with any point (docs/results/any-point.md) over scenes x points x seeds:
+the median error and ETR over all goals per scene and point.
+  -b BIN     the mavric binary (default build/mavric)
+  -s SEEDS   the seeds (default "1 2 3 4 5 6 7 8 9 10", the tuning seeds; 11-20 reporting)
+  -j JOBS    runs in parallel (default 2)
+  -o DIR     where the runs go (default: a new mktemp -d)
+  -p POINTS  link:N, U,V, pose, position-only or tool-change (default "link:-1 link:-2")
+  -t SCENES  scenes of scenarios/ (default "no-tool pencil marker"; tool-change: give one)
+  -h         show this help and exit
+EOF
+}
+while getopts "hb:s:j:o:p:t:" opt; do
     case $opt in
         b) bin=$OPTARG ;; s) seeds=$OPTARG ;; j) jobs=$OPTARG ;; o) out=$OPTARG ;; p) points=$OPTARG ;;
         t) scenes=$OPTARG ;;
-        *) echo "usage: $0 [-b BIN] [-s SEEDS] [-j JOBS] [-o DIR] [-p POINTS] [-t SCENES]" >&2; exit 2 ;;
+        h) usage; exit 0 ;;
+        *) usage >&2; exit 2 ;;
     esac
 done
 [[ -x $bin ]] || { echo "eval-point: $bin not built" >&2; exit 2; }

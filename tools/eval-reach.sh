@@ -15,12 +15,31 @@ set -uo pipefail
 cd "$(dirname "$0")/.."
 bin=build/mavric seeds="1 2 3 4 5 6 7 8 9 10" jobs=$(nproc) out=/tmp/eval-reach goals=9 methods="mavric oracle"
 dir=scenarios between="" tools="no-tool wrench pliers pencil marker" extra=""
-while getopts "b:s:j:o:g:m:d:B:t:x:" opt; do
+usage() {
+    cat <<EOF
+usage: tools/eval-reach.sh [-b BIN] [-s SEEDS] [-j JOBS] [-o DIR] [-g GOALS] [-m METHODS]
+                           [-d SCENARIO_DIR] [-B BETWEEN] [-t TOOLS] [-x ARGS]
+3-D point reaching over settings x seeds: per setting the median of each run's median
+error, the median over all goals and the ETR over all goals.
+  -b BIN      the mavric binary (default build/mavric)
+  -s SEEDS    the seeds (default "1 2 3 4 5 6 7 8 9 10", the tuning seeds; 11-20 reporting)
+  -j JOBS     runs in parallel (default: the processors online)
+  -o DIR      where the runs go (default /tmp/eval-reach)
+  -g GOALS    goals per run (default 9)
+  -m METHODS  "mavric oracle" (default), or one of them
+  -d DIR      the settings' folder (default scenarios; scenarios/real for the real cell)
+  -B BETWEEN  reach --between: reset, return or sequence (default: reach's own)
+  -t TOOLS    the settings (default "no-tool wrench pliers pencil marker")
+  -x ARGS     more arguments for every reach, e.g. "--reacquire 0"
+  -h          show this help and exit
+EOF
+}
+while getopts "hb:s:j:o:g:m:d:B:t:x:" opt; do
     case $opt in
         b) bin=$OPTARG ;; s) seeds=$OPTARG ;; j) jobs=$OPTARG ;; o) out=$OPTARG ;; g) goals=$OPTARG ;;
         m) methods=$OPTARG ;; d) dir=$OPTARG ;; B) between=$OPTARG ;; t) tools=$OPTARG ;; x) extra=$OPTARG ;;
-        *) echo "usage: $0 [-b BIN] [-s SEEDS] [-j JOBS] [-o DIR] [-g GOALS] [-m METHODS] [-d DIR] [-B BETWEEN]" \
-               "[-t TOOLS] [-x ARGS]" >&2; exit 2 ;;
+        h) usage; exit 0 ;;
+        *) usage >&2; exit 2 ;;
     esac
 done
 [[ -x $bin ]] || { echo "eval-reach: $bin not built" >&2; exit 2; }

@@ -10,10 +10,26 @@
 set -uo pipefail
 cd "$(dirname "$0")/.."
 bin=build/mavric seeds="1 2 3 4 5 6 7 8 9 10" jobs=$(nproc) out=/tmp/eval-recog
-while getopts "b:s:j:o:" opt; do
+usage() {
+    cat <<EOF
+usage: tools/eval-recog.sh [-b BIN] [-s SEEDS] [-j JOBS] [-o DIR] [ROW...]
+  ROW = "label|scenario.ini|extra flags", e.g. "no-tool|scenarios/no-tool.ini|--method mavric";
+  with no ROW, the acceptance rows (every shipped scenario, MAVRIC and Max-motion on
+  handheld and distractor, --control distractor, 30 steps).
+Self-recognition over rows x seeds: region hits, median and worst ee_error_cm, median
+body precision and recall, compute.
+  -b BIN    the mavric binary (default build/mavric)
+  -s SEEDS  the seeds (default "1 2 3 4 5 6 7 8 9 10", the tuning seeds; 11-20 reporting)
+  -j JOBS   runs in parallel (default: the processors online)
+  -o DIR    where the runs go (default /tmp/eval-recog)
+  -h        show this help and exit
+EOF
+}
+while getopts "hb:s:j:o:" opt; do
     case $opt in
         b) bin=$OPTARG ;; s) seeds=$OPTARG ;; j) jobs=$OPTARG ;; o) out=$OPTARG ;;
-        *) echo "usage: $0 [-b BIN] [-s SEEDS] [-j JOBS] [-o DIR] ROW..." >&2; exit 2 ;;
+        h) usage; exit 0 ;;
+        *) usage >&2; exit 2 ;;
     esac
 done
 shift $((OPTIND - 1))

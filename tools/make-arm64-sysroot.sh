@@ -14,6 +14,10 @@
 # same list is a no-op. A changed list (or an unfinished tree) is made anew
 # beside the old one and swapped in only when complete.
 set -euo pipefail
+case ${1:-} in
+    -h|--help) echo "usage: tools/make-arm64-sysroot.sh [DIR]   (default /var/cache/mavric-arm64-sysroot)"; exit 0 ;;
+    -*) echo "usage: tools/make-arm64-sysroot.sh [DIR]   (default /var/cache/mavric-arm64-sysroot)" >&2; exit 2 ;;
+esac
 
 dir=${1:-${MV_ARM64_SYSROOT:-/var/cache/mavric-arm64-sysroot}}
 suite=bookworm

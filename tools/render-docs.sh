@@ -3,6 +3,10 @@
 # docs/scenarios/<name>.png, so a reader sees what the camera sees.
 # usage: tools/render-docs.sh [BUILD_DIR]
 set -euo pipefail
+case ${1:-} in
+    -h|--help) echo "usage: tools/render-docs.sh [BUILD_DIR]   (default build)"; exit 0 ;;
+    -*) echo "usage: tools/render-docs.sh [BUILD_DIR]   (default build)" >&2; exit 2 ;;
+esac
 cd "$(dirname "$0")/.."
 bin=${1:-build}/mavric
 [[ -x $bin ]] || { echo "render-docs: $bin not built (run make first)" >&2; exit 2; }
