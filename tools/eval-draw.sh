@@ -10,7 +10,7 @@
 # usage: tools/eval-draw.sh [-b BIN] [-s "1 .. 10"] [-j JOBS] [-o DIR] [-d SCENARIO_DIR]
 set -uo pipefail
 cd "$(dirname "$0")/.."
-bin=build/mavric seeds="1 2 3 4 5 6 7 8 9 10" jobs=$(nproc) out=/tmp/eval-draw dir=scenarios
+bin=build/mavric seeds="1 2 3 4 5 6 7 8 9 10" jobs=$(nproc) out= dir=scenarios
 usage() {
     cat <<EOF
 usage: tools/eval-draw.sh [-b BIN] [-s SEEDS] [-j JOBS] [-o DIR] [-d SCENARIO_DIR]
@@ -19,7 +19,7 @@ the median, smallest and largest rms_px of the true end-effector, and the MRCP's
   -b BIN    the mavric binary (default build/mavric)
   -s SEEDS  the seeds, e.g. "11 12 13" (default "1 2 3 4 5 6 7 8 9 10", the tuning seeds)
   -j JOBS   runs in parallel (default: the processors online)
-  -o DIR    where the runs go (default /tmp/eval-draw)
+  -o DIR    where the runs go (default: a new directory from mktemp, named on stderr)
   -d DIR    the scenes' folder (default scenarios; scenarios/real for the real cell)
   -h        show this help and exit
 EOF
@@ -32,6 +32,7 @@ while getopts "hb:s:j:o:d:" opt; do
     esac
 done
 [[ -x $bin ]] || { echo "eval-draw: $bin not built" >&2; exit 2; }
+[[ -n $out ]] || { out=$(mktemp -d -t eval-draw.XXXXXX) && echo "eval-draw: the runs go to $out" >&2; }
 mkdir -p "$out"
 : >"$out/jobs.txt"
 for s in $seeds; do

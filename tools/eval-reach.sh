@@ -13,7 +13,7 @@
 #                            [-d SCENARIO_DIR] [-B BETWEEN] [-t "no-tool wrench ..."] [-x "ARGS"]
 set -uo pipefail
 cd "$(dirname "$0")/.."
-bin=build/mavric seeds="1 2 3 4 5 6 7 8 9 10" jobs=$(nproc) out=/tmp/eval-reach goals=9 methods="mavric oracle"
+bin=build/mavric seeds="1 2 3 4 5 6 7 8 9 10" jobs=$(nproc) out= goals=9 methods="mavric oracle"
 dir=scenarios between="" tools="no-tool wrench pliers pencil marker" extra=""
 usage() {
     cat <<EOF
@@ -24,7 +24,7 @@ error, the median over all goals and the ETR over all goals.
   -b BIN      the mavric binary (default build/mavric)
   -s SEEDS    the seeds (default "1 2 3 4 5 6 7 8 9 10", the tuning seeds; 11-20 reporting)
   -j JOBS     runs in parallel (default: the processors online)
-  -o DIR      where the runs go (default /tmp/eval-reach)
+  -o DIR      where the runs go (default: a new directory from mktemp, named on stderr)
   -g GOALS    goals per run (default 9)
   -m METHODS  "mavric oracle" (default), or one of them
   -d DIR      the settings' folder (default scenarios; scenarios/real for the real cell)
@@ -43,6 +43,7 @@ while getopts "hb:s:j:o:g:m:d:B:t:x:" opt; do
     esac
 done
 [[ -x $bin ]] || { echo "eval-reach: $bin not built" >&2; exit 2; }
+[[ -n $out ]] || { out=$(mktemp -d -t eval-reach.XXXXXX) && echo "eval-reach: the runs go to $out" >&2; }
 mkdir -p "$out"
 : >"$out/jobs.txt"
 for m in $methods; do

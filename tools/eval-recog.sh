@@ -9,7 +9,7 @@
 # on handheld and distractor, --control distractor, 30 steps).
 set -uo pipefail
 cd "$(dirname "$0")/.."
-bin=build/mavric seeds="1 2 3 4 5 6 7 8 9 10" jobs=$(nproc) out=/tmp/eval-recog
+bin=build/mavric seeds="1 2 3 4 5 6 7 8 9 10" jobs=$(nproc) out=
 usage() {
     cat <<EOF
 usage: tools/eval-recog.sh [-b BIN] [-s SEEDS] [-j JOBS] [-o DIR] [ROW...]
@@ -21,7 +21,7 @@ body precision and recall, compute.
   -b BIN    the mavric binary (default build/mavric)
   -s SEEDS  the seeds (default "1 2 3 4 5 6 7 8 9 10", the tuning seeds; 11-20 reporting)
   -j JOBS   runs in parallel (default: the processors online)
-  -o DIR    where the runs go (default /tmp/eval-recog)
+  -o DIR    where the runs go (default: a new directory from mktemp, named on stderr)
   -h        show this help and exit
 EOF
 }
@@ -47,6 +47,7 @@ if [[ ${#rows[@]} -eq 0 ]]; then
            "marker 30 steps|scenarios/marker.ini|--steps 30")
 fi
 [[ -x $bin ]] || { echo "eval-recog: $bin not built" >&2; exit 2; }
+[[ -n $out ]] || { out=$(mktemp -d -t eval-recog.XXXXXX) && echo "eval-recog: the runs go to $out" >&2; }
 mkdir -p "$out"
 jobs_file=$out/jobs.txt
 : >"$jobs_file"
