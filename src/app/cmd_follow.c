@@ -78,7 +78,7 @@ static int cmd_follow(int argc, char **argv)
         {"--keep-direction", ARG_FLAG, &keep, 0, "hold the tool's direction while drawing: the tip and a second point along the end part (reach --pose's) are servoed together in the image; reports the true direction's turn from pen down (simulator)", 0, 0, 0},
         {"--measure-direction", ARG_FLAG, &measure, 0, "the plain drawing (the tip alone), judged as --keep-direction is: the comparison", 0, 0, 0},
         {"--reacquire", ARG_INT, &reacquire, "0|1", "as reach --reacquire (default 1 with position servos or on hardware, else 0)", 0, 1, 0},
-        {"--hold-rigid", ARG_INT, &hold_rigid, "0|1", "1: while drawing, the tip is carried with the live points as one rigid body while they fit one (control/ctl_live.h, CTL_LIVE_HOLD_RIGID); 0: its offset is held in the image (default 0; real/default tuning seeds 1-10: 3.45, 5.52, 2.32, 17.64, 22.87, 8.47, 2.66, 7.58, 2.56, 8.56 px with 1 against 16.15, 5.77, 2.30, 5.13, 23.33, 5.18, 3.52, 5.62, 8.07, 8.56 px with 0)", 0, 1, 0},
+        {"--hold-rigid", ARG_INT, &hold_rigid, "0|1|2", "1: while drawing, the tip is carried with the live points as one rigid body while they fit one (control/ctl_live.h, CTL_LIVE_HOLD_RIGID); 0: its offset is held in the image (default 0; real/default tuning seeds 1-10: 3.45, 5.52, 2.32, 17.64, 22.87, 8.47, 2.66, 7.58, 2.56, 8.56 px with 1 against 16.15, 5.77, 2.30, 5.13, 23.33, 5.18, 3.52, 5.62, 8.07, 8.56 px with 0); 2: carried by one turn and shift of the points from pen down, points off it dropped (CTL_LIVE_HOLD_BODY)", 0, 2, 0},
         {"--quiet", ARG_FLAG, &quiet, 0, "no progress lines", 0, 0, 0},
         {"--json", ARG_FLAG, &json, 0, "print one JSON object with the results as the last line", 0, 0, 0},
         {0},

@@ -52,6 +52,11 @@
  * real pencil, tuning seed 2: 3), and one lost point then ends the goal. */
 #define REFILL_FLOOR 10
 
+/* The body hold's robust first fit (body_robust) tries the pairs of the
+ * first BODY_PAIR_POINTS used points (a live set holds 5-20 on the real
+ * cell; this bounds the work at ~1100 pairs a frame). */
+#define BODY_PAIR_POINTS 48
+
 struct ctl_live {
     int width, height;
     /* two frames (the pyramids borrow the grey ones; the trackset's depth
@@ -107,6 +112,16 @@ struct ctl_live {
     float hold_u[N_MAX], hold_v[N_MAX];
     uint8_t hold_use[N_MAX];
     double hold_S[3];
+    /* CTL_LIVE_HOLD_BODY (body_step): every point's place on the anchor
+     * frame (its position then, or for a point that joined later, its
+     * position carried back by the fit of its first frame), S* and the
+     * points' depth then, and the last fit (c, s, tu, tv: anchor -> now). */
+    int body_on;
+    float body_ru[N_MAX], body_rv[N_MAX];
+    uint8_t body_has[N_MAX];
+    double body_S[3], body_z, body_m[4];
+    int body_dropped;          /* points dropped as off the body's motion since the hold began */
+    double body_tmp[N_MAX];
 };
 
 lk_params ctl_live_lk(const recog_params *rp)
@@ -788,6 +803,212 @@ static void carry_held_tip(ctl_live *lm)
     lm->tip.offset[1] = ov;
 }
 
+/* CTL_LIVE_HOLD_BODY. The live points' motion since the anchor (pen down)
+ * as one rigid motion of the part in the image: a turn and a shift, at the
+ * scale the points' depth gives (z then / z now: a part that comes closer
+ * looks larger by that ratio, so the scale is measured, not fitted; a
+ * fitted scale drifted to 0.90-0.93 on tuning seed 2 with points sliding).
+ * Measured on real/default (tuning seeds 2 and 6, each live point against
+ * the true surface point it started on): points slide 5-30 px on the dark
+ * arm during a drawing, slowly (under the frame-to-frame test's
+ * RIGID_MIN_PX a frame), and the mean carries that slide into S*; the hand
+ * turns by about 10 deg, which moves the tip 5-7 px against the points'
+ * mean. So the fit from the anchor is robust: a point farther from it than
+ * RIGID_K times the median residual and RIGID_MIN_PX (carry_motion's test,
+ * on the whole way since the anchor rather than one frame pair) has slid
+ * and is dropped; S* is the anchor's S* carried by the fit of the rest. A
+ * point that joins (re-acquisition) is placed on the anchor frame by the
+ * inverse of the fit it joins under. With fewer than BODY_MIN points the
+ * offset stays as in the image and the anchor is taken again once there
+ * are. */
+#define BODY_MIN 3
+
+static void body_anchor(ctl_live *lm)
+{
+    const trackset *ts = &lm->ts;
+    const int t = ts->frames - 1;
+    int k = 0;
+    for (int i = 0; i < ts->n; i++) {
+        lm->body_has[i] = t >= 0 && ts->alive[i];
+        lm->body_ru[i] = lm->body_has[i] ? trackset_u(ts, i)[t] : 0.0f;
+        lm->body_rv[i] = lm->body_has[i] ? trackset_v(ts, i)[t] : 0.0f;
+        k += lm->body_has[i];
+    }
+    for (int i = ts->n; i < N_MAX; i++)
+        lm->body_has[i] = 0;
+    memcpy(lm->body_S, lm->S, sizeof lm->body_S);
+    lm->body_z = lm->S_points[2];
+    lm->body_m[0] = 1, lm->body_m[1] = lm->body_m[2] = lm->body_m[3] = 0;
+    lm->body_on = k >= BODY_MIN;
+}
+
+/* The turn and shift (m = c, s, tu, tv with c^2 + s^2 = scale^2) carrying
+ * the used points' anchor places onto their places now at the given scale.
+ * 0 with fewer than 2. */
+static int fit_turn(const float *u0, const float *v0, const float *u1, const float *v1, const uint8_t *use, int n,
+                    double scale, double m[4])
+{
+    double su0 = 0, sv0 = 0, su1 = 0, sv1 = 0;
+    int k = 0;
+    for (int i = 0; i < n; i++)
+        if (use[i]) {
+            su0 += u0[i], sv0 += v0[i], su1 += u1[i], sv1 += v1[i];
+            k++;
+        }
+    if (k < 2)
+        return 0;
+    su0 /= k, sv0 /= k, su1 /= k, sv1 /= k;
+    double sa = 0, sb = 0;
+    for (int i = 0; i < n; i++)
+        if (use[i]) {
+            const double x = u0[i] - su0, y = v0[i] - sv0, X = u1[i] - su1, Y = v1[i] - sv1;
+            sa += x * X + y * Y;
+            sb += x * Y - y * X;
+        }
+    const double th = sa != 0 || sb != 0 ? atan2(sb, sa) : 0.0;
+    m[0] = scale * cos(th);
+    m[1] = scale * sin(th);
+    m[2] = su1 - (m[0] * su0 - m[1] * sv0);
+    m[3] = sv1 - (m[1] * su0 + m[0] * sv0);
+    return 1;
+}
+
+/* A first fit that points far off do not pull (a least-squares turn of
+ * points a few px apart is swung by one that jumped 15 px: tuning seed 2,
+ * two of seven points jumped on one frame and S* moved 21 px): least median
+ * of squares over the turns and shifts that carry a pair of the points
+ * exactly (the first BODY_PAIR_POINTS used ones: every pair), the one whose
+ * median residual over all of them is least. Up to half of the points may
+ * be off the part's motion. */
+static void body_robust(ctl_live *lm, const float *u1, const float *v1, const uint8_t *use, int n, double scale,
+                        double m[4])
+{
+    int idx[BODY_PAIR_POINTS], k = 0;
+    for (int i = 0; i < n && k < BODY_PAIR_POINTS; i++)
+        if (use[i])
+            idx[k++] = i;
+    double best = INFINITY;
+    for (int a = 0; a < k; a++)
+        for (int b = a + 1; b < k; b++) {
+            const int i = idx[a], j = idx[b];
+            const double x = lm->body_ru[j] - lm->body_ru[i], y = lm->body_rv[j] - lm->body_rv[i];
+            const double X = u1[j] - u1[i], Y = v1[j] - v1[i];
+            if (!(hypot(x, y) > 0) || !(hypot(X, Y) > 0))
+                continue;
+            const double th = atan2(x * Y - y * X, x * X + y * Y);
+            double h[4] = {scale * cos(th), scale * sin(th), 0, 0};
+            const double mu = 0.5 * (lm->body_ru[i] + lm->body_ru[j]), mv = 0.5 * (lm->body_rv[i] + lm->body_rv[j]);
+            h[2] = 0.5 * (u1[i] + u1[j]) - (h[0] * mu - h[1] * mv);
+            h[3] = 0.5 * (v1[i] + v1[j]) - (h[1] * mu + h[0] * mv);
+            int nr = 0;
+            for (int q = 0; q < n; q++)
+                if (use[q])
+                    lm->body_tmp[nr++] = similarity_residual(h, lm->body_ru[q], lm->body_rv[q], u1[q], v1[q]);
+            const double med = mv_median_sort(lm->body_tmp, nr);
+            if (med < best) {
+                best = med;
+                memcpy(m, h, sizeof h);
+            }
+        }
+    if (!isfinite(best))
+        fit_turn(lm->body_ru, lm->body_rv, u1, v1, use, n, scale, m);
+}
+
+/* See above: after update_points, before place_tip (which keeps the
+ * offset set here while held). */
+static void body_step(ctl_live *lm)
+{
+    const trackset *ts = &lm->ts;
+    const int t = ts->frames - 1;
+    if (!lm->body_on)
+        return;
+    float u1[N_MAX], v1[N_MAX];
+    uint8_t use[N_MAX];
+    int k = 0;
+    for (int i = 0; i < ts->n; i++) {
+        use[i] = lm->body_has[i] && ts->alive[i];
+        u1[i] = trackset_u(ts, i)[t];
+        v1[i] = trackset_v(ts, i)[t];
+        k += use[i];
+    }
+    if (k < BODY_MIN) {
+        lm->body_on = 0; /* taken again after re-acquisition (ctl_live_track) */
+        return;
+    }
+    const double scale = lm->body_z > 0 && lm->S_points[2] > 0 ? lm->body_z / lm->S_points[2] : 1.0;
+    double m[4];
+    if (k > BODY_MIN)
+        body_robust(lm, u1, v1, use, ts->n, scale, m);
+    else
+        fit_turn(lm->body_ru, lm->body_rv, u1, v1, use, ts->n, scale, m);
+    if (k > BODY_MIN) {
+        double r[N_MAX], rs[N_MAX];
+        int nr = 0;
+        for (int i = 0; i < ts->n; i++)
+            if (use[i]) {
+                r[i] = similarity_residual(m, lm->body_ru[i], lm->body_rv[i], u1[i], v1[i]);
+                rs[nr++] = r[i];
+            }
+        const double lim = fmax(RIGID_K * mv_median_sort(rs, nr), RIGID_MIN_PX);
+        int left = 0;
+        for (int i = 0; i < ts->n; i++)
+            if (use[i] && r[i] > lim)
+                use[i] = 0;
+            else
+                left += use[i];
+        if (left < BODY_MIN)
+            return; /* no body to speak of this frame: the offset stays */
+        fit_turn(lm->body_ru, lm->body_rv, u1, v1, use, ts->n, scale, m); /* least squares on the rest */
+    }
+    const double su = m[0] * lm->body_S[0] - m[1] * lm->body_S[1] + m[2];
+    const double sv = m[1] * lm->body_S[0] + m[0] * lm->body_S[1] + m[3];
+    const double ou = su - lm->S_points[0], ov = sv - lm->S_points[1];
+    /* The step bound of the rigid hold (RIGID_HOLD_STEP_FRAC of the longer
+     * of the offset and the points' spread a frame): a drawing's step turns
+     * the part by well under a degree, so a fit that moves S* farther than
+     * that from where the image hold puts it has changed its mind about
+     * which points are the part. The offset stays and the anchor is taken
+     * again here. */
+    double cu = 0, cv = 0, r2 = 0;
+    int nu = 0;
+    for (int i = 0; i < ts->n; i++)
+        if (use[i])
+            cu += u1[i], cv += v1[i], nu++;
+    cu /= nu, cv /= nu;
+    for (int i = 0; i < ts->n; i++)
+        if (use[i])
+            r2 += ((u1[i] - cu) * (u1[i] - cu) + (v1[i] - cv) * (v1[i] - cv)) / nu;
+    const double len = hypot(lm->tip.offset[0], lm->tip.offset[1]);
+    if (hypot(ou - lm->tip.offset[0], ov - lm->tip.offset[1]) > RIGID_HOLD_STEP_FRAC * fmax(len, sqrt(r2))) {
+        lm->body_dropped++;
+        lm->body_on = 0; /* taken again after place_tip (body_join) */
+        return;
+    }
+    memcpy(lm->body_m, m, sizeof m);
+    lm->tip.offset[0] = ou;
+    lm->tip.offset[1] = ov;
+}
+
+/* Points alive without an anchor place (joined by re-acquisition) get the
+ * last fit's inverse of where they are; with no anchor, it is taken. */
+static void body_join(ctl_live *lm)
+{
+    const trackset *ts = &lm->ts;
+    const int t = ts->frames - 1;
+    if (!lm->body_on) {
+        body_anchor(lm);
+        return;
+    }
+    const double *m = lm->body_m, d = m[0] * m[0] + m[1] * m[1];
+    for (int i = 0; i < ts->n; i++)
+        if (ts->alive[i] && !lm->body_has[i] && d > 0) {
+            const double x = trackset_u(ts, i)[t] - m[2], y = trackset_v(ts, i)[t] - m[3];
+            lm->body_ru[i] = (float)((m[0] * x + m[1] * y) / d);
+            lm->body_rv[i] = (float)((-m[1] * x + m[0] * y) / d);
+            lm->body_has[i] = 1;
+        }
+}
+
 /* 1 when the rigid hold's anchor has fewer than RIGID_HOLD_MIN points
  * still tracked (or the set was renumbered). */
 static int hold_needs_anchor(const ctl_live *lm)
@@ -902,6 +1123,16 @@ static mv_status compact(ctl_live *lm, int slot)
     trackset *ts = &lm->ts;
     float u[N_MAX], v[N_MAX];
     const int n = alive_at(ts, ts->frames - 1, u, v, N_MAX);
+    /* the body hold's anchor places follow their points' new indices */
+    int j = 0;
+    for (int i = 0; i < ts->n; i++)
+        if (ts->alive[i]) {
+            lm->body_ru[j] = lm->body_ru[i];
+            lm->body_rv[j] = lm->body_rv[i];
+            lm->body_has[j++] = lm->body_has[i];
+        }
+    for (; j < N_MAX; j++)
+        lm->body_has[j] = 0;
     mv_image_u16 dv = depth_view(lm, slot);
     trackset_clear(ts);
     mv_status s = trackset_add(ts, n, u, v, lm->width, lm->height, &dv);
@@ -1159,12 +1390,17 @@ mv_status ctl_live_track(ctl_live *lm, const uint8_t *grey, const uint16_t *dept
         pred[2] = prev_S[2] + (lm->S_points[2] - prev_Sp);
     }
     const int rigid = lm->tip.on && lm->tip.held && lm->hold_mode == CTL_LIVE_HOLD_RIGID;
+    const int body = lm->tip.on && lm->tip.held && lm->hold_mode == CTL_LIVE_HOLD_BODY;
     if (rigid)
         carry_held_tip(lm);
+    if (body)
+        body_step(lm);
     place_tip(lm, nxt, carried ? pred : NULL);
     s = lm->reacquire ? reacquire(lm, nxt, 2) : MV_OK;
     if (rigid && hold_needs_anchor(lm))
         anchor_hold(lm);
+    if (body)
+        body_join(lm);
     return s;
 }
 
@@ -1233,6 +1469,11 @@ void ctl_live_hold_tip(ctl_live *lm, int hold)
     lm->hold_mode = hold;
     if (hold == CTL_LIVE_HOLD_RIGID)
         anchor_hold(lm);
+    lm->body_on = 0;
+    if (hold == CTL_LIVE_HOLD_BODY) {
+        lm->body_dropped = 0;
+        body_anchor(lm);
+    }
 }
 
 void ctl_live_set_tip_gap(ctl_live *lm, int gap_px)

@@ -236,8 +236,10 @@ void ctl_servo_last(const ctl_servo *sr, double S[3], int *n_points)
 void ctl_servo_hold_tip(ctl_servo *sr, int hold)
 {
     if (sr)
-        ctl_live_hold_tip(sr->live, !hold ? CTL_LIVE_HOLD_OFF : sr->p.hold_rigid ? CTL_LIVE_HOLD_RIGID
-                                                                                : CTL_LIVE_HOLD_IMAGE);
+        ctl_live_hold_tip(sr->live, !hold                    ? CTL_LIVE_HOLD_OFF
+                                    : sr->p.hold_rigid == 2 ? CTL_LIVE_HOLD_BODY
+                                    : sr->p.hold_rigid      ? CTL_LIVE_HOLD_RIGID
+                                                            : CTL_LIVE_HOLD_IMAGE);
 }
 
 void ctl_servo_set_offset(ctl_servo *sr, const double offset[3])

@@ -259,6 +259,69 @@ static void test_that_a_rigid_hold_stops_turning_when_the_points_are_not_one_bod
     assert_near(d12[1], d8[1], 1e-6);
 }
 
+/* The body hold (CTL_LIVE_HOLD_BODY) on the same turn: S* turns with the
+ * points, as the rigid hold's. */
+static void test_that_a_body_hold_turns_the_tip_with_the_points(void **state)
+{
+    const double th = 10.0 * M_PI / 180.0;
+    const double off_body = turn(CTL_LIVE_HOLD_BODY, th, NULL);
+    printf("after a 10 deg turn, S* from the turned tip: %.2f px held as one body\n", off_body);
+    assert_true(off_body < 2.0);
+}
+
+/* The scene of the test above (five points on the turning bar, four on the
+ * table sliding down 1 px a frame), held as one body: the table's points
+ * drift off the bar's motion since pen down and are dropped once they are
+ * RIGID_K times the median residual (and RIGID_MIN_PX) off it, and S*
+ * stays on the turned tip, where the rigid hold (which stops turning) and
+ * the image hold leave it behind. */
+static double slide_run(int hold, int *n_left)
+{
+    static const float pu[9] = {52, 60, 68, 56, 64, 52, 60, 68, 76};
+    static const float pv[9] = {56, 56, 56, 64, 64, 88, 88, 88, 88};
+    float u[9], v[9];
+    ctl_live *lm = seeded(u, v); /* the scene and its textures */
+    ctl_live_destroy(lm);
+    recog_params rp = {.lk = lk_params_default()};
+    rp.lk.depth_gate_mm = 20;
+    ctl_live_params p = {.lk = ctl_live_lk(&rp), .tip = tip_params_default()};
+    assert_int_equal(ctl_live_create(&p, W, H, &lm), MV_OK);
+    const double dir[2] = {1.0, 0.0};
+    table_dv = 0;
+    render(0.0);
+    assert_int_equal(ctl_live_seed(lm, grey, depth, pu, pv, 9, dir), MV_OK);
+    double S0[3], S[3];
+    ctl_live_get(lm, S0, NULL);
+    ctl_live_hold_tip(lm, hold);
+    const int steps = 12;
+    const unsigned long before = alloc_count();
+    for (int k = 1; k <= steps; k++) {
+        table_dv = k;
+        render(k * M_PI / 180.0);
+        assert_int_equal(ctl_live_track(lm, grey, depth), MV_OK);
+    }
+    assert_int_equal(alloc_count(), before);
+    ctl_live_get(lm, S, n_left);
+    ctl_live_destroy(lm);
+    table_dv = 0;
+    const double th = steps * M_PI / 180.0, c = cos(th), s = sin(th), du = S0[0] - PIV_U, dv = S0[1] - PIV_V;
+    return hypot(S[0] - (PIV_U + c * du - s * dv), S[1] - (PIV_V + s * du + c * dv));
+}
+
+static void test_that_a_body_hold_drops_the_points_that_slide_off_the_part(void **state)
+{
+    int n_body, n_rigid, n_image;
+    const double e_body = slide_run(CTL_LIVE_HOLD_BODY, &n_body);
+    const double e_rigid = slide_run(CTL_LIVE_HOLD_RIGID, &n_rigid);
+    const double e_image = slide_run(CTL_LIVE_HOLD_IMAGE, &n_image);
+    printf("bar turning 12 deg, table sliding: S* from the turned tip %.2f px held as one body (%d points left), "
+           "%.2f px rigidly (%d), %.2f px in the image (%d)\n", e_body, n_body, e_rigid, n_rigid, e_image, n_image);
+    assert_int_equal(n_body, 9); /* left out of the fit, not out of the set */
+    assert_true(e_body < 2.5);
+    assert_true(e_rigid > 2 * e_body);
+    assert_true(e_image > 2 * e_body);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -267,6 +330,8 @@ int main(void)
         cmocka_unit_test(test_that_a_rigid_hold_refuses_a_turn_too_large_for_one_frame),
         cmocka_unit_test(test_that_a_rigid_hold_turns_nothing_seen_by_points_too_close_together),
         cmocka_unit_test(test_that_a_rigid_hold_stops_turning_when_the_points_are_not_one_body),
+        cmocka_unit_test(test_that_a_body_hold_turns_the_tip_with_the_points),
+        cmocka_unit_test(test_that_a_body_hold_drops_the_points_that_slide_off_the_part),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
