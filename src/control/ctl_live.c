@@ -120,7 +120,7 @@ struct ctl_live {
     float body_ru[N_MAX], body_rv[N_MAX];
     uint8_t body_has[N_MAX];
     double body_S[3], body_z, body_m[4];
-    int body_dropped;          /* points dropped as off the body's motion since the hold began */
+    int body_restarts;         /* anchors taken again by the step bound since the hold began */
     double body_tmp[N_MAX];
 };
 
@@ -816,11 +816,13 @@ static void carry_held_tip(ctl_live *lm)
  * mean. So the fit from the anchor is robust: a point farther from it than
  * RIGID_K times the median residual and RIGID_MIN_PX (carry_motion's test,
  * on the whole way since the anchor rather than one frame pair) has slid
- * and is dropped; S* is the anchor's S* carried by the fit of the rest. A
- * point that joins (re-acquisition) is placed on the anchor frame by the
- * inverse of the fit it joins under. With fewer than BODY_MIN points the
- * offset stays as in the image and the anchor is taken again once there
- * are. */
+ * and is left out of the fit (not out of the set: dropping them left too
+ * few points on tuning seeds 4 and 6, and self-recognition ran again in the
+ * middle of the drawing); S* is the anchor's S* carried by the fit of the
+ * rest. A point that joins (re-acquisition) is placed on the anchor frame
+ * by the inverse of the fit it joins under. With fewer than BODY_MIN points
+ * the offset stays as in the image and the anchor is taken again once
+ * there are. */
 #define BODY_MIN 3
 
 static void body_anchor(ctl_live *lm)
@@ -980,7 +982,7 @@ static void body_step(ctl_live *lm)
             r2 += ((u1[i] - cu) * (u1[i] - cu) + (v1[i] - cv) * (v1[i] - cv)) / nu;
     const double len = hypot(lm->tip.offset[0], lm->tip.offset[1]);
     if (hypot(ou - lm->tip.offset[0], ov - lm->tip.offset[1]) > RIGID_HOLD_STEP_FRAC * fmax(len, sqrt(r2))) {
-        lm->body_dropped++;
+        lm->body_restarts++;
         lm->body_on = 0; /* taken again after place_tip (body_join) */
         return;
     }
@@ -1028,6 +1030,7 @@ mv_status ctl_live_seed(ctl_live *lm, const uint8_t *grey, const uint16_t *depth
         return MV_FAIL(MV_ERR_ARG, "need 1..%d points to seed, got %d", RECOG_MAX_TOP_K, n);
     lm->seeded = 0;
     lm->cur = 0;
+    lm->body_on = 0; /* the set is numbered anew (and the seed ends any hold) */
     mv_status s = take_frame(lm, grey, depth_mm, 0);
     if (s != MV_OK)
         return s;
@@ -1471,7 +1474,7 @@ void ctl_live_hold_tip(ctl_live *lm, int hold)
         anchor_hold(lm);
     lm->body_on = 0;
     if (hold == CTL_LIVE_HOLD_BODY) {
-        lm->body_dropped = 0;
+        lm->body_restarts = 0;
         body_anchor(lm);
     }
 }

@@ -136,9 +136,11 @@ int ctl_live_tip_walked(const ctl_live *lm, double off[3]);
  * the points and S* of that frame are taken as the start again). */
 /* CTL_LIVE_HOLD_BODY (3): S* is carried with the points as one rigid part
  * too, but by one turn and shift from the hold's start to now, at the scale
- * their depth gives, with every point farther off it than the rest drop
- * (it slid on its part) dropped from the set; points that join are placed
- * on the start's frame by the fit they join under (ctl_live.c, body_step). */
+ * their depth gives, fitted robustly (least median of squares over pairs):
+ * a point farther off it than the rest (it slid on its part) is left out
+ * of the fit; points that join are placed on the start's frame by the fit
+ * they join under; a fit that moves S* more in one frame than a drawing's
+ * step turns the part takes its start again (ctl_live.c, body_step). */
 enum { CTL_LIVE_HOLD_OFF = 0, CTL_LIVE_HOLD_IMAGE = 1, CTL_LIVE_HOLD_RIGID = 2, CTL_LIVE_HOLD_BODY = 3 };
 void ctl_live_hold_tip(ctl_live *lm, int hold);
 

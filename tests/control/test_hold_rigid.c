@@ -271,10 +271,10 @@ static void test_that_a_body_hold_turns_the_tip_with_the_points(void **state)
 
 /* The scene of the test above (five points on the turning bar, four on the
  * table sliding down 1 px a frame), held as one body: the table's points
- * drift off the bar's motion since pen down and are dropped once they are
- * RIGID_K times the median residual (and RIGID_MIN_PX) off it, and S*
- * stays on the turned tip, where the rigid hold (which stops turning) and
- * the image hold leave it behind. */
+ * drift off the bar's motion since pen down and are left out of the fit
+ * once they are RIGID_K times the median residual (and RIGID_MIN_PX) off
+ * it (they stay tracked), and S* stays on the turned tip, where the rigid
+ * hold (which stops turning) and the image hold leave it behind. */
 static double slide_run(int hold, int *n_left)
 {
     static const float pu[9] = {52, 60, 68, 56, 64, 52, 60, 68, 76};
@@ -308,7 +308,7 @@ static double slide_run(int hold, int *n_left)
     return hypot(S[0] - (PIV_U + c * du - s * dv), S[1] - (PIV_V + s * du + c * dv));
 }
 
-static void test_that_a_body_hold_drops_the_points_that_slide_off_the_part(void **state)
+static void test_that_a_body_hold_leaves_out_the_points_that_slide_off_the_part(void **state)
 {
     int n_body, n_rigid, n_image;
     const double e_body = slide_run(CTL_LIVE_HOLD_BODY, &n_body);
@@ -331,7 +331,7 @@ int main(void)
         cmocka_unit_test(test_that_a_rigid_hold_turns_nothing_seen_by_points_too_close_together),
         cmocka_unit_test(test_that_a_rigid_hold_stops_turning_when_the_points_are_not_one_body),
         cmocka_unit_test(test_that_a_body_hold_turns_the_tip_with_the_points),
-        cmocka_unit_test(test_that_a_body_hold_drops_the_points_that_slide_off_the_part),
+        cmocka_unit_test(test_that_a_body_hold_leaves_out_the_points_that_slide_off_the_part),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
