@@ -962,6 +962,18 @@ static void body_step(ctl_live *lm)
             return; /* no body to speak of this frame: the offset stays */
         fit_turn(lm->body_ru, lm->body_rv, u1, v1, use, ts->n, scale, m); /* least squares on the rest */
     }
+    if (lm->hold_mode == CTL_LIVE_HOLD_BODY_SHIFT) {
+        /* the shift alone: the kept points' mean motion at the depth's scale */
+        double c0u = 0, c0v = 0, c1u = 0, c1v = 0;
+        int kk = 0;
+        for (int i = 0; i < ts->n; i++)
+            if (use[i])
+                c0u += lm->body_ru[i], c0v += lm->body_rv[i], c1u += u1[i], c1v += v1[i], kk++;
+        c0u /= kk, c0v /= kk, c1u /= kk, c1v /= kk;
+        m[0] = scale, m[1] = 0;
+        m[2] = c1u - scale * c0u;
+        m[3] = c1v - scale * c0v;
+    }
     const double su = m[0] * lm->body_S[0] - m[1] * lm->body_S[1] + m[2];
     const double sv = m[1] * lm->body_S[0] + m[0] * lm->body_S[1] + m[3];
     const double ou = su - lm->S_points[0], ov = sv - lm->S_points[1];
@@ -1393,7 +1405,8 @@ mv_status ctl_live_track(ctl_live *lm, const uint8_t *grey, const uint16_t *dept
         pred[2] = prev_S[2] + (lm->S_points[2] - prev_Sp);
     }
     const int rigid = lm->tip.on && lm->tip.held && lm->hold_mode == CTL_LIVE_HOLD_RIGID;
-    const int body = lm->tip.on && lm->tip.held && lm->hold_mode == CTL_LIVE_HOLD_BODY;
+    const int body = lm->tip.on && lm->tip.held &&
+                     (lm->hold_mode == CTL_LIVE_HOLD_BODY || lm->hold_mode == CTL_LIVE_HOLD_BODY_SHIFT);
     if (rigid)
         carry_held_tip(lm);
     if (body)
@@ -1473,7 +1486,7 @@ void ctl_live_hold_tip(ctl_live *lm, int hold)
     if (hold == CTL_LIVE_HOLD_RIGID)
         anchor_hold(lm);
     lm->body_on = 0;
-    if (hold == CTL_LIVE_HOLD_BODY) {
+    if (hold == CTL_LIVE_HOLD_BODY || hold == CTL_LIVE_HOLD_BODY_SHIFT) {
         lm->body_restarts = 0;
         body_anchor(lm);
     }

@@ -140,8 +140,16 @@ int ctl_live_tip_walked(const ctl_live *lm, double off[3]);
  * a point farther off it than the rest (it slid on its part) is left out
  * of the fit; points that join are placed on the start's frame by the fit
  * they join under; a fit that moves S* more in one frame than a drawing's
- * step turns the part takes its start again (ctl_live.c, body_step). */
-enum { CTL_LIVE_HOLD_OFF = 0, CTL_LIVE_HOLD_IMAGE = 1, CTL_LIVE_HOLD_RIGID = 2, CTL_LIVE_HOLD_BODY = 3 };
+ * step turns the part takes its start again (ctl_live.c, body_step).
+ * CTL_LIVE_HOLD_BODY_SHIFT (4): the same with the shift alone (no turn):
+ * the slid points left out, the offset otherwise held in the image. */
+enum {
+    CTL_LIVE_HOLD_OFF = 0,
+    CTL_LIVE_HOLD_IMAGE = 1,
+    CTL_LIVE_HOLD_RIGID = 2,
+    CTL_LIVE_HOLD_BODY = 3,
+    CTL_LIVE_HOLD_BODY_SHIFT = 4
+};
 void ctl_live_hold_tip(ctl_live *lm, int hold);
 
 /* The holes (px without a depth reading) the live walk crosses from now on

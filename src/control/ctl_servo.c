@@ -237,6 +237,7 @@ void ctl_servo_hold_tip(ctl_servo *sr, int hold)
 {
     if (sr)
         ctl_live_hold_tip(sr->live, !hold                    ? CTL_LIVE_HOLD_OFF
+                                    : sr->p.hold_rigid == 3 ? CTL_LIVE_HOLD_BODY_SHIFT
                                     : sr->p.hold_rigid == 2 ? CTL_LIVE_HOLD_BODY
                                     : sr->p.hold_rigid      ? CTL_LIVE_HOLD_RIGID
                                                             : CTL_LIVE_HOLD_IMAGE);

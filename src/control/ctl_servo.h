@@ -33,6 +33,7 @@ typedef struct {
                             CTL_END_CHANGED, robot stopped (0: off, the default) */
     ctl_change_params change;
     int hold_rigid;      /* 1: ctl_servo_hold_tip holds the tip rigidly with the points (CTL_LIVE_HOLD_RIGID);
+                            2: as one body (CTL_LIVE_HOLD_BODY); 3: its shift alone (CTL_LIVE_HOLD_BODY_SHIFT);
                             0 (the zeroed default): in the image (CTL_LIVE_HOLD_IMAGE) */
     int probe_no_guess;  /* 1: a probe's frame is searched without the last pair's motion as the guess
                             (ctl_servo.c says why); 0 (the default, the ideal cell's tables): with it */

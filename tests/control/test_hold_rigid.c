@@ -310,8 +310,9 @@ static double slide_run(int hold, int *n_left)
 
 static void test_that_a_body_hold_leaves_out_the_points_that_slide_off_the_part(void **state)
 {
-    int n_body, n_rigid, n_image;
+    int n_body, n_rigid, n_image, n_shift;
     const double e_body = slide_run(CTL_LIVE_HOLD_BODY, &n_body);
+    const double e_shift = slide_run(CTL_LIVE_HOLD_BODY_SHIFT, &n_shift);
     const double e_rigid = slide_run(CTL_LIVE_HOLD_RIGID, &n_rigid);
     const double e_image = slide_run(CTL_LIVE_HOLD_IMAGE, &n_image);
     printf("bar turning 12 deg, table sliding: S* from the turned tip %.2f px held as one body (%d points left), "
@@ -320,6 +321,12 @@ static void test_that_a_body_hold_leaves_out_the_points_that_slide_off_the_part(
     assert_true(e_body < 2.5);
     assert_true(e_rigid > 2 * e_body);
     assert_true(e_image > 2 * e_body);
+    /* the shift alone follows the bar's points, not its turn: 12 deg at the
+     * tip's ~36 px from them is ~7.5 px (the image hold's mean is pulled
+     * down by the table, which happens to go the turn's way) */
+    printf("the shift alone: %.2f px (%d points left)\n", e_shift, n_shift);
+    assert_int_equal(n_shift, 9);
+    assert_true(e_shift > 6.0 && e_shift < 9.0);
 }
 
 int main(void)
