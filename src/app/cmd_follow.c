@@ -78,7 +78,7 @@ static int cmd_follow(int argc, char **argv)
         {"--keep-direction", ARG_FLAG, &keep, 0, "hold the tool's direction while drawing: the tip and a second point along the end part (reach --pose's) are servoed together in the image; reports the true direction's turn from pen down (simulator)", 0, 0, 0},
         {"--measure-direction", ARG_FLAG, &measure, 0, "the plain drawing (the tip alone), judged as --keep-direction is: the comparison", 0, 0, 0},
         {"--reacquire", ARG_INT, &reacquire, "0|1", "as reach --reacquire (default 1 with position servos or on hardware, else 0)", 0, 1, 0},
-        {"--hold-rigid", ARG_INT, &hold_rigid, "0..3", "1: while drawing, the tip is carried with the live points as one rigid body while they fit one (control/ctl_live.h, CTL_LIVE_HOLD_RIGID); 0: its offset is held in the image (default 0; real/default tuning seeds 1-10: 3.45, 5.52, 2.32, 17.64, 22.87, 8.47, 2.66, 7.58, 2.56, 8.56 px with 1 against 16.15, 5.77, 2.30, 5.13, 23.33, 5.18, 3.52, 5.62, 8.07, 8.56 px with 0); 2: carried by one robust turn and shift of the points from pen down, points off it left out of the fit (CTL_LIVE_HOLD_BODY): 4.85, 8.65, 2.67, 46.09, 23.90, 12.70, 3.47, 4.44, 1.71, 6.41 px; 3: the same, the shift alone (CTL_LIVE_HOLD_BODY_SHIFT): 10.98, 4.84, 3.47, 5.56, 22.72, 5.24, 4.22, 3.93, 6.90, 9.46 px", 0, 3, 0},
+        {"--hold-rigid", ARG_INT, &hold_rigid, "0..3", "how the tip is held while drawing (default 3; with --keep-direction or --measure-direction 0). 1: carried with the live points as one rigid body while they fit one (control/ctl_live.h, CTL_LIVE_HOLD_RIGID); 0: its offset is held in the image (real/default tuning seeds 1-10: 3.45, 5.52, 2.32, 17.64, 22.87, 8.47, 2.66, 7.58, 2.56, 8.56 px with 1 against 16.15, 5.77, 2.30, 5.13, 23.33, 5.18, 3.52, 5.62, 8.07, 8.56 px with 0); 2: carried by one robust turn and shift of the points from pen down, points off it left out of the fit (CTL_LIVE_HOLD_BODY): 4.85, 8.65, 2.67, 46.09, 23.90, 12.70, 3.47, 4.44, 1.71, 6.41 px; 3: the same, the shift alone (CTL_LIVE_HOLD_BODY_SHIFT): 10.98, 4.84, 3.47, 5.56, 22.72, 5.24, 4.22, 3.93, 6.90, 9.46 px", 0, 3, 0},
         {"--quiet", ARG_FLAG, &quiet, 0, "no progress lines", 0, 0, 0},
         {"--json", ARG_FLAG, &json, 0, "print one JSON object with the results as the last line", 0, 0, 0},
         {0},
@@ -137,6 +137,15 @@ static int cmd_follow(int argc, char **argv)
         tp.explore.steps = explore_steps;
     if (reacquire >= 0)
         tp.servo.live.reacquire = tp.servo.probe_no_guess = reacquire;
+    /* The drawing's default: the body hold's shift alone (--hold-rigid 3).
+     * Tuning seeds 1-10, median rms against the image hold (0): real/default
+     * 5.40 against 5.69 px (imitation 16.26 against 17.52); ideal default
+     * seeds 1-4: 2.78 against 3.31 px (imitation 2.12 against 3.69), with
+     * no self-recognition again during a drawing, where the hold with the
+     * turn (2) had two. --keep-direction and --measure-direction keep the
+     * image hold they were measured with. */
+    if (hold_rigid < 0 && !keep && !measure)
+        hold_rigid = 3;
     if (hold_rigid >= 0)
         tp.servo.hold_rigid = hold_rigid;
     telemetry_run_info(rig.tel, "follow", argc, argv, &rig.sc, rig.cell.width, rig.cell.height, rig.cell.dof,
