@@ -81,6 +81,7 @@ recog_params recog_params_default(void)
         .outlier_min_var_px2 = 4.0,
         .clusters = 10,
         .seed = 1,
+        .pyr_ref_side_px = 640.0,
     };
     return p;
 }
@@ -138,10 +139,23 @@ static mv_status check_knobs(const recog_params *p)
                        p->bg_reject);
     if (p->compensate_camera != 0 && p->compensate_camera != 1)
         return MV_FAIL(MV_ERR_ARG, "compensate_camera must be 0 or 1, got %d", p->compensate_camera);
+    if (!(p->pyr_ref_side_px >= 0))
+        return MV_FAIL(MV_ERR_ARG, "pyr_ref_side_px must be >= 0, got %g", p->pyr_ref_side_px);
     if (!(p->outlier_min_var_px2 >= 0) || p->clusters < 0 || p->clusters > KMEANS_MAX_K)
         return MV_FAIL(MV_ERR_ARG, "need outlier_min_var_px2 >= 0 and 0 <= clusters <= %d (%g, %d)",
                        KMEANS_MAX_K, p->outlier_min_var_px2, p->clusters);
     return MV_OK;
+}
+
+/* The trackers' coarsest pyramid level for images of at most max_width x
+ * max_height (recog_params.pyr_ref_side_px), within the pyramid's limit. */
+int recog_lk_levels(const recog_params *p)
+{
+    int level = p->lk.max_level;
+    const double side = p->max_width > p->max_height ? p->max_width : p->max_height;
+    if (p->pyr_ref_side_px > 0 && side > p->pyr_ref_side_px)
+        level += (int)ceil(log2(side / p->pyr_ref_side_px) - 1e-9);
+    return level + 1 < PYR_MAX_LEVELS ? level : PYR_MAX_LEVELS - 1;
 }
 
 static mv_status check_sizes(const recog_params *p)
@@ -193,7 +207,9 @@ mv_status recog_init(const recog_params *p, recog **out)
     fp.capacity = frames;
     fp.max_width = p->max_width;
     fp.max_height = p->max_height;
-    fp.pyr_levels = p->lk.max_level + 1 < PYR_MAX_LEVELS ? p->lk.max_level + 1 : PYR_MAX_LEVELS;
+    lk_params lk = p->lk;
+    lk.max_level = recog_lk_levels(p);
+    fp.pyr_levels = lk.max_level + 1;
     if ((s = frame_store_init(&r->frames, &fp)) != MV_OK)
         goto fail;
 
@@ -205,9 +221,9 @@ mv_status recog_init(const recog_params *p, recog **out)
     cp.min_distance_px = p->corner_min_distance_px;
     if ((s = corners_init(&r->corners, &cp)) != MV_OK)
         goto fail;
-    if ((s = lk_init(&r->lk, &p->lk, r->max_stage)) != MV_OK)
+    if ((s = lk_init(&r->lk, &lk, r->max_stage)) != MV_OK)
         goto fail;
-    lk_params fine_lk = p->lk;
+    lk_params fine_lk = lk;
     if (p->fine_win_px > 0)
         fine_lk.win_px = p->fine_win_px;
     if ((s = lk_init(&r->lk_fine, &fine_lk, r->max_fine > 0 ? r->max_fine : 1)) != MV_OK)

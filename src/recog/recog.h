@@ -168,9 +168,23 @@ typedef struct {
                                       discarded as outliers (4) */
     int clusters;                  /* K-means links (10) */
     uint64_t seed;                 /* K-means seeding (1) */
+
+    /* added by the region work (issue 13): where the top K land */
+    double pyr_ref_side_px;        /* > 0: lk.max_level is for images whose larger side is this; an image
+                                      larger than it gets one pyramid level more per doubling (rounded
+                                      up), so the coarsest level's window covers the same fraction of the
+                                      image: the camera's shake and the arm's step move a point by a
+                                      fraction of the image, more pixels the more it has (tuning draws
+                                      1-100, 848 and 1280 px wide: most corners, the table's too, were
+                                      lost as "did not converge" at the frames with the largest shake).
+                                      Never fewer levels than lk.max_level (640: the shipped cell's
+                                      side; 0: lk.max_level as given) */
 } recog_params;
 
 recog_params recog_params_default(void);
+/* The coarsest pyramid level the trackers use for p's image size
+ * (lk.max_level, and more for images larger than pyr_ref_side_px). */
+int recog_lk_levels(const recog_params *p);
 
 /* One scored particle. Positions in px (pixel centres at integers), depth in
  * mm (0: no reading). */
