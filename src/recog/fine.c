@@ -30,9 +30,15 @@ int recog_fine_seeds(recog *r, const recog_particle *coarse, int n_coarse)
         if (far)
             r->order[cands++] = i;
     }
+    /* Grid points behind their candidate's surface (fine_behind_noise) are
+     * the scene behind a thin part. */
+    const mv_image_u16 d0 = frame_store_depth(&r->frames, 0);
+    const double behind_mm = r->p.lk.depth_gate_mm + r->p.fine_behind_noise * r->seed_noise_mm;
     int n = 0;
     for (int k = 0; k < cands; k++) {
         const int c = r->order[k];
+        const double zc = coarse[c].depth0_mm;
+        const int gate = r->p.fine_behind_noise > 0 && d0.data && zc > 0;
         for (int gy = 0; gy < side; gy++)
             for (int gx = 0; gx < side; gx++) {
                 double u = coarse[c].u0_px + (gx - side / 2) * sp, v = coarse[c].v0_px + (gy - side / 2) * sp;
@@ -41,6 +47,11 @@ int recog_fine_seeds(recog *r, const recog_particle *coarse, int n_coarse)
                 int iu = (int)lround(u), iv = (int)lround(v);
                 if (r->grid_mask[(size_t)iv * w + iu])
                     continue;
+                if (gate) {
+                    const int z = d0.data[(size_t)iv * d0.stride + iu];
+                    if (z > 0 && z - zc > behind_mm)
+                        continue;
+                }
                 for (int y = iv - half; y <= iv + half; y++)
                     for (int x = iu - half; x <= iu + half; x++)
                         if (x >= 0 && y >= 0 && x < w && y < h)

@@ -82,6 +82,7 @@ recog_params recog_params_default(void)
         .clusters = 10,
         .seed = 1,
         .pyr_ref_side_px = 640.0,
+        .fine_behind_noise = 4.0,
     };
     return p;
 }
@@ -139,8 +140,9 @@ static mv_status check_knobs(const recog_params *p)
                        p->bg_reject);
     if (p->compensate_camera != 0 && p->compensate_camera != 1)
         return MV_FAIL(MV_ERR_ARG, "compensate_camera must be 0 or 1, got %d", p->compensate_camera);
-    if (!(p->pyr_ref_side_px >= 0))
-        return MV_FAIL(MV_ERR_ARG, "pyr_ref_side_px must be >= 0, got %g", p->pyr_ref_side_px);
+    if (!(p->pyr_ref_side_px >= 0) || !(p->fine_behind_noise >= 0))
+        return MV_FAIL(MV_ERR_ARG, "need pyr_ref_side_px and fine_behind_noise >= 0 (%g, %g)", p->pyr_ref_side_px,
+                       p->fine_behind_noise);
     if (!(p->outlier_min_var_px2 >= 0) || p->clusters < 0 || p->clusters > KMEANS_MAX_K)
         return MV_FAIL(MV_ERR_ARG, "need outlier_min_var_px2 >= 0 and 0 <= clusters <= %d (%g, %d)",
                        KMEANS_MAX_K, p->outlier_min_var_px2, p->clusters);
@@ -913,6 +915,7 @@ mv_status recog_run(recog *r, recog_result *out)
     int n_last = n_coarse;
     out->fine = r->fine;
     if (r->p.stages == 2 && r->p.candidates > 0) {
+        r->seed_noise_mm = depth_noise_mm(r, frames);
         int nf = recog_fine_seeds(r, r->coarse, n_coarse);
         out->fine_seeded = nf;
         int n_fine = 0;

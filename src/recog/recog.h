@@ -179,6 +179,13 @@ typedef struct {
                                       lost as "did not converge" at the frames with the largest shake).
                                       Never fewer levels than lk.max_level (640: the shipped cell's
                                       side; 0: lk.max_level as given) */
+    double fine_behind_noise;      /* > 0: a fine grid point whose frame-0 depth is more than lk.depth_gate_mm
+                                      plus this many times the measured depth noise behind its candidate's is
+                                      not seeded: it is the scene behind the candidate's part, which the part
+                                      drags along when it passes over it and which then scores like the part
+                                      (tuning draw 99, a hand 50 cm before the table: 8 of the fine top 15 were
+                                      table points seeded beside it). 4: about 3 standard deviations of a
+                                      difference of two readings; 0: every grid point is seeded */
 } recog_params;
 
 recog_params recog_params_default(void);

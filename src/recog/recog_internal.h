@@ -50,6 +50,7 @@ struct recog {
     double bg_tol_mm;      /* this run's on-background tolerance, mm (0 with noise-free depth) */
     int bg_rejected[2];    /* per stage, the last run's */
     tip_params walk;       /* this run's walk: p.tip scaled to the scene (set_walk) */
+    double seed_noise_mm;  /* the static scene's depth noise, for the fine seeds (fine_behind_noise) */
 };
 
 /* The gap (tip_params.gap_px) a walk crosses at (u, v) of depth image d: a
