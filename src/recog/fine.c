@@ -9,6 +9,17 @@
 #include "common/mv_stop.h"
 #include "recog/recog_internal.h"
 
+/* Whether depth z at pixel (x, y) of frame 0 is the static scene's there
+ * (recog/background.h): always, without the background test (bg_margin 0),
+ * so the depth step alone decides. */
+static int on_static(const recog *r, int x, int y, int z)
+{
+    if (!r->bg_active || x >= r->bg.width || y >= r->bg.height)
+        return 1;
+    const int far = r->bg.far_mm[(size_t)y * r->bg.width + x];
+    return far > 0 && z >= far - r->bg_tol_mm;
+}
+
 int recog_fine_seeds(recog *r, const recog_particle *coarse, int n_coarse)
 {
     const int w = r->frames.width, h = r->frames.height, side = r->p.grid_side;
@@ -30,8 +41,13 @@ int recog_fine_seeds(recog *r, const recog_particle *coarse, int n_coarse)
         if (far)
             r->order[cands++] = i;
     }
-    /* Grid points behind their candidate's surface (fine_behind_noise) are
-     * the scene behind a thin part. */
+    /* Grid points behind their candidate's surface (fine_behind_noise) and
+     * on the static scene's depth there are the scene behind a thin part:
+     * they are flagged, to rank after the others (stage.c). A part receding
+     * from the camera (a pencil seen end-on) is behind its candidate but
+     * nearer than the static scene, and is not flagged. They are seeded
+     * all the same, so the other particles' indices, and with them their
+     * noise draws and scores, stay what they were. */
     const mv_image_u16 d0 = frame_store_depth(&r->frames, 0);
     const double behind_mm = r->p.lk.depth_gate_mm + r->p.fine_behind_noise * r->seed_noise_mm;
     int n = 0;
@@ -47,15 +63,17 @@ int recog_fine_seeds(recog *r, const recog_particle *coarse, int n_coarse)
                 int iu = (int)lround(u), iv = (int)lround(v);
                 if (r->grid_mask[(size_t)iv * w + iu])
                     continue;
-                if (gate) {
-                    const int z = d0.data[(size_t)iv * d0.stride + iu];
-                    if (z > 0 && z - zc > behind_mm)
-                        continue;
-                }
+
                 for (int y = iv - half; y <= iv + half; y++)
                     for (int x = iu - half; x <= iu + half; x++)
                         if (x >= 0 && y >= 0 && x < w && y < h)
                             r->grid_mask[(size_t)y * w + x] = 1;
+                int behind = 0;
+                if (gate) {
+                    const int z = d0.data[(size_t)iv * d0.stride + iu];
+                    behind = z > 0 && z - zc > behind_mm && on_static(r, iu, iv, z);
+                }
+                r->fine_behind[n] = (uint8_t)behind;
                 r->seed_u[n] = (float)u;
                 r->seed_v[n] = (float)v;
                 r->fine_parent[n] = coarse[c].track;

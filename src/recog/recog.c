@@ -244,6 +244,7 @@ mv_status recog_init(const recog_params *p, recog **out)
     TAKE(r->seed_v, r->max_stage);
     TAKE(r->seed_score, r->max_stage);
     TAKE(r->fine_parent, r->max_fine);
+    TAKE(r->fine_behind, r->max_fine);
     TAKE(r->guess_du, r->max_fine);
     TAKE(r->guess_dv, r->max_fine);
     TAKE(r->cu, hist);
@@ -315,6 +316,7 @@ void recog_destroy(recog *r)
     free(r->seed_v);
     free(r->seed_score);
     free(r->fine_parent);
+    free(r->fine_behind);
     free(r->guess_du);
     free(r->guess_dv);
     free(r->cu);

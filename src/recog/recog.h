@@ -180,12 +180,16 @@ typedef struct {
                                       Never fewer levels than lk.max_level (640: the shipped cell's
                                       side; 0: lk.max_level as given) */
     double fine_behind_noise;      /* > 0: a fine grid point whose frame-0 depth is more than lk.depth_gate_mm
-                                      plus this many times the measured depth noise behind its candidate's is
-                                      not seeded: it is the scene behind the candidate's part, which the part
-                                      drags along when it passes over it and which then scores like the part
-                                      (tuning draw 99, a hand 50 cm before the table: 8 of the fine top 15 were
-                                      table points seeded beside it). 4: about 3 standard deviations of a
-                                      difference of two readings; 0: every grid point is seeded */
+                                      plus this many times the measured depth noise behind its candidate's, and
+                                      on the static scene's depth there (recog/background.h; always, with
+                                      bg_margin 0), ranks after the others, as the on-background ones do (its
+                                      score kept, counted in bg_rejected[1]): it is the scene behind the
+                                      candidate's part, which the part drags along when it passes over it and
+                                      which then scores like the part (tuning draw 99, a hand 50 cm before the
+                                      table: 8 of the fine top 15 were table points seeded beside it). A part
+                                      receding from the camera (a pencil end-on) is behind its candidate but
+                                      not on the static scene. 4: about 3 standard deviations of a difference
+                                      of two readings; 0: off */
 } recog_params;
 
 recog_params recog_params_default(void);

@@ -24,6 +24,8 @@ struct recog {
     int max_stage;         /* max(max_corners, max_fine) */
     float *seed_u, *seed_v, *seed_score; /* max_stage: seeds of a stage */
     int *fine_parent;      /* max_fine: coarse track (ts[0] index) of each fine seed's candidate */
+    uint8_t *fine_behind;  /* max_fine: 1 where the seed lies on the static scene behind its candidate
+                              (recog_params.fine_behind_noise) */
     float *guess_du, *guess_dv; /* max_fine: fine_guess's per-particle displacement of one frame pair */
     float *cu, *cv, *cd;   /* max_stage * frames: survivors' histories, particle-major */
     const float *su, *sv, *sd; /* the histories a stage scores: cu, cv, cd, or with compensate_camera

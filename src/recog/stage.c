@@ -110,10 +110,11 @@ static mv_status score_draws(recog *r, int m, int frames, int noise_draws)
  * looks like background here). Their raw image positions are tested
  * (r->cu, r->cv): the depth frames are not camera-compensated. Returns the
  * number demoted. */
-static int background_keys(recog *r, int m, int frames, double *key)
+static int background_keys(recog *r, int stage, int m, int frames, double *key)
 {
     memcpy(key, r->score, (size_t)m * sizeof *key);
-    if (!r->bg_active || m < 1)
+    const int behind = stage == 2 && r->p.fine_behind_noise > 0;
+    if ((!r->bg_active && !behind) || m < 1)
         return 0;
     double low = r->score[0], high = r->score[0];
     for (int j = 1; j < m; j++) {
@@ -123,9 +124,15 @@ static int background_keys(recog *r, int m, int frames, double *key)
     int demoted = 0;
     for (int j = 0; j < m; j++) {
         int counted = 0;
-        const double on = bg_on_fraction(&r->bg, &r->frames, r->cu + (size_t)j * frames, r->cv + (size_t)j * frames,
-                                         frames, r->bg_tol_mm, &counted);
-        if (counted > 0 && on >= r->p.bg_reject) {
+        /* A fine seed on the static scene behind its candidate (fine.c) is
+         * that scene, whatever it did later: dragged along by the part
+         * passing over it, it moves like the part. */
+        const int seeded_behind = behind && r->fine_behind[r->survivor[j]];
+        const double on = seeded_behind || !r->bg_active
+                              ? 0
+                              : bg_on_fraction(&r->bg, &r->frames, r->cu + (size_t)j * frames,
+                                               r->cv + (size_t)j * frames, frames, r->bg_tol_mm, &counted);
+        if (seeded_behind || (counted > 0 && on >= r->p.bg_reject)) {
             key[j] = r->score[j] - (high - low) - 1.0; /* below every kept one, in its own order */
             demoted++;
         }
@@ -191,7 +198,7 @@ mv_status recog_stage_run(recog *r, int stage, int n, recog_particle *out, int *
             return s;
     }
 
-    r->bg_rejected[stage - 1] = background_keys(r, m, frames, r->score_acc);
+    r->bg_rejected[stage - 1] = background_keys(r, stage, m, frames, r->score_acc);
     recog_rank(r->score_acc, m, r->order);
     for (int k = 0; k < m; k++) {
         int j = r->order[k];
