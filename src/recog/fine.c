@@ -10,12 +10,13 @@
 #include "recog/recog_internal.h"
 
 /* Whether depth z at pixel (x, y) of frame 0 is the static scene's there
- * (recog/background.h): always, without the background test (bg_margin 0),
- * so the depth step alone decides. */
+ * (recog/background.h); never without the background test (bg_margin 0):
+ * the depth step alone cannot tell the scene from a part receding from the
+ * camera (tuning seed 4 of pencil.ini). */
 static int on_static(const recog *r, int x, int y, int z)
 {
     if (!r->bg_active || x >= r->bg.width || y >= r->bg.height)
-        return 1;
+        return 0;
     const int far = r->bg.far_mm[(size_t)y * r->bg.width + x];
     return far > 0 && z >= far - r->bg_tol_mm;
 }

@@ -181,7 +181,7 @@ typedef struct {
                                       side; 0: lk.max_level as given) */
     double fine_behind_noise;      /* > 0: a fine grid point whose frame-0 depth is more than lk.depth_gate_mm
                                       plus this many times the measured depth noise behind its candidate's, and
-                                      on the static scene's depth there (recog/background.h; always, with
+                                      on the static scene's depth there (recog/background.h; so never with
                                       bg_margin 0), ranks after the others, as the on-background ones do (its
                                       score kept, counted in bg_rejected[1]): it is the scene behind the
                                       candidate's part, which the part drags along when it passes over it and

@@ -76,26 +76,28 @@ static void test_grid_points_behind_the_candidate_are_flagged(void **state)
     (void)state;
     int n;
     /* A 15 x 15 grid at 2 px from u = 75 reaches u = 89: 5 of its columns
-     * are on the far side. Every point is seeded either way. */
-    assert_int_equal(flagged_right(0, 0, 0, 0, 0, &n), 0);
+     * are on the far side, the static scene (one frame: nothing was ever
+     * behind it). Every point is seeded either way. */
+    assert_int_equal(flagged_right(0, 0, 0, 1, 0, &n), 0);
     assert_int_equal(n, 15 * 15);
-    assert_int_equal(flagged_right(4.0, 0, 0, 0, 0, &n), 5 * 15);
+    assert_int_equal(flagged_right(4.0, 0, 0, 1, 0, &n), 5 * 15);
     assert_int_equal(n, 15 * 15);
     /* The tolerance grows with the measured noise: 20 mm + 4 x 50 mm takes
      * in a 200 mm step. */
-    assert_int_equal(flagged_right(4.0, 50.0, 0, 0, 0, &n), 0);
+    assert_int_equal(flagged_right(4.0, 50.0, 0, 1, 0, &n), 0);
     /* Points in front of a candidate are kept: another face of its part. */
-    assert_int_equal(flagged_right(4.0, 0, 1, 0, 0, &n), 0);
+    assert_int_equal(flagged_right(4.0, 0, 1, 1, 0, &n), 0);
+    /* Without the static scene's depth (bg_margin 0) nothing is flagged. */
+    assert_int_equal(flagged_right(4.0, 0, 0, 0, 0, &n), 0);
 }
 
 static void test_a_receding_part_is_not_the_scene_behind(void **state)
 {
     (void)state;
     int n;
-    /* The far side is the static scene (never anything behind it). */
     assert_int_equal(flagged_right(4.0, 0, 0, 1, 0, &n), 5 * 15);
-    /* It moved and showed the scene 100 mm behind it: it is a part (a pencil
-     * receding from the camera), not the scene. */
+    /* The far side moved and showed the scene 100 mm behind it: it is a
+     * part (a pencil receding from the camera), not the scene. */
     assert_int_equal(flagged_right(4.0, 0, 0, 1, 1, &n), 0);
 }
 
