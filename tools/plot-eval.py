@@ -185,7 +185,7 @@ def any_point(rows, out):
     changes = [r["res"] for r in rows if r["experiment"] == "tool_change" and r["res"]]
     if not pts and not changes:
         return
-    out.append("## Control of any point (README \"Control of any point\")\n")
+    out.append("## Control of any point (docs/results/any-point.md)\n")
     out.append("Reaching with the control points of the last two discovered links, and the tool's tip and direction "
                "(`--pose`) against the tip alone (`--position-only`) on the same goals: median error over every goal "
                "of every seed, median direction error, ETR.\n")

@@ -12,7 +12,7 @@ and a summary JSON line per tip on stdout. Progress goes to stderr.
 
 usage: tools/run-py random-scenes.py --first S --n N --out DIR
            [--tips 1,0] [--bin build/mavric] [--extra "ARGS"]
-Tuning seeds are 1-100; reporting seeds 1001-1200 (README: protocol)."""
+Tuning seeds are 1-100; reporting seeds 1001-1200 (docs/results/random-scenes.md: protocol)."""
 import argparse
 import csv
 import json

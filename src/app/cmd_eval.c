@@ -97,7 +97,7 @@ static void plan(int quick, int first, int seeds)
                         TOOLS[t], STEPS[k], s);
             }
         }
-        /* Control of any point (README "Control of any point"): the last
+        /* Control of any point (docs/results/any-point.md): the last
          * two links' control points, tip and direction against the tip
          * alone, and a tool change in the middle of a reach (quick: one
          * link and one pose run of 3 goals, no tool change). */

@@ -1,5 +1,5 @@
-/* Which point of the body the servo controls (README "Control of any
- * point"): the MRCP (the paper's), the control point of one discovered link,
+/* Which point of the body the servo controls (docs/results/any-point.md):
+ * the MRCP (the paper's), the control point of one discovered link,
  * or the particles nearest a pixel chosen on the first frame. Each is a set
  * of self-recognition's particles that the live tracker (control/ctl_live.h)
  * follows and averages into S*, with its own batched Broyden Jacobian

@@ -1,4 +1,4 @@
-/* Servoing the tool's pose (README "Control of any point", tip and
+/* Servoing the tool's pose (docs/results/any-point.md, tip and
  * direction): the tip (the live MRCP of control/ctl_servo.h) and a second
  * point along the end part, stacked into one 6-D feature vector
  *     S = (u_tip, v_tip, depth_tip, u_2, v_2, depth_2)

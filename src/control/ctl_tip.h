@@ -1,4 +1,4 @@
-/* The MRCP at the tip while servoing (README "The MRCP at the tip"): S* is
+/* The MRCP at the tip while servoing (docs/paper-differences.md, "The MRCP at the tip"): S* is
  * the live points' S* plus the tip's offset from it. The offset is walked
  * again on every frame's depth (recog/tip.h) along the offset in use, and
  * the median of the last CTL_TIP_HISTORY offsets is used: a frame whose walk

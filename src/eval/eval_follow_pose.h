@@ -1,5 +1,5 @@
 /* Drawing the C while holding the tool's direction (follow --keep-direction,
- * README "Control of any point"): the tip (the MRCP) and the second point
+ * docs/results/any-point.md): the tip (the MRCP) and the second point
  * of reach --pose (control/ctl_pose.h) are servoed together in the image
  * (m = 4): the tip through the waypoints, the second point through the same
  * waypoints shifted by its image offset from the tip at pen down, so that

@@ -1,4 +1,4 @@
-/* Reaching with any point of the body (README "Control of any point"): the
+/* Reaching with any point of the body (docs/results/any-point.md): the
  * servo brings the point the task was given (ctl_task_params.point: a
  * link's control point, or the particles nearest a pixel) to goals that
  * the point can reach, and the evaluation measures how far the true point

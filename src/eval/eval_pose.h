@@ -1,5 +1,5 @@
-/* Reaching a pose: the tool's tip and its direction (README "Control of any
- * point", control/ctl_pose.h). Simulator only, every goal from the first
+/* Reaching a pose: the tool's tip and its direction (docs/results/any-point.md,
+ * control/ctl_pose.h). Simulator only, every goal from the first
  * frame (a reset).
  *
  * The goals are poses the arm reached: from the first frame the arm is

@@ -1,5 +1,5 @@
 /* The tip held rigidly with the live points (ctl_live_hold_tip,
- * CTL_LIVE_HOLD_RIGID; README "C following and imitation"): a textured bar
+ * CTL_LIVE_HOLD_RIGID; docs/results/real-cell.md, "C following and imitation"): a textured bar
  * (depth 800 mm on a 1000 mm table) turns about a point near its base, where
  * the live points are; the tip is seeded at the bar's far end. Held in the
  * image, S* stays where the tip was while the tip swings away; held rigidly

@@ -1,5 +1,5 @@
 /* The live points found again from a reference frame (ctl_live_seed_tracked,
- * README "Between goals", the return protocol) and a seed of one point
+ * docs/between-goals.md, the return protocol) and a seed of one point
  * filled on its own frame (CTL_LIVE_SEED_FILL_BELOW), on the synthetic scene
  * of the recogniser's tests:
  *  - the reference's points are searched onto a frame where the arm is a
