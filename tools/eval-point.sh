@@ -10,19 +10,24 @@
 # -t with one scene) with `reach --between sequence --detect-tool-change`
 # and prints its own table: the change noticed within 10 actions, runs with
 # exactly one re-recognition, goals from the change on within 1.5 cm.
+# -d DIR takes the settings from DIR (scenarios/real for the real cell,
+# DIR/tool-change.ini for the tool change).
 #
 # usage: tools/eval-point.sh [-b BIN] [-s "1 .. 10"] [-j JOBS] [-o DIR] [-p "link:-1 link:-2"] [-t "no-tool pencil marker"]
+#                            [-d SCENARIO_DIR]
 set -uo pipefail
 cd "$(dirname "$0")/.."
 bin=build/mavric seeds="1 2 3 4 5 6 7 8 9 10" jobs=2 out=$(mktemp -d) points="link:-1 link:-2" scenes="no-tool pencil marker"
-while getopts "b:s:j:o:p:t:" opt; do
+dir=scenarios
+while getopts "b:s:j:o:p:t:d:" opt; do
     case $opt in
         b) bin=$OPTARG ;; s) seeds=$OPTARG ;; j) jobs=$OPTARG ;; o) out=$OPTARG ;; p) points=$OPTARG ;;
-        t) scenes=$OPTARG ;;
-        *) echo "usage: $0 [-b BIN] [-s SEEDS] [-j JOBS] [-o DIR] [-p POINTS] [-t SCENES]" >&2; exit 2 ;;
+        t) scenes=$OPTARG ;; d) dir=$OPTARG ;;
+        *) echo "usage: $0 [-b BIN] [-s SEEDS] [-j JOBS] [-o DIR] [-p POINTS] [-t SCENES] [-d DIR]" >&2; exit 2 ;;
     esac
 done
 [[ -x $bin ]] || { echo "eval-point: $bin not built" >&2; exit 2; }
+[[ -d $dir ]] || { echo "eval-point: -d $dir: no such directory" >&2; exit 2; }
 mkdir -p "$out"
 : >"$out/jobs.txt"
 for sc in $scenes; do
@@ -34,18 +39,18 @@ run_one() {
     local sc=$1 p=$2 s=$3 tag=${2//:/} what
     case $p in
         pose) what="--pose" ;; position-only) what="--pose --position-only" ;;
-        tool-change) nice -n 10 "$bin" reach --scenario scenarios/tool-change.ini --between sequence \
+        tool-change) nice -n 10 "$bin" reach --scenario "$dir/tool-change.ini" --between sequence \
             --detect-tool-change --seed "$s" --json --quiet --no-log --out "$out/run-tc-s$s" 2>"$out/tc-s$s.err" |
             tail -1 >"$out/tc-s$s.json"
             return ;;
         *) what="--point $p" ;;
     esac
     # shellcheck disable=SC2086
-    nice -n 10 "$bin" reach --scenario "scenarios/$sc.ini" $what --seed "$s" --json --quiet \
+    nice -n 10 "$bin" reach --scenario "$dir/$sc.ini" $what --seed "$s" --json --quiet \
         --no-log --out "$out/run-$sc-$tag-s$s" 2>"$out/$sc-$tag-s$s.err" | tail -1 >"$out/$sc-$tag-s$s.json"
 }
 export -f run_one
-export bin out
+export bin out dir
 xargs -P "$jobs" -L 1 bash -c 'run_one "$@"' _ <"$out/jobs.txt"
 echo "eval-point: runs in $out" >&2
 /usr/bin/python3 tools/point_tables.py "$out" "$scenes" "$points"

@@ -63,9 +63,18 @@ void ctl_change_set_scale(ctl_change *c, double motion_px)
         c->scale_px = motion_px;
 }
 
-int ctl_change_frame(ctl_change *c, double moved_px)
+int ctl_change_frame(ctl_change *c, double moved_px) { return ctl_change_frame_points(c, moved_px, NAN); }
+
+void ctl_change_forget_moves(ctl_change *c)
 {
-    const int leap = c->p.leap > 0 && isfinite(moved_px) && moved_px > c->p.leap * c->scale_px;
+    c->n = c->next = 0;
+    c->latched = 0;
+}
+
+int ctl_change_frame_points(ctl_change *c, double moved_px, double points_px)
+{
+    const double bound = c->p.leap * c->scale_px;
+    const int leap = c->p.leap > 0 && isfinite(moved_px) && moved_px > bound && !(points_px <= bound);
     const int quiet = c->latched || c->since_reset < c->p.holdoff;
     if (c->record)
         fprintf(c->record, "frame,%.6g,%d\n", moved_px, leap && !quiet ? CTL_CHANGE_LEAP : 0);
@@ -83,6 +92,19 @@ const char *ctl_change_str(int why)
     case CTL_CHANGE_LEAP: return "S* jumped";
     default: return "none";
     }
+}
+
+double ctl_change_tip_bound(const ctl_change *c, double off_len)
+{
+    return fmax(c->p.jump * c->scale_px, c->p.jump_rel * fmax(off_len, c->ref_len));
+}
+
+int ctl_change_same_tip(const ctl_change *c, const double S_then[3], const double S_now[3], double off_len,
+                        double gate_mm)
+{
+    if (!(hypot(S_now[0] - S_then[0], S_now[1] - S_then[1]) <= ctl_change_tip_bound(c, off_len)))
+        return 0;
+    return !(gate_mm > 0 && S_now[2] > 0 && S_then[2] > 0 && fabs(S_now[2] - S_then[2]) > gate_mm);
 }
 
 /* The offset k steps back (0: the newest). */
@@ -148,8 +170,7 @@ static int judge(ctl_change *c, double pred_px, double obs_px, int tip_on, const
     const double *before = off_back(c, S), *now = off_back(c, 0);
     /* the length the fraction is of: the offset's before the jump, or the
      * first one judged since the reset (the tool as recognised) if longer */
-    const double len = fmax(hypot(before[0], before[1]), c->ref_len);
-    const double bound = fmax(c->p.jump * c->scale_px, c->p.jump_rel * len);
+    const double bound = ctl_change_tip_bound(c, hypot(before[0], before[1]));
     for (int k = S + 1; k < 2 * S; k++) {
         const double *e = off_back(c, k);
         if (hypot(e[0] - before[0], e[1] - before[1]) > bound)

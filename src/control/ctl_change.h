@@ -89,11 +89,36 @@ void ctl_change_set_scale(ctl_change *c, double motion_px);
  * a move: moved_px = |dS| (u, v). Returns CTL_CHANGE_LEAP or NONE (as
  * ctl_change_step: quiet in the holdoff and once latched). */
 int ctl_change_frame(ctl_change *c, double moved_px);
+/* The same, knowing also how far the live points' own mean moved on that
+ * frame (points_px; not finite: not known, their set changed): a leap of S*
+ * counts only when the points leapt too (or are not known). S* is the
+ * points plus the tip's offset; when they moved as the arm moves them and
+ * S* leapt, the offset did: the tip gate giving way to the walks (ctl_tip.h,
+ * S* coming back onto the tool's tip), which the tip jump judges. On tuning
+ * seeds 1-10 every later leap (goals 6-8 of seeds 2, 7, 10: S* 30-70 px off
+ * the true tip, then 3-13 px) was that one, and ran recognition again. */
+int ctl_change_frame_points(ctl_change *c, double moved_px, double points_px);
+/* The responsiveness window forgotten and a reported collapse unlatched
+ * (ctl_servo, after re-probing the Jacobian on a first collapse). */
+void ctl_change_forget_moves(ctl_change *c);
 /* One control move: pred_px = |J A| (u, v) predicted for the action sent,
  * obs_px = |dS| (u, v) seen; tip_on: off (u, v px) is the tip's offset in
  * use. Returns CTL_CHANGE_* (NONE while nothing is seen, in the holdoff,
  * and after a change was reported until the next reset). */
 int ctl_change_step(ctl_change *c, double pred_px, double obs_px, int tip_on, const double off[2]);
 const char *ctl_change_str(int why);
+/* How far the tip may lie from where it was before it counts as jumped: the
+ * tip jump's bound, max(jump motion scales, jump_rel times off_len or the
+ * first offset's length since the reset if longer), px. */
+double ctl_change_tip_bound(const ctl_change *c, double off_len);
+/* After a loss, one action undone and the held points seeded again
+ * (ctl_servo_reseed_held): 1 when S* (u, v px, depth mm; depth <= 0: none)
+ * is found where it was before the loss, S_then, so that the re-seed is the
+ * same end-effector: within ctl_change_tip_bound(c, off_len) in u, v (the
+ * tip's offset then, off_len px) and within gate_mm in depth (gate_mm <= 0
+ * or a depth missing: not compared); 0 when it jumped (CTL_CHANGE_TIP_JUMP's
+ * sign, on one frame pair at the same pose). Call before the reset. */
+int ctl_change_same_tip(const ctl_change *c, const double S_then[3], const double S_now[3], double off_len,
+                        double gate_mm);
 
 #endif

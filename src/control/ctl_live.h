@@ -150,10 +150,11 @@ void ctl_live_set_tip_gap(ctl_live *lm, int gap_px);
  * in use); this seeds the live set on the frame grey, depth_mm with those
  * of them that look as they did there: depth within max_depth_mm (or none
  * then and now) and grey within max_grey_rel of their grey then (a ratio:
- * a lighting change scales both). *kept: how many; MV_ERR_STATE (nothing
- * seeded, the set as it was) when fewer than min_n (at least 1). */
+ * a lighting change scales both). *kept: how many, *held: of how many held
+ * (either may be NULL); MV_ERR_STATE (nothing seeded, the set as it was)
+ * when fewer than min_n (at least 1) or than min_frac of the held. */
 mv_status ctl_live_reseed_held(ctl_live *lm, const uint8_t *grey, const uint16_t *depth_mm, double max_depth_mm,
-                               double max_grey_rel, int min_n, int *kept);
+                               double max_grey_rel, int min_n, double min_frac, int *kept, int *held);
 
 /* The points again on a frame taken where a reference frame was (the arm
  * driven back to the start pose of recognition's frame 0, control/ctl_task.c):

@@ -19,6 +19,10 @@ struct ctl_servo {
     double offset[3];     /* added to the live S* (ctl_servo_set_offset); zero after a seed */
     ctl_change change;    /* detect_change's monitor */
     double last_action[MV_MAX_DOF]; /* the last action executed toward the goal (ctl_goal_result) */
+    double S_held[3];     /* S* before the last action (the frame a loss's points are held from) */
+    double pts_mean[2];   /* the live points' mean on the last frame watched, and their number (watch_change) */
+    int pts_n;            /* 0: none known */
+    int reprobed;         /* a collapse re-probed the Jacobian since the last seed (watch_change) */
 };
 
 ctl_servo_params ctl_servo_params_default(void)
@@ -122,6 +126,7 @@ mv_status ctl_servo_seed(ctl_servo *sr, const ctl_cell *cell, const float *u, co
         return MV_FAIL(MV_ERR_ARG, "need a servo loop and a cell");
     sr->fn = NULL;
     sr->offset[0] = sr->offset[1] = sr->offset[2] = 0.0;
+    sr->pts_n = sr->reprobed = 0;
     ctl_change_reset(&sr->change);
     mv_status s = ctl_live_seed(sr->live, cell->grey, cell->depth_mm, u, v, n, tip_dir);
     if (s != MV_OK)
@@ -135,24 +140,50 @@ mv_status ctl_servo_seed(ctl_servo *sr, const ctl_cell *cell, const float *u, co
 static void restart_on_new_points(ctl_servo *sr)
 {
     sr->offset[0] = sr->offset[1] = sr->offset[2] = 0.0;
+    sr->pts_n = sr->reprobed = 0;
     ctl_change_reset(&sr->change);
     servo_restart(&sr->core);
 }
 
-mv_status ctl_servo_reseed_held(ctl_servo *sr, const ctl_cell *cell, double max_grey_rel, int *kept)
+mv_status ctl_servo_reseed_held(ctl_servo *sr, const ctl_cell *cell, double max_grey_rel, double min_frac, int *kept, int *held, double S_then[3], double S_now[3])
 {
-    int n = 0;
+    int n = 0, h = 0;
     if (kept)
         *kept = 0;
+    if (held)
+        *held = 0;
     if (!sr || !cell || sr->fn)
         return MV_FAIL(MV_ERR_ARG, "need a servo loop on the live points and a cell");
+    if (S_then)
+        memcpy(S_then, sr->S_held, sizeof sr->S_held);
+    /* The tip's offset before the loss, for the jump's bound. */
+    double off[3];
+    const int tip = ctl_live_tip_walked(sr->live, off);
     mv_status s = ctl_live_reseed_held(sr->live, cell->grey, cell->depth_mm, sr->p.live.lk.depth_gate_mm,
-                                       max_grey_rel, sr->p.min_points, &n);
+                                       max_grey_rel, sr->p.min_points, min_frac, &n, &h);
     if (kept)
         *kept = n;
-    if (s == MV_OK)
-        restart_on_new_points(sr);
-    return s;
+    if (held)
+        *held = h;
+    double S[3];
+    ctl_servo_last(sr, S, NULL);
+    if (S_now)
+        memcpy(S_now, S, sizeof S);
+    if (s != MV_OK)
+        return s;
+    /* The same end-effector, the arm back where it was: its tip is found
+     * where it was. Points kept on the gripper, or on a new tool where it
+     * looks like the old one, walk to another tip (ctl_change_same_tip: the
+     * monitor's tip-jump bound, the depth within the live tracker's depth
+     * gate, the test each point passed). Such a set stays seeded and the
+     * caller recognises again. Judged before the seed's reset of the
+     * monitor, which keeps the offset's first length. */
+    const int same = !tip || ctl_change_same_tip(&sr->change, sr->S_held, S, hypot(off[0], off[1]),
+                                                 sr->p.live.lk.depth_gate_mm);
+    restart_on_new_points(sr);
+    if (!same)
+        return MV_ERR_STATE;
+    return MV_OK;
 }
 
 mv_status ctl_servo_seed_tracked(ctl_servo *sr, const ctl_cell *cell, const uint8_t *ref_grey,
@@ -325,23 +356,55 @@ static int predicted_motion(const servo *c, const double *action, double *pu, do
     return any;
 }
 
+/* The live points' mean on the last frame (m, u v px); returns how many. */
+static int points_mean(const ctl_servo *sr, double m[2])
+{
+    float u[CTL_LIVE_MAX_POINTS], v[CTL_LIVE_MAX_POINTS];
+    const int n = ctl_live_points(sr->live, u, v, CTL_LIVE_MAX_POINTS, NULL);
+    m[0] = m[1] = 0.0;
+    for (int i = 0; i < n; i++) {
+        m[0] += u[i] / n;
+        m[1] += v[i] / n;
+    }
+    return n;
+}
+
 /* detect_change: after any action, how far S* moved in the image (a leap,
- * ctl_change_frame); after a control move also what it should have moved
- * the image (|J A| in u, v, with the J that chose it) against what it did,
- * and the tip's offset. */
+ * ctl_change_frame_points, with how far the points' own mean moved when
+ * their number is the one before); after a control move also what it
+ * should have moved the image (|J A| in u, v, with the J that chose it)
+ * against what it did, and the tip's offset. A first collapse since the
+ * seed re-probes the Jacobian instead of stopping: a Jacobian learnt from
+ * S* jumps that were the tip's walk, not the action's motion, predicts
+ * more than the points move as well (tuning seeds 2 and 7, goal 4: S*
+ * 1.5-4.5 px from the pencil's true tip while 8-9 px were predicted and
+ * 1-2.5 px seen); fresh probes measure the points' real response, and a
+ * surface that no longer follows the arm collapses again. */
 static int watch_change(ctl_servo *sr, servo_verdict v, const double *action, const double *S, const double *S_prev)
 {
     if (!sr->p.detect_change || sr->fn)
         return CTL_CHANGE_NONE;
     const double moved = hypot(S[0] - S_prev[0], S[1] - S_prev[1]);
-    const int leap = ctl_change_frame(&sr->change, moved);
+    double m[2];
+    const int n = points_mean(sr, m);
+    const double pts = !getenv("MV_NO_LEAPPTS") && n > 0 && n == sr->pts_n ? hypot(m[0] - sr->pts_mean[0], m[1] - sr->pts_mean[1]) : NAN;
+    memcpy(sr->pts_mean, m, sizeof m);
+    sr->pts_n = n;
+    const int leap = ctl_change_frame_points(&sr->change, moved, pts);
     if (leap != CTL_CHANGE_NONE || v != SERVO_MOVE)
         return leap;
     double pu, pv;
     predicted_motion(&sr->core, action, &pu, &pv);
     double off[3];
     const int tip = ctl_live_tip_walked(sr->live, off);
-    return ctl_change_step(&sr->change, hypot(pu, pv), moved, tip, off);
+    const int why = ctl_change_step(&sr->change, hypot(pu, pv), moved, tip, off);
+    if (why == CTL_CHANGE_COLLAPSE && !sr->reprobed && !getenv("MV_NO_REPROBE")) {
+        sr->reprobed = 1;
+        ctl_change_forget_moves(&sr->change);
+        servo_restart(&sr->core);
+        return CTL_CHANGE_NONE;
+    }
+    return why;
 }
 
 /* The live search's guess for the frame after `action` (verdict v): a
@@ -388,6 +451,7 @@ mv_status ctl_servo_goal(ctl_servo *sr, ctl_cell *cell, const double *G, int goa
     memset(sr->last_action, 0, sizeof sr->last_action);
     double S[3], S_prev[3], action[MV_MAX_DOF] = {0};
     ctl_servo_last(sr, S, NULL);
+    sr->pts_n = sr->fn ? 0 : points_mean(sr, sr->pts_mean); /* the frame the goal starts from */
     int steps = 0, have_prev = 0;
     for (;;) {
         servo_verdict v;
@@ -409,6 +473,7 @@ mv_status ctl_servo_goal(ctl_servo *sr, ctl_cell *cell, const double *G, int goa
         }
         steps++;
         memcpy(S_prev, S, sizeof S);
+        memcpy(sr->S_held, S, sizeof S);
         have_prev = 1;
         hint_motion(sr, v, action);
         mv_status s = ctl_servo_measure(sr, cell, S, NULL);

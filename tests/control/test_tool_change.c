@@ -125,6 +125,76 @@ static void test_that_a_leap_of_s_star_is_seen_in_motion_scales_and_ordinary_fra
     assert_int_equal(ctl_change_frame(&c, 3.0 * (p.leap + 0.5)), CTL_CHANGE_LEAP);
 }
 
+static void test_that_a_leap_of_s_star_alone_is_the_tip_and_a_leap_of_the_points_is_a_change(void **state)
+{
+    ctl_change_params p = ctl_change_params_default();
+    ctl_change c;
+    ctl_change_init(&c, &p);
+    ctl_change_set_scale(&c, 6.0);
+    /* S* leaps 50 px (8.3 scales) while the points' own mean moved 8 px, as the arm
+     * moves them: the tip's offset leapt (the gate giving way to the walks,
+     * tuning seeds 2, 7 and 10): no change, not latched */
+    assert_int_equal(ctl_change_frame_points(&c, 50.0, 8.0), CTL_CHANGE_NONE);
+    assert_int_equal(ctl_change_frame_points(&c, 6.0 * (p.leap + 0.5), 6.0 * (p.leap - 0.5)), CTL_CHANGE_NONE);
+    /* the points' mean not known (their set changed on the frame): judged
+     * on S* alone, as ctl_change_frame */
+    assert_int_equal(ctl_change_frame_points(&c, 50.0, NAN), CTL_CHANGE_LEAP);
+    ctl_change_reset(&c);
+    /* the points leapt with S*: a change */
+    assert_int_equal(ctl_change_frame_points(&c, 50.0, 6.0 * (p.leap + 0.5)), CTL_CHANGE_LEAP);
+    ctl_change_reset(&c);
+    /* an ordinary frame is none, whatever the points did */
+    assert_int_equal(ctl_change_frame_points(&c, 20.0, 60.0), CTL_CHANGE_NONE);
+}
+
+static void test_that_a_forgotten_collapse_needs_a_full_window_again(void **state)
+{
+    ctl_change_params p = ctl_change_params_default();
+    ctl_change c;
+    ctl_change_init(&c, &p);
+    ctl_change_set_scale(&c, 8.0);
+    const double off[2] = {40, 30};
+    int steps = 0;
+    while (ctl_change_step(&c, 10.0, 0.3, 1, off) != CTL_CHANGE_COLLAPSE)
+        assert_true(++steps < 10);
+    /* latched: nothing more */
+    assert_int_equal(ctl_change_step(&c, 10.0, 0.3, 1, off), CTL_CHANGE_NONE);
+    /* the Jacobian re-probed (ctl_servo): the window starts again */
+    ctl_change_forget_moves(&c);
+    for (int i = 0; i < p.window - 1; i++)
+        assert_int_equal(ctl_change_step(&c, 10.0, 0.3, 1, off), CTL_CHANGE_NONE);
+    assert_int_equal(ctl_change_step(&c, 10.0, 0.3, 1, off), CTL_CHANGE_COLLAPSE);
+    /* responsive again after the forgetting: nothing */
+    ctl_change_forget_moves(&c);
+    for (int i = 0; i < 20; i++)
+        assert_int_equal(ctl_change_step(&c, 10.0, 9.0, 1, off), CTL_CHANGE_NONE);
+}
+
+static void test_that_a_reseed_whose_tip_lies_elsewhere_is_not_the_same_end_effector(void **state)
+{
+    ctl_change_params p = ctl_change_params_default();
+    ctl_change c;
+    ctl_change_init(&c, &p);
+    ctl_change_set_scale(&c, 6.0);
+    const double then[3] = {283.3, 274.9, 681};
+    /* the bound: the tip jump's, max(1 scale, 0.4 of the offset's length) */
+    assert_near(ctl_change_tip_bound(&c, 10.0), 6.0, 1e-9);
+    assert_near(ctl_change_tip_bound(&c, 30.0), 12.0, 1e-9);
+    /* found again about where it was: the same */
+    const double near[3] = {286.0, 279.0, 690};
+    assert_true(ctl_change_same_tip(&c, then, near, 20.0, 20.0));
+    /* 10 px off with a 20 px offset (bound 8): another tip */
+    const double off10[3] = {289.7, 282.7, 682};
+    assert_false(ctl_change_same_tip(&c, then, off10, 20.0, 20.0));
+    assert_true(ctl_change_same_tip(&c, then, off10, 30.0, 20.0));
+    /* in place in the image but 28 mm nearer, beyond the 20 mm gate */
+    const double nearer[3] = {283.3, 274.9, 653};
+    assert_false(ctl_change_same_tip(&c, then, nearer, 30.0, 20.0));
+    assert_true(ctl_change_same_tip(&c, then, nearer, 30.0, 0.0)); /* no gate: not compared */
+    const double nodepth[3] = {283.3, 274.9, 0};
+    assert_true(ctl_change_same_tip(&c, then, nodepth, 30.0, 20.0));
+}
+
 /* A recorded run (MV_CHANGE_RECORD, ctl_change.h): the monitor's inputs on
  * every servo action of `reach --between sequence --detect-tool-change` on
  * scenarios/tool-change.ini, tuning seed SEED (see the file's first lines),
@@ -246,6 +316,9 @@ int main(void)
         cmocka_unit_test(test_that_a_tip_offset_that_jumps_and_stays_is_seen_and_a_turning_one_is_not),
         cmocka_unit_test(test_that_one_change_is_reported_once_and_a_glitch_coming_back_is_not_a_change),
         cmocka_unit_test(test_that_a_leap_of_s_star_is_seen_in_motion_scales_and_ordinary_frames_are_not),
+        cmocka_unit_test(test_that_a_leap_of_s_star_alone_is_the_tip_and_a_leap_of_the_points_is_a_change),
+        cmocka_unit_test(test_that_a_forgotten_collapse_needs_a_full_window_again),
+        cmocka_unit_test(test_that_a_reseed_whose_tip_lies_elsewhere_is_not_the_same_end_effector),
         cmocka_unit_test(test_that_the_change_is_detected_once_on_a_recorded_run),
         cmocka_unit_test(test_that_a_tool_change_mid_goal_is_noticed_and_the_goal_reached_with_the_new_tool),
     };
