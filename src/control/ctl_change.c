@@ -65,12 +65,6 @@ void ctl_change_set_scale(ctl_change *c, double motion_px)
 
 int ctl_change_frame(ctl_change *c, double moved_px) { return ctl_change_frame_points(c, moved_px, NAN); }
 
-void ctl_change_forget_moves(ctl_change *c)
-{
-    c->n = c->next = 0;
-    c->latched = 0;
-}
-
 int ctl_change_frame_points(ctl_change *c, double moved_px, double points_px)
 {
     const double bound = c->p.leap * c->scale_px;

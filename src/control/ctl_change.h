@@ -26,8 +26,13 @@
  *    surface in one frame (8.1-21.9 scales, 63-144 px, on 6 of tuning seeds
  *    1-10 at the swap; the other 3 lost their points there).
  *
- * Losing the live points (ctl_servo's CTL_END_LOST) is the third sign and
- * is handled where it always was.
+ *    A leap of S* alone, with the live points' own mean moving as the arm
+ *    moves them (ctl_change_frame_points), is the tip's offset leaping, not
+ *    the tool: ctl_servo passes the points' motion when their number held.
+ *
+ * Losing the live points (ctl_servo's CTL_END_LOST) is the fourth sign and is handled where it always was; a re-seed of the same
+ * points after it must give the tip back where S* was
+ * (ctl_change_same_tip).
  *
  * Debounce, so that one change gives one re-recognition: the hysteresis of
  * the tip jump above; once a change is reported the monitor holds it
@@ -98,9 +103,7 @@ int ctl_change_frame(ctl_change *c, double moved_px);
  * seeds 1-10 every later leap (goals 6-8 of seeds 2, 7, 10: S* 30-70 px off
  * the true tip, then 3-13 px) was that one, and ran recognition again. */
 int ctl_change_frame_points(ctl_change *c, double moved_px, double points_px);
-/* The responsiveness window forgotten and a reported collapse unlatched
- * (ctl_servo, after re-probing the Jacobian on a first collapse). */
-void ctl_change_forget_moves(ctl_change *c);
+
 /* One control move: pred_px = |J A| (u, v) predicted for the action sent,
  * obs_px = |dS| (u, v) seen; tip_on: off (u, v px) is the tip's offset in
  * use. Returns CTL_CHANGE_* (NONE while nothing is seen, in the holdoff,

@@ -1022,7 +1022,7 @@ static void hold_last(ctl_live *lm)
 }
 
 mv_status ctl_live_reseed_held(ctl_live *lm, const uint8_t *grey, const uint16_t *depth_mm, double max_depth_mm,
-                               double max_grey_rel, int min_n, double min_frac, int *kept, int *held)
+                               double max_grey_rel, int min_n, int *kept, int *held)
 {
     if (kept)
         *kept = 0;
@@ -1046,10 +1046,7 @@ mv_status ctl_live_reseed_held(ctl_live *lm, const uint8_t *grey, const uint16_t
     }
     if (kept)
         *kept = n;
-    /* Too few, or too few of those held: a few points that look as they
-     * did (the gripper's, or a new tool's where it looks like the old one)
-     * are not the part that was tracked. */
-    if (n < 1 || n < min_n || n < min_frac * lm->held_n)
+    if (n < 1 || n < min_n)
         return MV_ERR_STATE;
     const int tip = lm->held_dir[0] != 0.0 || lm->held_dir[1] != 0.0;
     const double dir[2] = {lm->held_dir[0], lm->held_dir[1]};

@@ -152,9 +152,9 @@ void ctl_live_set_tip_gap(ctl_live *lm, int gap_px);
  * then and now) and grey within max_grey_rel of their grey then (a ratio:
  * a lighting change scales both). *kept: how many, *held: of how many held
  * (either may be NULL); MV_ERR_STATE (nothing seeded, the set as it was)
- * when fewer than min_n (at least 1) or than min_frac of the held. */
+ * when fewer than min_n (at least 1). */
 mv_status ctl_live_reseed_held(ctl_live *lm, const uint8_t *grey, const uint16_t *depth_mm, double max_depth_mm,
-                               double max_grey_rel, int min_n, double min_frac, int *kept, int *held);
+                               double max_grey_rel, int min_n, int *kept, int *held);
 
 /* The points again on a frame taken where a reference frame was (the arm
  * driven back to the start pose of recognition's frame 0, control/ctl_task.c):

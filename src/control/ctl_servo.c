@@ -22,7 +22,6 @@ struct ctl_servo {
     double S_held[3];     /* S* before the last action (the frame a loss's points are held from) */
     double pts_mean[2];   /* the live points' mean on the last frame watched, and their number (watch_change) */
     int pts_n;            /* 0: none known */
-    int reprobed;         /* a collapse re-probed the Jacobian since the last seed (watch_change) */
 };
 
 ctl_servo_params ctl_servo_params_default(void)
@@ -126,7 +125,7 @@ mv_status ctl_servo_seed(ctl_servo *sr, const ctl_cell *cell, const float *u, co
         return MV_FAIL(MV_ERR_ARG, "need a servo loop and a cell");
     sr->fn = NULL;
     sr->offset[0] = sr->offset[1] = sr->offset[2] = 0.0;
-    sr->pts_n = sr->reprobed = 0;
+    sr->pts_n = 0;
     ctl_change_reset(&sr->change);
     mv_status s = ctl_live_seed(sr->live, cell->grey, cell->depth_mm, u, v, n, tip_dir);
     if (s != MV_OK)
@@ -140,12 +139,13 @@ mv_status ctl_servo_seed(ctl_servo *sr, const ctl_cell *cell, const float *u, co
 static void restart_on_new_points(ctl_servo *sr)
 {
     sr->offset[0] = sr->offset[1] = sr->offset[2] = 0.0;
-    sr->pts_n = sr->reprobed = 0;
+    sr->pts_n = 0;
     ctl_change_reset(&sr->change);
     servo_restart(&sr->core);
 }
 
-mv_status ctl_servo_reseed_held(ctl_servo *sr, const ctl_cell *cell, double max_grey_rel, double min_frac, int *kept, int *held, double S_then[3], double S_now[3])
+mv_status ctl_servo_reseed_held(ctl_servo *sr, const ctl_cell *cell, double max_grey_rel, int *kept, int *held,
+                                double S_then[3], double S_now[3])
 {
     int n = 0, h = 0;
     if (kept)
@@ -160,7 +160,7 @@ mv_status ctl_servo_reseed_held(ctl_servo *sr, const ctl_cell *cell, double max_
     double off[3];
     const int tip = ctl_live_tip_walked(sr->live, off);
     mv_status s = ctl_live_reseed_held(sr->live, cell->grey, cell->depth_mm, sr->p.live.lk.depth_gate_mm,
-                                       max_grey_rel, sr->p.min_points, min_frac, &n, &h);
+                                       max_grey_rel, sr->p.min_points, &n, &h);
     if (kept)
         *kept = n;
     if (held)
@@ -373,13 +373,7 @@ static int points_mean(const ctl_servo *sr, double m[2])
  * ctl_change_frame_points, with how far the points' own mean moved when
  * their number is the one before); after a control move also what it
  * should have moved the image (|J A| in u, v, with the J that chose it)
- * against what it did, and the tip's offset. A first collapse since the
- * seed re-probes the Jacobian instead of stopping: a Jacobian learnt from
- * S* jumps that were the tip's walk, not the action's motion, predicts
- * more than the points move as well (tuning seeds 2 and 7, goal 4: S*
- * 1.5-4.5 px from the pencil's true tip while 8-9 px were predicted and
- * 1-2.5 px seen); fresh probes measure the points' real response, and a
- * surface that no longer follows the arm collapses again. */
+ * against what it did, and the tip's offset. */
 static int watch_change(ctl_servo *sr, servo_verdict v, const double *action, const double *S, const double *S_prev)
 {
     if (!sr->p.detect_change || sr->fn)
@@ -387,7 +381,7 @@ static int watch_change(ctl_servo *sr, servo_verdict v, const double *action, co
     const double moved = hypot(S[0] - S_prev[0], S[1] - S_prev[1]);
     double m[2];
     const int n = points_mean(sr, m);
-    const double pts = !getenv("MV_NO_LEAPPTS") && n > 0 && n == sr->pts_n ? hypot(m[0] - sr->pts_mean[0], m[1] - sr->pts_mean[1]) : NAN;
+    const double pts = n > 0 && n == sr->pts_n ? hypot(m[0] - sr->pts_mean[0], m[1] - sr->pts_mean[1]) : NAN;
     memcpy(sr->pts_mean, m, sizeof m);
     sr->pts_n = n;
     const int leap = ctl_change_frame_points(&sr->change, moved, pts);
@@ -397,14 +391,7 @@ static int watch_change(ctl_servo *sr, servo_verdict v, const double *action, co
     predicted_motion(&sr->core, action, &pu, &pv);
     double off[3];
     const int tip = ctl_live_tip_walked(sr->live, off);
-    const int why = ctl_change_step(&sr->change, hypot(pu, pv), moved, tip, off);
-    if (why == CTL_CHANGE_COLLAPSE && !sr->reprobed && !getenv("MV_NO_REPROBE")) {
-        sr->reprobed = 1;
-        ctl_change_forget_moves(&sr->change);
-        servo_restart(&sr->core);
-        return CTL_CHANGE_NONE;
-    }
-    return why;
+    return ctl_change_step(&sr->change, hypot(pu, pv), moved, tip, off);
 }
 
 /* The live search's guess for the frame after `action` (verdict v): a
@@ -451,7 +438,7 @@ mv_status ctl_servo_goal(ctl_servo *sr, ctl_cell *cell, const double *G, int goa
     memset(sr->last_action, 0, sizeof sr->last_action);
     double S[3], S_prev[3], action[MV_MAX_DOF] = {0};
     ctl_servo_last(sr, S, NULL);
-    sr->pts_n = sr->fn ? 0 : points_mean(sr, sr->pts_mean); /* the frame the goal starts from */
+    sr->pts_n = sr->p.detect_change && !sr->fn ? points_mean(sr, sr->pts_mean) : 0; /* the goal's first frame */
     int steps = 0, have_prev = 0;
     for (;;) {
         servo_verdict v;

@@ -86,14 +86,13 @@ mv_status ctl_servo_seed(ctl_servo *sr, const ctl_cell *cell, const float *u, co
 /* MAVRIC's source, after a loss: seeds the live set again with the points
  * held from the frame before it (ctl_live_reseed_held: those that look as
  * they did there, depth within the live tracker's depth gate, grey within
- * max_grey_rel; at least min_points of them and min_frac of the held) on
- * the cell's current frame and starts the servo afresh. MV_ERR_STATE when
+ * max_grey_rel; at least min_points of them) on the cell's current frame and starts the servo afresh. MV_ERR_STATE when
  * too few do (nothing changed), or when the tip they give lies elsewhere
  * than S* before the loss (ctl_change_same_tip: another end-effector; the
  * set is then seeded and the caller recognises again). *kept, *held: the
  * counts; S_then: S* on the held frame, S_now: S* after (NULL: not wanted). */
-mv_status ctl_servo_reseed_held(ctl_servo *sr, const ctl_cell *cell, double max_grey_rel, double min_frac, int *kept,
-                                int *held, double S_then[3], double S_now[3]);
+mv_status ctl_servo_reseed_held(ctl_servo *sr, const ctl_cell *cell, double max_grey_rel, int *kept, int *held,
+                                double S_then[3], double S_now[3]);
 /* The live points again from a reference frame taken where the arm is now
  * (ctl_live_seed_tracked: searched from ref_grey, ref_depth at u0, v0 onto
  * the cell's current frame, tracked back within fb_max_px, depth within the

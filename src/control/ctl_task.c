@@ -27,12 +27,6 @@ void ctl_task_params_default(ctl_task_params *p)
      * new tool: the cell's blue marker and yellow pencil differ by half)
      * by more. A ratio, so a darker or brighter cell scales both. */
     p->reseed_grey_rel = 0.25;
-    /* Half of the held points (a ratio): after the swap, the re-seeds that
-     * were accepted on tuning seeds 1-10 kept 4 of 13 and 5 of 13 (seeds 10
-     * and 3: the gripper's points, or the pencil's grey where the marker's
-     * fell), and the change showed 6 and 36 actions later; one action
-     * undone on the same tool leaves most of them as they were. */
-    p->reseed_min_frac = 0.5;
     /* 2: real/no-tool return, tuning seeds 1-10, 0.95 cm and ETR 0.94 over
      * the 90 goals (4.36 cm, 0.79 without the search): the points searched
      * from the fixed reference after every return do not drift from goal to
@@ -426,8 +420,7 @@ mv_status ctl_task_carry_on(ctl_task *t, ctl_cell *cell)
  * those of them that look as they did there are seeded again: the same
  * points on the same end-effector, no exploration. 1 when seeded (S* on
  * the new frame measured); 0 when too few look the same (a tool taken off
- * leaves the table or another tool there; fewer than reseed_min_frac of
- * them: the gripper's), when the tip they walk to lies elsewhere than S*
+ * leaves the table or another tool there), when the tip they walk to lies elsewhere than S*
  * before the loss (ctl_servo_reseed_held), or the undo failed: the caller
  * recognises again. */
 static int reseed(ctl_task *t, ctl_cell *cell, const ctl_goal_result *out, int *steps)
@@ -449,13 +442,13 @@ static int reseed(ctl_task *t, ctl_cell *cell, const ctl_goal_result *out, int *
     int kept = 0, held = 0;
     double S0[3], S1[3];
     const mv_status rs =
-        ctl_servo_reseed_held(t->sr, cell, t->p.reseed_grey_rel, t->p.reseed_min_frac, &kept, &held, S0, S1);
+        ctl_servo_reseed_held(t->sr, cell, t->p.reseed_grey_rel, &kept, &held, S0, S1);
     if (t->trace)
         fprintf(stderr, "reseed-trace held %d kept %d S_then %.1f %.1f %.0f S_now %.1f %.1f %.0f moved %.1f ok %d\n",
                 held, kept, S0[0], S0[1], S0[2], S1[0], S1[1], S1[2], hypot(S1[0] - S0[0], S1[1] - S0[1]),
                 rs == MV_OK);
     if (rs != MV_OK) {
-        const int enough = kept >= sp->min_points && kept >= t->p.reseed_min_frac * held;
+        const int enough = kept >= sp->min_points;
         fprintf(stderr, "mavric: the live points were lost: one action undone, %d of %d of them look as they did: "
                         "%s\n", kept, held, enough ? "their tip lies elsewhere" : "too few");
         return 0;

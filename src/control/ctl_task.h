@@ -33,7 +33,6 @@ typedef struct {
                               seeded again where they look as they did (ctl_servo_reseed_held), before
                               self-recognition runs again (0, the default: never) */
     double reseed_grey_rel;/* ... a point's grey within this fraction of its grey then (0.25) */
-    double reseed_min_frac;/* ... and at least this fraction of the held points (ctl_task.c) */
     int return_search;     /* ctl_task_return, at the start pose: the first recognition's frame-0 points are
                               searched from its frame 0 onto the frame there (ctl_servo_seed_tracked)
                               0: never; 1: when the live points were lost on the way back, before

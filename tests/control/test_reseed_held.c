@@ -43,9 +43,11 @@ static void test_that_the_same_points_are_seeded_again_where_the_arm_is_back(voi
     assert_near(S[1], 54.0 + 2.0, 0.5);
     /* the arm back where the held frame was: the seed frame again */
     const unsigned long before = alloc_count();
-    assert_int_equal(ctl_live_reseed_held(lm, grey0, depth0, 20.0, 0.25, 3, 0.0, &kept, NULL), MV_OK);
+    int held = -1;
+    assert_int_equal(ctl_live_reseed_held(lm, grey0, depth0, 20.0, 0.25, 3, &kept, &held), MV_OK);
     assert_int_equal(alloc_count(), before);
     assert_int_equal(kept, N_PTS);
+    assert_int_equal(held, N_PTS);
     ctl_live_get(lm, S, &n);
     assert_int_equal(n, N_PTS);
     assert_near(S[0], 48.0, 1e-6); /* the seed's points, where they were */
@@ -64,12 +66,12 @@ static void test_that_a_part_that_looks_otherwise_is_not_seeded_and_the_set_is_k
      * marker where its yellow pencil was) */
     for (int i = 0; i < SYN_W * SYN_H; i++)
         grey[i] = (uint8_t)(grey0[i] / 2);
-    assert_int_equal(ctl_live_reseed_held(lm, grey, depth0, 20.0, 0.25, 3, 0.0, &kept, NULL), MV_ERR_STATE);
+    assert_int_equal(ctl_live_reseed_held(lm, grey, depth0, 20.0, 0.25, 3, &kept, NULL), MV_ERR_STATE);
     assert_true(kept < 3);
     /* the table where the part was: its depth 100 mm off */
     for (int i = 0; i < SYN_W * SYN_H; i++)
         depth[i] = (uint16_t)(depth0[i] + 100);
-    assert_int_equal(ctl_live_reseed_held(lm, grey0, depth, 20.0, 0.25, 3, 0.0, &kept, NULL), MV_ERR_STATE);
+    assert_int_equal(ctl_live_reseed_held(lm, grey0, depth, 20.0, 0.25, 3, &kept, NULL), MV_ERR_STATE);
     assert_int_equal(kept, 0);
     /* nothing seeded: the set as it was */
     ctl_live_get(lm, S1, &n1);
@@ -78,37 +80,11 @@ static void test_that_a_part_that_looks_otherwise_is_not_seeded_and_the_set_is_k
     ctl_live_destroy(lm);
 }
 
-static void test_that_a_few_held_points_looking_the_same_are_not_the_same_part(void **state)
-{
-    syn_scene s;
-    ctl_live *lm = seeded_and_moved(&s);
-    double S[3], S1[3];
-    int n = 0, n1 = 0, kept = -1, held = -1;
-    ctl_live_get(lm, S, &n);
-    /* the grid's first two rows look otherwise (another tool where the old
-     * one was), its last row as it was (the gripper): 5 of the 15 */
-    memcpy(grey, grey0, sizeof grey);
-    for (int y = 0; y < 57; y++)
-        for (int x = 0; x < SYN_W; x++)
-            grey[y * SYN_W + x] = (uint8_t)(grey0[y * SYN_W + x] / 2);
-    assert_int_equal(ctl_live_reseed_held(lm, grey, depth0, 20.0, 0.25, 3, 0.5, &kept, &held), MV_ERR_STATE);
-    assert_int_equal(kept, 5);
-    assert_int_equal(held, N_PTS);
-    ctl_live_get(lm, S1, &n1);
-    assert_int_equal(n1, n);
-    assert_memory_equal(S1, S, sizeof S);
-    /* a third of them is enough when asked for a third */
-    assert_int_equal(ctl_live_reseed_held(lm, grey, depth0, 20.0, 0.25, 3, 1.0 / 3.0, &kept, &held), MV_OK);
-    assert_int_equal(kept, 5);
-    ctl_live_destroy(lm);
-}
-
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_that_the_same_points_are_seeded_again_where_the_arm_is_back),
         cmocka_unit_test(test_that_a_part_that_looks_otherwise_is_not_seeded_and_the_set_is_kept),
-        cmocka_unit_test(test_that_a_few_held_points_looking_the_same_are_not_the_same_part),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

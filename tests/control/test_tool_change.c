@@ -147,29 +147,6 @@ static void test_that_a_leap_of_s_star_alone_is_the_tip_and_a_leap_of_the_points
     assert_int_equal(ctl_change_frame_points(&c, 20.0, 60.0), CTL_CHANGE_NONE);
 }
 
-static void test_that_a_forgotten_collapse_needs_a_full_window_again(void **state)
-{
-    ctl_change_params p = ctl_change_params_default();
-    ctl_change c;
-    ctl_change_init(&c, &p);
-    ctl_change_set_scale(&c, 8.0);
-    const double off[2] = {40, 30};
-    int steps = 0;
-    while (ctl_change_step(&c, 10.0, 0.3, 1, off) != CTL_CHANGE_COLLAPSE)
-        assert_true(++steps < 10);
-    /* latched: nothing more */
-    assert_int_equal(ctl_change_step(&c, 10.0, 0.3, 1, off), CTL_CHANGE_NONE);
-    /* the Jacobian re-probed (ctl_servo): the window starts again */
-    ctl_change_forget_moves(&c);
-    for (int i = 0; i < p.window - 1; i++)
-        assert_int_equal(ctl_change_step(&c, 10.0, 0.3, 1, off), CTL_CHANGE_NONE);
-    assert_int_equal(ctl_change_step(&c, 10.0, 0.3, 1, off), CTL_CHANGE_COLLAPSE);
-    /* responsive again after the forgetting: nothing */
-    ctl_change_forget_moves(&c);
-    for (int i = 0; i < 20; i++)
-        assert_int_equal(ctl_change_step(&c, 10.0, 9.0, 1, off), CTL_CHANGE_NONE);
-}
-
 static void test_that_a_reseed_whose_tip_lies_elsewhere_is_not_the_same_end_effector(void **state)
 {
     ctl_change_params p = ctl_change_params_default();
@@ -317,7 +294,6 @@ int main(void)
         cmocka_unit_test(test_that_one_change_is_reported_once_and_a_glitch_coming_back_is_not_a_change),
         cmocka_unit_test(test_that_a_leap_of_s_star_is_seen_in_motion_scales_and_ordinary_frames_are_not),
         cmocka_unit_test(test_that_a_leap_of_s_star_alone_is_the_tip_and_a_leap_of_the_points_is_a_change),
-        cmocka_unit_test(test_that_a_forgotten_collapse_needs_a_full_window_again),
         cmocka_unit_test(test_that_a_reseed_whose_tip_lies_elsewhere_is_not_the_same_end_effector),
         cmocka_unit_test(test_that_the_change_is_detected_once_on_a_recorded_run),
         cmocka_unit_test(test_that_a_tool_change_mid_goal_is_noticed_and_the_goal_reached_with_the_new_tool),
