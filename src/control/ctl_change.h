@@ -30,9 +30,9 @@
  *    moves them (ctl_change_frame_points), is the tip's offset leaping, not
  *    the tool: ctl_servo passes the points' motion when their number held.
  *
- * Losing the live points (ctl_servo's CTL_END_LOST) is the fourth sign and is handled where it always was; a re-seed of the same
- * points after it must give the tip back where S* was
- * (ctl_change_same_tip).
+ * Losing the live points (ctl_servo's CTL_END_LOST) is the fourth sign and
+ * is handled where it always was; a re-seed of the same points after it
+ * must give the tip back where S* was (ctl_change_same_tip).
  *
  * Debounce, so that one change gives one re-recognition: the hysteresis of
  * the tip jump above; once a change is reported the monitor holds it
@@ -100,8 +100,10 @@ int ctl_change_frame(ctl_change *c, double moved_px);
  * points plus the tip's offset; when they moved as the arm moves them and
  * S* leapt, the offset did: the tip gate giving way to the walks (ctl_tip.h,
  * S* coming back onto the tool's tip), which the tip jump judges. On tuning
- * seeds 1-10 every later leap (goals 6-8 of seeds 2, 7, 10: S* 30-70 px off
- * the true tip, then 3-13 px) was that one, and ran recognition again. */
+ * seeds 1-10 every leap after the change's recognition (goals 6-8 of seeds
+ * 2, 7, 10: S* 22-72 px off the true tip, then 3-14 px) was that one and ran
+ * recognition again; judged with the points, none of them stopped the arm
+ * (re-recognitions on those seeds 4, 3, 3 -> 3, 2, 2). */
 int ctl_change_frame_points(ctl_change *c, double moved_px, double points_px);
 
 /* One control move: pred_px = |J A| (u, v) predicted for the action sent,
