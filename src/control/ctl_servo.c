@@ -177,7 +177,10 @@ mv_status ctl_servo_reseed_held(ctl_servo *sr, const ctl_cell *cell, double max_
      * monitor's tip-jump bound, the depth within the live tracker's depth
      * gate, the test each point passed). Such a set stays seeded and the
      * caller recognises again. Judged before the seed's reset of the
-     * monitor, which keeps the offset's first length. */
+     * monitor, which keeps the offset's first length. Tuning seed 10 of the
+     * tool change: at the swap 4 of 13 held points looked as they did, their
+     * tip 10.0 px from S*, and the change showed 36 actions later; now 1
+     * (seed 3's 5 of 13, 7.2 px, pass: noticed 6 actions later). */
     const int same = !tip || ctl_change_same_tip(&sr->change, sr->S_held, S, hypot(off[0], off[1]),
                                                  sr->p.live.lk.depth_gate_mm);
     restart_on_new_points(sr);
