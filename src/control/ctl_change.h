@@ -26,8 +26,13 @@
  *    surface in one frame (8.1-21.9 scales, 63-144 px, on 6 of tuning seeds
  *    1-10 at the swap; the other 3 lost their points there).
  *
- * Losing the live points (ctl_servo's CTL_END_LOST) is the third sign and
- * is handled where it always was.
+ *    A leap of S* alone, with the live points' own mean moving as the arm
+ *    moves them (ctl_change_frame_points), is the tip's offset leaping, not
+ *    the tool: ctl_servo passes the points' motion when their number held.
+ *
+ * Losing the live points (ctl_servo's CTL_END_LOST) is the fourth sign and
+ * is handled where it always was; a re-seed of the same points after it
+ * must give the tip back where S* was (ctl_change_same_tip).
  *
  * Debounce, so that one change gives one re-recognition: the hysteresis of
  * the tip jump above; once a change is reported the monitor holds it
@@ -89,11 +94,36 @@ void ctl_change_set_scale(ctl_change *c, double motion_px);
  * a move: moved_px = |dS| (u, v). Returns CTL_CHANGE_LEAP or NONE (as
  * ctl_change_step: quiet in the holdoff and once latched). */
 int ctl_change_frame(ctl_change *c, double moved_px);
+/* The same, knowing also how far the live points' own mean moved on that
+ * frame (points_px; not finite: not known, their set changed): a leap of S*
+ * counts only when the points leapt too (or are not known). S* is the
+ * points plus the tip's offset; when they moved as the arm moves them and
+ * S* leapt, the offset did: the tip gate giving way to the walks (ctl_tip.h,
+ * S* coming back onto the tool's tip), which the tip jump judges. On tuning
+ * seeds 1-10 every leap after the change's recognition (goals 6-8 of seeds
+ * 2, 7, 10: S* 22-72 px off the true tip, then 3-14 px) was that one and ran
+ * recognition again; judged with the points, none of them stopped the arm
+ * (re-recognitions on those seeds 4, 3, 3 -> 3, 2, 2). */
+int ctl_change_frame_points(ctl_change *c, double moved_px, double points_px);
+
 /* One control move: pred_px = |J A| (u, v) predicted for the action sent,
  * obs_px = |dS| (u, v) seen; tip_on: off (u, v px) is the tip's offset in
  * use. Returns CTL_CHANGE_* (NONE while nothing is seen, in the holdoff,
  * and after a change was reported until the next reset). */
 int ctl_change_step(ctl_change *c, double pred_px, double obs_px, int tip_on, const double off[2]);
 const char *ctl_change_str(int why);
+/* How far the tip may lie from where it was before it counts as jumped: the
+ * tip jump's bound, max(jump motion scales, jump_rel times off_len or the
+ * first offset's length since the reset if longer), px. */
+double ctl_change_tip_bound(const ctl_change *c, double off_len);
+/* After a loss, one action undone and the held points seeded again
+ * (ctl_servo_reseed_held): 1 when S* (u, v px, depth mm; depth <= 0: none)
+ * is found where it was before the loss, S_then, so that the re-seed is the
+ * same end-effector: within ctl_change_tip_bound(c, off_len) in u, v (the
+ * tip's offset then, off_len px) and within gate_mm in depth (gate_mm <= 0
+ * or a depth missing: not compared); 0 when it jumped (CTL_CHANGE_TIP_JUMP's
+ * sign, on one frame pair at the same pose). Call before the reset. */
+int ctl_change_same_tip(const ctl_change *c, const double S_then[3], const double S_now[3], double off_len,
+                        double gate_mm);
 
 #endif

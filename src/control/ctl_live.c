@@ -1268,10 +1268,12 @@ static void hold_last(ctl_live *lm)
 }
 
 mv_status ctl_live_reseed_held(ctl_live *lm, const uint8_t *grey, const uint16_t *depth_mm, double max_depth_mm,
-                               double max_grey_rel, int min_n, int *kept)
+                               double max_grey_rel, int min_n, int *kept, int *held)
 {
     if (kept)
         *kept = 0;
+    if (held)
+        *held = lm ? lm->held_n : 0;
     if (!lm || !grey)
         return MV_FAIL(MV_ERR_ARG, "need a live MRCP and a frame");
     float u[RECOG_MAX_TOP_K], v[RECOG_MAX_TOP_K];

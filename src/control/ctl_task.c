@@ -420,7 +420,8 @@ mv_status ctl_task_carry_on(ctl_task *t, ctl_cell *cell)
  * those of them that look as they did there are seeded again: the same
  * points on the same end-effector, no exploration. 1 when seeded (S* on
  * the new frame measured); 0 when too few look the same (a tool taken off
- * leaves the table or another tool there), or the undo failed: the caller
+ * leaves the table or another tool there), when the tip they walk to lies elsewhere than S*
+ * before the loss (ctl_servo_reseed_held), or the undo failed: the caller
  * recognises again. */
 static int reseed(ctl_task *t, ctl_cell *cell, const ctl_goal_result *out, int *steps)
 {
@@ -438,15 +439,23 @@ static int reseed(ctl_task *t, ctl_cell *cell, const ctl_goal_result *out, int *
         if (s != MV_OK || ctl_grab(cell) != MV_OK || robot_stop(cell->robot) != MV_OK)
             return 0;
     }
-    int kept = 0;
-    if (ctl_servo_reseed_held(t->sr, cell, t->p.reseed_grey_rel, &kept) != MV_OK) {
-        fprintf(stderr, "mavric: the live points were lost: one action undone, %d of them look as they did: "
-                        "too few\n", kept);
+    int kept = 0, held = 0;
+    double S0[3], S1[3];
+    const mv_status rs =
+        ctl_servo_reseed_held(t->sr, cell, t->p.reseed_grey_rel, &kept, &held, S0, S1);
+    if (t->trace)
+        fprintf(stderr, "reseed-trace held %d kept %d S_then %.1f %.1f %.0f S_now %.1f %.1f %.0f moved %.1f ok %d\n",
+                held, kept, S0[0], S0[1], S0[2], S1[0], S1[1], S1[2], hypot(S1[0] - S0[0], S1[1] - S0[1]),
+                rs == MV_OK);
+    if (rs != MV_OK) {
+        const int enough = kept >= sp->min_points;
+        fprintf(stderr, "mavric: the live points were lost: one action undone, %d of %d of them look as they did: "
+                        "%s\n", kept, held, enough ? "their tip lies elsewhere" : "too few");
         return 0;
     }
     t->reseeds++;
-    fprintf(stderr, "mavric: the live points were lost: one action undone, %d of them seeded again where they "
-                    "were\n", kept);
+    fprintf(stderr, "mavric: the live points were lost: one action undone, %d of %d of them seeded again where "
+                    "they were\n", kept, held);
     return 1;
 }
 

@@ -43,9 +43,11 @@ static void test_that_the_same_points_are_seeded_again_where_the_arm_is_back(voi
     assert_near(S[1], 54.0 + 2.0, 0.5);
     /* the arm back where the held frame was: the seed frame again */
     const unsigned long before = alloc_count();
-    assert_int_equal(ctl_live_reseed_held(lm, grey0, depth0, 20.0, 0.25, 3, &kept), MV_OK);
+    int held = -1;
+    assert_int_equal(ctl_live_reseed_held(lm, grey0, depth0, 20.0, 0.25, 3, &kept, &held), MV_OK);
     assert_int_equal(alloc_count(), before);
     assert_int_equal(kept, N_PTS);
+    assert_int_equal(held, N_PTS);
     ctl_live_get(lm, S, &n);
     assert_int_equal(n, N_PTS);
     assert_near(S[0], 48.0, 1e-6); /* the seed's points, where they were */
@@ -64,12 +66,12 @@ static void test_that_a_part_that_looks_otherwise_is_not_seeded_and_the_set_is_k
      * marker where its yellow pencil was) */
     for (int i = 0; i < SYN_W * SYN_H; i++)
         grey[i] = (uint8_t)(grey0[i] / 2);
-    assert_int_equal(ctl_live_reseed_held(lm, grey, depth0, 20.0, 0.25, 3, &kept), MV_ERR_STATE);
+    assert_int_equal(ctl_live_reseed_held(lm, grey, depth0, 20.0, 0.25, 3, &kept, NULL), MV_ERR_STATE);
     assert_true(kept < 3);
     /* the table where the part was: its depth 100 mm off */
     for (int i = 0; i < SYN_W * SYN_H; i++)
         depth[i] = (uint16_t)(depth0[i] + 100);
-    assert_int_equal(ctl_live_reseed_held(lm, grey0, depth, 20.0, 0.25, 3, &kept), MV_ERR_STATE);
+    assert_int_equal(ctl_live_reseed_held(lm, grey0, depth, 20.0, 0.25, 3, &kept, NULL), MV_ERR_STATE);
     assert_int_equal(kept, 0);
     /* nothing seeded: the set as it was */
     ctl_live_get(lm, S1, &n1);
