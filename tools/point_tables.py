@@ -1,4 +1,4 @@
-"""Tables of reaching with any point (README "Control of any point"), from
+"""Tables of reaching with any point (docs/results/any-point.md), from
 the JSON lines `mavric reach` prints: `--point link:N`, `--pose` and
 `--pose --position-only` runs give one row per scene and point; tool-change
 runs (scenarios/tool-change.ini, `--between sequence --detect-tool-change`)

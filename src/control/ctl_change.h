@@ -1,5 +1,5 @@
-/* Noticing that the end-effector changed under the servo (README "Control
- * of any point", a tool change): a person swaps the tool, and the controller
+/* Noticing that the end-effector changed under the servo
+ * (docs/results/any-point.md, a tool change): a person swaps the tool, and the controller
  * is not told. Two signs, checked on every servo step of a control move:
  *
  *  - the live points' responsiveness collapses: over the last `window`

@@ -1,5 +1,5 @@
 /* Seeding the same live points again after a loss (ctl_live_reseed_held,
- * README "Control of any point", a tool change): on the synthetic scene of
+ * docs/results/any-point.md, a tool change): on the synthetic scene of
  * the recogniser's tests, the points held from the frame before a track are
  * seeded again where the arm is back there and looks the same; where the
  * part looks otherwise (another tool, the table where it was) none are, the

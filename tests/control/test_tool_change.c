@@ -270,7 +270,7 @@ static void test_that_a_tool_change_mid_goal_is_noticed_and_the_goal_reached_wit
     assert_int_equal(sim_get_params(rig.world.sim)->arm.tool, SIM_TOOL_PENCIL);
     /* noticed (points lost or a change seen) within 10 actions of it; the
      * points seeded by the new recognition may be lost again once before the
-     * goal (README "Control of any point": 1-5 re-recognitions measured) */
+     * goal (docs/results/any-point.md: 1-5 re-recognitions measured) */
     assert_true(t->recognitions >= 2);
     assert_true(t->n_events >= 1 && t->recognitions == 1 + t->n_events);
     const long after = t->events[0].grabs - 1 - (EXPLORE + AFTER); /* actions with the new tool before it */
