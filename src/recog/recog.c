@@ -50,6 +50,8 @@ recog_params recog_params_default(void)
         .tip_max_walk = 22.0,
         .tip_min_move = 0.8,
         .tip_trend_sigmas = 2.0,
+        .tip_hop_frac = 0.25,
+        .tip_hops = 2,
         /* Handheld camera (seeds 1-4): body recall 0.00 -> 0.34; the fixed-camera
          * scenarios' camera motion measures 0.007 px per step, below the
          * 0.5 px gate (camera_motion.h), so they are unchanged bit for bit. */
@@ -131,6 +133,9 @@ static mv_status check_knobs(const recog_params *p)
     if ((p->tip_extend != 0 && p->tip_extend != 1) || p->tip_ref < 1 || (p->mrcp_axis != 0 && p->mrcp_axis != 1))
         return MV_FAIL(MV_ERR_ARG, "need tip_extend and mrcp_axis 0 or 1 and tip_ref >= 1 (%d, %d, %d)",
                        p->tip_extend, p->mrcp_axis, p->tip_ref);
+    if (!(p->tip_hop_frac >= 0 && p->tip_hop_frac < 1) || p->tip_hops < 0 || p->tip_hops > TIP_MAX_HOPS)
+        return MV_FAIL(MV_ERR_ARG, "need tip_hop_frac in [0, 1) and tip_hops in 0..%d (%g, %d)", TIP_MAX_HOPS,
+                       p->tip_hop_frac, p->tip_hops);
     if (p->max_action_lag < 0 || p->max_action_lag > 4)
         return MV_FAIL(MV_ERR_ARG, "max_action_lag must be in 0..4, got %d", p->max_action_lag);
     if (!(p->bg_margin >= 0 && p->bg_margin < 100) || !(p->bg_reject > 0 && p->bg_reject <= 1))
@@ -595,8 +600,8 @@ static int judge_walk(recog *r, const recog_result *res, int t, const float *u, 
  * along the direction from the best coarse particles' mean to it. Returns
  * RECOG_TIP_* reasons why the walk is not to be trusted (0: tip[] and
  * dir_out[] are set); mrcp[] is the mean. */
-static int walk_to_tip(recog *r, const recog_result *res, int t, const double mrcp[3], double tip[3],
-                       double dir_out[2], tip_info *info, double *resp, double *gain)
+static int walk_to_tip_once(recog *r, const recog_result *res, int t, const double mrcp[3], double tip[3],
+                            double dir_out[2], tip_info *info, double *resp, double *gain)
 {
     memset(info, 0, sizeof *info);
     *resp = 0;
@@ -687,6 +692,45 @@ static int walk_to_tip(recog *r, const recog_result *res, int t, const double mr
     return why;
 }
 
+/* walk_to_tip_once, and with tip_hop_frac again allowing hops from one
+ * surface to the next (tip_params.hop_frac). On a held tool the top K sit
+ * on the hand, and the hand's surface ends in a depth step of 2-4 cm to its
+ * fingers and from them to the tool (tuning draws 15 and 27, pencils: hand
+ * 510-535 mm, fingers 560-590, the pencil 585-656 running on from them; the
+ * table 270-1000 mm behind), where the plain walk stops: the MRCP was the
+ * hand, 15-17 cm off. The hopped walk is kept when it passes the same tests
+ * and ends more than the tip band farther from the top K's mean than the
+ * plain walk (or the plain walk failed them): a hop that leaks onto the
+ * table, turns back or ends where nothing moves changes nothing. */
+static int walk_to_tip(recog *r, const recog_result *res, int t, const double mrcp[3], double tip[3],
+                       double dir_out[2], tip_info *info, double *resp, double *gain)
+{
+    const int why = walk_to_tip_once(r, res, t, mrcp, tip, dir_out, info, resp, gain);
+    if (!(r->p.tip_hop_frac > 0) || r->p.tip_hops < 1)
+        return why;
+    const double kept[3] = {r->tip_move, r->top_move, r->tip_trend};
+    double th[3], dh[2], rh, gh;
+    tip_info ih;
+    r->walk.hop_frac = r->p.tip_hop_frac;
+    r->walk.hops = r->p.tip_hops;
+    const int whyh = walk_to_tip_once(r, res, t, mrcp, th, dh, &ih, &rh, &gh);
+    r->walk.hop_frac = 0;
+    r->walk.hops = 0;
+    if (whyh == 0 && ih.hopped > 0 &&
+        (why != 0 || hypot(th[0] - mrcp[0], th[1] - mrcp[1]) > hypot(tip[0] - mrcp[0], tip[1] - mrcp[1]) + r->walk.band_px)) {
+        memcpy(tip, th, sizeof th);
+        memcpy(dir_out, dh, sizeof dh);
+        *info = ih;
+        *resp = rh;
+        *gain = gh;
+        return 0;
+    }
+    r->tip_move = kept[0];
+    r->top_move = kept[1];
+    r->tip_trend = kept[2];
+    return why;
+}
+
 /* The depth noise of the static scene, mm: the RMS difference of frames 0
  * and 1 over a grid of pixels, leaving out changes above 20 mm (the moving
  * arm, edges), divided by sqrt 2 (two readings). 0 with fewer than 2
@@ -720,6 +764,8 @@ static void set_walk(recog *r, recog_result *out, int frames)
 {
     tip_params w = r->p.tip;
     w.slope_steps = r->p.tip_slope_steps;
+    w.hop_frac = 0; /* the plain walk; walk_to_tip adds the hops (tip_hop_frac) */
+    w.hops = 0;
     out->depth_noise_mm = depth_noise_mm(r, frames);
     if (r->p.tip_motion_ref_px > 0 && out->motion_px > 0) {
         const double k = out->motion_px / r->p.tip_motion_ref_px;

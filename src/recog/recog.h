@@ -168,6 +168,16 @@ typedef struct {
                                       discarded as outliers (4) */
     int clusters;                  /* K-means links (10) */
     uint64_t seed;                 /* K-means seeding (1) */
+
+    /* tip walk (tip8): across the steps between a hand, its fingers and a held tool */
+    double tip_hop_frac;           /* > 0: where the surface walked from the top K ends, the walk is
+                                      redone allowing up to tip_hops steps onto the next surface along
+                                      the walk (tip_params.hop_frac: a depth step above the walk's
+                                      step_mm but at most this fraction of the typical step from the
+                                      part to its surroundings), and its tip is used when it passes the
+                                      walk's tests and ends more than the tip band beyond the plain
+                                      walk's (or the plain walk failed them) (0.25; 0: off) */
+    int tip_hops;                  /* (2: the hand to its fingers, the fingers to the tool) */
 } recog_params;
 
 recog_params recog_params_default(void);

@@ -12,7 +12,7 @@
 tip_params tip_params_default(void)
 {
     return (tip_params){.step_mm = 6.0, .radius_px = 160.0, .band_px = 8.0, .seed_tol_mm = 15.0, .leak_frac = 0.5, .min_radius_px = 40.0,
-                        .slope_steps = 0.0, .gap_px = 0};
+                        .slope_steps = 0.0, .gap_px = 0, .hop_frac = 0.0, .hops = 0};
 }
 
 mv_status tip_init(tip_finder *tf, const tip_params *p, int max_width, int max_height)
@@ -22,12 +22,13 @@ mv_status tip_init(tip_finder *tf, const tip_params *p, int max_width, int max_h
     memset(tf, 0, sizeof *tf);
     if (!(p->step_mm > 0) || !(p->radius_px >= 1 && p->radius_px <= 1000) || !(p->band_px >= 0) || !(p->seed_tol_mm >= 0) ||
         !(p->leak_frac > 0 && p->leak_frac <= 1) || !(p->min_radius_px >= 1) || !(p->slope_steps >= 0) ||
-        p->gap_px < 0 || p->gap_px > TIP_MAX_GAP)
+        p->gap_px < 0 || p->gap_px > TIP_MAX_GAP || !(p->hop_frac >= 0 && p->hop_frac < 1) || p->hops < 0 ||
+        p->hops > TIP_MAX_HOPS)
         return MV_FAIL(MV_ERR_ARG, "tip: need step_mm > 0, radius_px in 1..1000, band_px >= 0, seed_tol_mm >= 0, "
-                                   "leak_frac in (0, 1], min_radius_px >= 1, slope_steps >= 0, gap_px in 0..%d "
-                                   "(%g, %g, %g, %g, %g, %g, %g, %d)",
-                       TIP_MAX_GAP, p->step_mm, p->radius_px, p->band_px, p->seed_tol_mm, p->leak_frac,
-                       p->min_radius_px, p->slope_steps, p->gap_px);
+                                   "leak_frac in (0, 1], min_radius_px >= 1, slope_steps >= 0, gap_px in 0..%d, "
+                                   "hop_frac in [0, 1), hops in 0..%d (%g, %g, %g, %g, %g, %g, %g, %d, %g, %d)",
+                       TIP_MAX_GAP, TIP_MAX_HOPS, p->step_mm, p->radius_px, p->band_px, p->seed_tol_mm, p->leak_frac,
+                       p->min_radius_px, p->slope_steps, p->gap_px, p->hop_frac, p->hops);
     if (max_width < 1 || max_height < 1)
         return MV_FAIL(MV_ERR_ARG, "tip: image size %dx%d", max_width, max_height);
     int side = 2 * (int)ceil(p->radius_px) + 1;
@@ -80,8 +81,39 @@ static void seed_pixel(const mv_image_u16 *depth, int gap, double u, double v, i
 /* The region of the surface the seeds are on, within radius r of (cu, cv),
  * into tf->queue[0..*count); every taken pixel is marked in tf->seen.
  * Returns 0 when it grew past `limit` pixels (a leak: it stopped there). */
+/* The largest depth step a hop may take (tip_params.hop_frac): hop_frac
+ * times the median |depth - dmed| of the disc's pixels off the region (on
+ * a grid of about 33 x 33 samples), the typical step from the part to what
+ * lies around it. 0 when nothing around has a reading. */
+#define TIP_HOP_GRID 16
+static double hop_limit(const tip_finder *tf, const tip_params *P, const mv_image_u16 *depth, double cu, double cv,
+                        double r, int dmed)
+{
+    uint16_t s[(2 * TIP_HOP_GRID + 1) * (2 * TIP_HOP_GRID + 1)];
+    const int w = depth->width, h = depth->height;
+    const double stride = r / TIP_HOP_GRID > 1 ? r / TIP_HOP_GRID : 1;
+    int ns = 0;
+    for (int j = -TIP_HOP_GRID; j <= TIP_HOP_GRID; j++)
+        for (int i = -TIP_HOP_GRID; i <= TIP_HOP_GRID; i++) {
+            if (i * i + j * j > TIP_HOP_GRID * TIP_HOP_GRID)
+                continue;
+            const int x = (int)lround(cu + i * stride), y = (int)lround(cv + j * stride);
+            if (x < 0 || y < 0 || x >= w || y >= h || tf->seen[(size_t)y * w + x])
+                continue;
+            const int d = depth->data[(size_t)y * depth->stride + x];
+            if (d == 0)
+                continue;
+            const int dd = abs(d - dmed);
+            s[ns++] = (uint16_t)(dd > 65535 ? 65535 : dd);
+        }
+    if (ns == 0)
+        return 0;
+    mv_sort_u16(s, ns);
+    return P->hop_frac * s[ns / 2];
+}
+
 static int grow(tip_finder *tf, const tip_params *P, const mv_image_u16 *depth, const float *u, const float *v, int n, double cu,
-                double cv, double r, int dmed, int limit, int *count)
+                double cv, double r, int dmed, int limit, const double g[2], int *count, tip_info *info)
 {
     const int w = depth->width, h = depth->height, step = (int)floor(P->step_mm);
     const int slope_max = (int)floor(P->slope_steps * P->step_mm);
@@ -109,6 +141,10 @@ static int grow(tip_finder *tf, const tip_params *P, const mv_image_u16 *depth, 
      * percolation needs about 59% of them). Where every pixel has a reading
      * no elbow or neighbour is a hole and the walk is the 4-neighbour one. */
     const int *NX = NX8, *NY = NY8;
+    int hops_left = P->hop_frac > 0 ? P->hops : 0;
+    info->hopped = 0;
+    info->hop_mm = 0;
+    for (;;) {
     while (head < tail && tail <= limit) {
         const int at = tf->queue[head++], x = at % w, y = at / w;
         const int d = DEPTH(x, y);
@@ -150,6 +186,42 @@ static int grow(tip_finder *tf, const tip_params *P, const mv_image_u16 *depth, 
             tf->queue[tail++] = Y * w + X;
         }
     }
+        /* The surface ended. A hop (tip_params.hop_frac): from its forward
+         * band onto the next surface along g, a step deeper or nearer than
+         * a step_mm but well within the step to the surroundings (a hand's
+         * fingers, the tool they hold), then the walk on that surface. */
+        if (hops_left <= 0 || tail > limit || tail == 0)
+            break;
+        if (info->hop_mm == 0)
+            info->hop_mm = hop_limit(tf, P, depth, cu, cv, r, dmed);
+        if (!(info->hop_mm > step))
+            break;
+        double best = -INFINITY;
+        for (int i = 0; i < tail; i++) {
+            const double pr = (tf->queue[i] % w - cu) * g[0] + (tf->queue[i] / w - cv) * g[1];
+            best = pr > best ? pr : best;
+        }
+        const int end = tail;
+        for (int i = 0; i < end && tail <= limit; i++) {
+            const int x = tf->queue[i] % w, y = tf->queue[i] / w, d = DEPTH(x, y);
+            if ((x - cu) * g[0] + (y - cv) * g[1] < best - P->band_px)
+                continue;
+            for (int k = 0; k < 8; k++) {
+                const int X = x + NX8[k], Y = y + NY8[k];
+                if (NX8[k] * g[0] + NY8[k] * g[1] <= 0 || !INSIDE(X, Y) || tf->seen[(size_t)Y * w + X])
+                    continue;
+                const int dd = abs((int)DEPTH(X, Y) - d);
+                if (DEPTH(X, Y) == 0 || dd <= step || dd > info->hop_mm)
+                    continue;
+                tf->seen[(size_t)Y * w + X] = 1;
+                tf->queue[tail++] = Y * w + X;
+            }
+        }
+        if (tail == end)
+            break;
+        hops_left--;
+        info->hopped++;
+    }
 #undef INSIDE
 #undef DEPTH
     *count = tail;
@@ -165,7 +237,8 @@ static void unmark(tip_finder *tf, int count)
 /* The seeds' surface into tf->queue[0..*count) (marked in tf->seen; the
  * caller unmarks), with the leak rule; (cu, cv) is the particles' mean. */
 static mv_status walk(tip_finder *tf, const tip_params *P, const mv_image_u16 *depth, const float *u,
-                      const float *v, int n, double *cu_out, double *cv_out, int *count, tip_info *info)
+                      const float *v, int n, const double g[2], double *cu_out, double *cv_out, int *count,
+                      tip_info *info)
 {
     *count = 0;
     const int w = depth->width, h = depth->height;
@@ -201,7 +274,7 @@ static mv_status walk(tip_finder *tf, const tip_params *P, const mv_image_u16 *d
         int limit = (int)(P->leak_frac * M_PI * r * r);
         if (limit > tf->queue_cap)
             limit = tf->queue_cap;
-        int ok = grow(tf, P, depth, u, v, n, cu, cv, r, dmed, limit, count);
+        int ok = grow(tf, P, depth, u, v, n, cu, cv, r, dmed, limit, g, count, info);
         info->radius_px = r;
         info->leaked = !ok;
         if (ok || r / 2 < P->min_radius_px)
@@ -237,7 +310,8 @@ mv_status tip_find_info(tip_finder *tf, const mv_image_u16 *depth, const float *
         info->gap_px = p->gap_px;
     if (tf && p && !(p->radius_px >= 1 && p->radius_px <= tf->p.radius_px && p->step_mm > 0 && p->band_px >= 0 &&
                      p->leak_frac > 0 && p->leak_frac <= 1 && p->min_radius_px >= 1 && p->slope_steps >= 0 &&
-                     p->gap_px >= 0 && p->gap_px <= TIP_MAX_GAP))
+                     p->gap_px >= 0 && p->gap_px <= TIP_MAX_GAP && p->hop_frac >= 0 && p->hop_frac < 1 &&
+                     p->hops >= 0 && p->hops <= TIP_MAX_HOPS))
         return MV_FAIL(MV_ERR_ARG, "tip: a walk's radius must be in 1..%g px (the finder's) and its other "
                                    "parameters as tip_init's (radius %g)", tf->p.radius_px, p->radius_px);
     if (!tf || !tf->seen || !depth || !depth->data || !u || !v || !dir || !tip || depth->width > tf->max_width ||
@@ -250,7 +324,8 @@ mv_status tip_find_info(tip_finder *tf, const mv_image_u16 *depth, const float *
     const int w = depth->width;
     double cu, cv;
     int tail = 0;
-    mv_status s = walk(tf, p, depth, u, v, n, &cu, &cv, &tail, info);
+    const double g[2] = {gx, gy};
+    mv_status s = walk(tf, p, depth, u, v, n, g, &cu, &cv, &tail, info);
     info->mean[0] = cu;
     info->mean[1] = cv;
     if (s == MV_OK) {

@@ -56,9 +56,21 @@ typedef struct {
                            stop the walk (0; the recogniser sets it from the holes it measures,
                            0 where every pixel has a reading, and the servo's live walk takes the
                            gap recognition's walk crossed: ctl_live_set_tip_gap) */
+    double hop_frac;    /* > 0: when the surface ends, the walk may step once more from its forward
+                           band (the pixels within band_px of its extreme) onto a neighbouring
+                           surface farther along `dir` whose depth differs by more than step_mm but
+                           by at most hop_frac times the typical depth step from the surface to its
+                           surroundings in the disc (the median |depth - seeds' median| of the disc's
+                           other pixels): a held tool or a gripper's fingers lie a few centimetres
+                           behind or before the hand, the table and the wall behind it ten times as
+                           far. A ratio of two depth steps measured in the image: no length
+                           (0: off; the recogniser sets it, recog_params.tip_hop_frac) */
+    int hops;           /* at most this many such steps, each followed by the walk on the surface
+                           reached (0..TIP_MAX_HOPS; 0: off) */
 } tip_params;
 
 #define TIP_MAX_GAP 8
+#define TIP_MAX_HOPS 4
 
 tip_params tip_params_default(void);
 
@@ -94,6 +106,8 @@ typedef struct {
                           where a rounded part's surface turns away it is as deep as the part's
                           axis (tip[2] is its front); tip[2] when the outline is under 3 px */
     int gap_px;        /* the holes the walk could cross (its parameters' gap_px) */
+    int hopped;        /* the steps onto another surface it took (tip_params.hops) */
+    double hop_mm;     /* the largest depth step such a step could take (0: none allowed) */
 } tip_info;
 
 /* tip_find with the walk's parameters p (NULL: the finder's; radius_px at

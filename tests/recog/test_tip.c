@@ -2,6 +2,7 @@
 #include "mv_test.h"
 
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "recog/tip.h"
@@ -343,6 +344,84 @@ static void test_no_depth_or_no_direction_is_no_tip(void **state)
     tip_destroy(&tf); /* a zeroed finder */
 }
 
+/* A held tool: a hand 11 px thick from x 30 to 100 at 800 mm, fingers and a
+ * tool 5 px thick from there to x 200, 30 mm behind it (as the tuning draws'
+ * pencils: hand 510-535 mm, fingers 560-590, the table 270-1000 mm behind),
+ * over a table at 1000 mm. The plain walk stops at the hand's end; with
+ * hops it steps onto the tool and follows it to its end; the hop never
+ * takes the 170-200 mm step to the table. */
+static void held_tool(int step_to_tool_mm)
+{
+    for (int y = 0; y < H; y++)
+        for (int x = 0; x < W; x++) {
+            int z = 1000;
+            if (x >= 30 && x < 100 && abs(y - 90) <= 5)
+                z = 800;
+            else if (x >= 100 && x <= 200 && abs(y - 90) <= 2)
+                z = 800 + step_to_tool_mm;
+            depth[y * W + x] = (uint16_t)z;
+        }
+}
+
+static void test_a_hop_crosses_from_the_hand_to_the_tool_it_holds(void **state)
+{
+    tip_finder tf;
+    tip_params p = tip_params_default();
+    p.band_px = 2;
+    assert_int_equal(tip_init(&tf, &p, W, H), MV_OK);
+    held_tool(30);
+    float u[15], v[15];
+    for (int i = 0; i < 15; i++) { /* on the hand */
+        u[i] = (float)(40 + 3 * i);
+        v[i] = (float)(87 + i % 7);
+    }
+    mv_image_u16 d = mv_image_u16_view(depth, W, H, W);
+    const double dir[2] = {1, 0.1};
+    double tip[3], again[3];
+    tip_info info;
+    assert_int_equal(tip_find_info(&tf, &d, u, v, 15, dir, NULL, tip, &info), MV_OK);
+    if (!(tip[0] >= 96 && tip[0] < 100))
+        fail_msg("plain walk: tip at x %.1f, the hand ends at 99", tip[0]);
+    assert_int_equal(info.hopped, 0);
+    tip_params hp = p;
+    hp.hop_frac = 0.25;
+    hp.hops = 2;
+    unsigned long before = alloc_count();
+    assert_int_equal(tip_find_info(&tf, &d, u, v, 15, dir, &hp, tip, &info), MV_OK);
+    assert_int_equal(alloc_count(), before);
+    if (!(fabs(tip[0] - 200) <= 2.5 && fabs(tip[1] - 90) <= 2.5))
+        fail_msg("hopped walk: tip at (%.1f, %.1f), the tool ends at (200, 90)", tip[0], tip[1]);
+    assert_near(tip[2], 830, 1);
+    assert_int_equal(info.hopped, 1);
+    /* hop_mm: a quarter of the step to the table around (200 mm). */
+    assert_near(info.hop_mm, 50, 1);
+    assert_int_equal(info.leaked, 0);
+    /* Same input, same bytes: the visited mask was cleared. */
+    assert_int_equal(tip_find_info(&tf, &d, u, v, 15, dir, &hp, again, &info), MV_OK);
+    assert_true(memcmp(tip, again, sizeof tip) == 0);
+    /* A step beyond a quarter of the one to the surroundings is not a hop:
+     * the tool 70 mm behind the hand, the table 200 mm. */
+    held_tool(70);
+    assert_int_equal(tip_find_info(&tf, &d, u, v, 15, dir, &hp, tip, &info), MV_OK);
+    assert_true(tip[0] < 100);
+    assert_int_equal(info.hopped, 0);
+    /* Walking back from the hand: nothing lies beyond its near end but the
+     * table, which no hop reaches. */
+    held_tool(30);
+    const double back[2] = {-1, 0};
+    assert_int_equal(tip_find_info(&tf, &d, u, v, 15, back, &hp, tip, &info), MV_OK);
+    assert_true(tip[0] <= 32);
+    assert_int_equal(info.hopped, 0);
+    /* hop_frac 1 or hops above TIP_MAX_HOPS are refused. */
+    hp.hop_frac = 1;
+    assert_int_equal(tip_find_info(&tf, &d, u, v, 15, dir, &hp, tip, &info), MV_ERR_ARG);
+    hp.hop_frac = 0.25;
+    hp.hops = TIP_MAX_HOPS + 1;
+    tip_destroy(&tf);
+    assert_int_equal(tip_init(&tf, &hp, W, H), MV_ERR_ARG);
+    tip_destroy(&tf);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -354,6 +433,7 @@ int main(void)
         cmocka_unit_test(test_the_outline_gives_a_rounded_parts_axis_depth),
         cmocka_unit_test(test_the_walk_with_a_gap_crosses_a_dark_rods_holes),
         cmocka_unit_test(test_no_depth_or_no_direction_is_no_tip),
+        cmocka_unit_test(test_a_hop_crosses_from_the_hand_to_the_tool_it_holds),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
