@@ -52,6 +52,8 @@ recog_params recog_params_default(void)
         .tip_trend_sigmas = 2.0,
         .tip_hop_frac = 0.25,
         .tip_hops = 2,
+        .tip_still_resp = 0.25,
+        .tip_still_move = 0.5,
         /* Handheld camera (seeds 1-4): body recall 0.00 -> 0.34; the fixed-camera
          * scenarios' camera motion measures 0.007 px per step, below the
          * 0.5 px gate (camera_motion.h), so they are unchanged bit for bit. */
@@ -133,6 +135,9 @@ static mv_status check_knobs(const recog_params *p)
     if ((p->tip_extend != 0 && p->tip_extend != 1) || p->tip_ref < 1 || (p->mrcp_axis != 0 && p->mrcp_axis != 1))
         return MV_FAIL(MV_ERR_ARG, "need tip_extend and mrcp_axis 0 or 1 and tip_ref >= 1 (%d, %d, %d)",
                        p->tip_extend, p->mrcp_axis, p->tip_ref);
+    if (!(p->tip_still_resp >= 0 && p->tip_still_resp <= 1) || !(p->tip_still_move >= 0 && p->tip_still_move <= 1))
+        return MV_FAIL(MV_ERR_ARG, "need tip_still_resp and tip_still_move in [0, 1] (%g, %g)", p->tip_still_resp,
+                       p->tip_still_move);
     if (!(p->tip_hop_frac >= 0 && p->tip_hop_frac < 1) || p->tip_hops < 0 || p->tip_hops > TIP_MAX_HOPS)
         return MV_FAIL(MV_ERR_ARG, "need tip_hop_frac in [0, 1) and tip_hops in 0..%d (%g, %d)", TIP_MAX_HOPS,
                        p->tip_hop_frac, p->tip_hops);
@@ -576,6 +581,10 @@ static int judge_walk(recog *r, const recog_result *res, int t, const float *u, 
      * leaves its pixels at least as often as the particles behind it do;
      * a walk onto the static body or scene does not. */
     if (tip_move < r->p.tip_min_move * mean_move)
+        why |= RECOG_TIP_STILL;
+    /* Nothing moves where it ended: the particles there score near the
+     * static scene's level and its surface mostly stays (tip_still_resp). */
+    if (r->p.tip_still_resp > 0 && *resp < r->p.tip_still_resp && tip_move < r->p.tip_still_move)
         why |= RECOG_TIP_STILL;
     /* Turned back along the part: its points move more the farther they
      * are from its joints, so along a walk towards its end the responsive

@@ -178,6 +178,18 @@ typedef struct {
                                       walk's tests and ends more than the tip band beyond the plain
                                       walk's (or the plain walk failed them) (0.25; 0: off) */
     int tip_hops;                  /* (2: the hand to its fingers, the fingers to the tool) */
+    double tip_still_resp;         /* > 0: a walk is also "still" (RECOG_TIP_STILL) when the particles
+                                      nearest its end score less than this fraction of the way from the
+                                      static scene's level to the top K's (recog_result.tip_resp) AND its
+                                      surface leaves its pixels in fewer than tip_still_move of the
+                                      (pixel, frame) pairs (tip_move): neither the responsiveness map nor
+                                      the depth says anything moves there. Tuning draws 1-100: the 4 walks
+                                      more than 2 cm worse than the plain mean end at resp 0.00-0.23 and
+                                      tip_move 0.01-0.37 (the top K already on the end, and the walk ran
+                                      back along a link); of the 47 walks more than 2 cm better, 11 end at
+                                      resp below 0.25 (a held tool's end has no particles of its own) but
+                                      10 of those at tip_move 0.56-1.00 (0.25; 0: off) */
+    double tip_still_move;         /* (0.5: a moving end leaves its pixels in most frames) */
 } recog_params;
 
 recog_params recog_params_default(void);
