@@ -583,8 +583,13 @@ static int judge_walk(recog *r, const recog_result *res, int t, const float *u, 
     if (tip_move < r->p.tip_min_move * mean_move)
         why |= RECOG_TIP_STILL;
     /* Nothing moves where it ended: the particles there score near the
-     * static scene's level and its surface mostly stays (tip_still_resp). */
-    if (r->p.tip_still_resp > 0 && *resp < r->p.tip_still_resp && tip_move < r->p.tip_still_move)
+     * static scene's level and its surface mostly stays (tip_still_resp).
+     * Not for a walk across holes (holes_unknown): on a dark body few
+     * particles last and lost readings are not counted as motion, so both
+     * measures are low wherever it ends (real cell, tuning seeds: amputated
+     * 6 and handheld 2 lost their walks across holes, 1.31 -> 2.79 and
+     * 0.81 -> 6.16 cm). */
+    if (r->p.tip_still_resp > 0 && !holes_unknown && *resp < r->p.tip_still_resp && tip_move < r->p.tip_still_move)
         why |= RECOG_TIP_STILL;
     /* Turned back along the part: its points move more the farther they
      * are from its joints, so along a walk towards its end the responsive
