@@ -188,7 +188,9 @@ typedef struct {
                                       tip_move 0.01-0.37 (the top K already on the end, and the walk ran
                                       back along a link); of the 47 walks more than 2 cm better, 11 end at
                                       resp below 0.25 (a held tool's end has no particles of its own) but
-                                      10 of those at tip_move 0.56-1.00 (0.25; 0: off) */
+                                      10 of those at tip_move 0.56-1.00. Not applied to a walk across
+                                      holes (see judge_walk): draw 78's, one of the 4 (its top K off the
+                                      end, 34.6 cm with the mean, 42.1 with the walk), stays (0.25; 0: off) */
     double tip_still_move;         /* (0.5: a moving end leaves its pixels in most frames) */
 } recog_params;
 
