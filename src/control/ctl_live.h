@@ -10,7 +10,7 @@
  *    frame has slid off its part onto what lies behind and is dropped.
  *  - Second search (p.refind): before that, the points a frame's search
  *    lost are searched again on the finest level from other predictions of
- *    their motion (ctl_live.c, refind); when more than CTL_LIVE_MASS_LOSS
+ *    their motion (ctl_live_refind.c); when more than CTL_LIVE_MASS_LOSS
  *    of them are still lost the whole set is.
  *  - Motion guess: every point starts its search at the points' mean motion
  *    over the last frame pair.
@@ -28,7 +28,12 @@
  * Frames are handed in as plain grey and depth arrays of the size given at
  * create; they are copied (the depth gate needs the previous frame's depth).
  * Memory: ctl_live_create takes everything; seed, track and the rest
- * allocate nothing. */
+ * allocate nothing.
+ *
+ * Files: ctl_live.c (create, track, S* and the getters), ctl_live_fit.c
+ * (the motion fits), ctl_live_refind.c (the second search),
+ * ctl_live_hold.c (the tip holds), ctl_live_seed.c (seeding and
+ * re-acquisition); ctl_live_internal.h holds the struct they share. */
 #ifndef MV_CONTROL_CTL_LIVE_H
 #define MV_CONTROL_CTL_LIVE_H
 
@@ -51,7 +56,7 @@ typedef struct {
      * depth jump: it ended on the surface behind) are searched again from
      * other predictions of their motion (the kept points', the servo's
      * ctl_live_expect_motion, the last pair's, none) before they count as
-     * lost (ctl_live.c, refind); 0 (the zeroed default): lost at once. */
+     * lost (ctl_live_refind.c); 0 (the zeroed default): lost at once. */
     int refind;
 } ctl_live_params;
 
@@ -140,7 +145,7 @@ int ctl_live_tip_walked(const ctl_live *lm, double off[3]);
  * a point farther off it than the rest (it slid on its part) is left out
  * of the fit; points that join are placed on the start's frame by the fit
  * they join under; a fit that moves S* more in one frame than a drawing's
- * step turns the part takes its start again (ctl_live.c, body_step).
+ * step turns the part takes its start again (ctl_live_hold.c, body_step).
  * CTL_LIVE_HOLD_BODY_SHIFT (4): the same with the shift alone (no turn):
  * the slid points left out, the offset otherwise held in the image. */
 enum {
