@@ -9,8 +9,8 @@
 #include "control/ctl_live_internal.h"
 
 /* Whether point i's reading d1 on the new frame continues d0 on its part:
- * no depth jump (drop_depth_jumps' rule), and a point that had a reading
- * still has one. */
+ * no depth jump (ctl_live.c, drop_depth_jumps' rule), and a point that had a
+ * reading still has one. */
 static int depth_continues(float d0, float d1)
 {
     return d0 <= 0 || (d1 > 0 && fabsf(d1 - d0) <= DEPTH_JUMP_MM);
