@@ -1,4 +1,4 @@
-/* The live set's second search (ctl_live_params.refind, control/ctl_live.c)
+/* The live set's second search (ctl_live_params.refind, control/ctl_live_refind.c)
  * and the tip gate giving way to agreeing walks (control/ctl_tip.c), on a
  * thin textured bar (a pencil's shaft, 5 px wide) at 700 mm over a textured
  * table at 1000 mm. A shift of the bar by 14 px in one frame, searched with
