@@ -1,4 +1,10 @@
-/* The recogniser's insides, shared by its files (not a public header). */
+/* The recogniser's insides, shared by its files (not a public header):
+ * recog.c (memory, the exploration record, recog_run), recog_params.c
+ * (defaults, checks, pyramid levels), stage.c, rank.c, fine.c (the
+ * stages), background.c and camera_motion.c (the static scene, the
+ * camera's motion), mrcp_mean.c (the top K's mean), mrcp_tip.c (its walk
+ * to the tip, with tip.c's surface walk and walk_rules.c's rules),
+ * control_points.c and kmeans.c (control points and links). */
 #ifndef MV_RECOG_INTERNAL_H
 #define MV_RECOG_INTERNAL_H
 
@@ -44,8 +50,8 @@ struct recog {
     mv_arena arena;        /* the scorer's and k-means' workspace */
     resp_scorer resp;
     kmeans km;
-    tip_finder tip;        /* tip_extend's surface walk */
-    double tip_move, top_move; /* the last walk_to_tip's (recog_result) */
+    tip_finder tip;        /* tip_extend's surface walk (mrcp_tip.c) */
+    double tip_move, top_move; /* the last judged walk's (mrcp_tip.c; recog_result) */
     double tip_trend;          /* the last judged walk's motion trend (recog_result) */
     recog_background bg;   /* the static scene's depth (bg_margin) */
     int bg_active;         /* the on-background test is on for this run */
@@ -116,6 +122,39 @@ int recog_fine_seeds(recog *r, const recog_particle *coarse, int n_coarse);
  * at its position plus its candidate's coarse displacement in that pair
  * (recog_params.fine_guess). Allocates nothing. */
 mv_status recog_fine_track(recog *r, lk_tracker *lk, trackset *ts, int frames);
+
+/* The checks of recog_params: recog_check_knobs the knobs that may change
+ * after init (recog_set_params), recog_check_sizes the sizes fixed at init
+ * and then the knobs. MV_OK or MV_ERR_ARG with the offending value. */
+mv_status recog_check_knobs(const recog_params *p);
+mv_status recog_check_sizes(const recog_params *p);
+
+/* The depth noise of the static scene, mm: the RMS difference of frames 0
+ * and 1 over a grid of pixels, leaving out changes above 20 mm (the moving
+ * arm, edges), divided by sqrt 2 (two readings). 0 with fewer than 2
+ * frames or no depth. */
+double recog_depth_noise_mm(const recog *r, int frames);
+
+/* The top K (mrcp_mean.c). recog_responsive_count: how many of the n best
+ * particles best[] (score order) score at least rel times the best (n when
+ * rel <= 0 or the best does not score above zero). recog_trim_top: drops
+ * from top[0..n) the particles farther than trim times the median distance
+ * (at least 3 px) from the median position, keeps the order, returns the
+ * count kept and writes the count dropped to *trimmed (none with trim <= 0
+ * or n < 3). recog_mrcp_of: the mean (u, v, depth) of top[0..n) at frame 0
+ * into first[] and at the last frame into last[] (depth: the mean of the
+ * positive depths, or with median their median; 0 without any). */
+int recog_responsive_count(const recog_particle *best, int n, double rel);
+int recog_trim_top(recog_particle *top, int n, double trim, int *trimmed);
+void recog_mrcp_of(const recog_particle *top, int n, double first[3], double last[3], int median);
+
+/* The MRCP moved to the tip of the top K's surface (mrcp_tip.c): walks at
+ * frame 0 and the last frame from out->mean0 and out->mean (set by
+ * recog_run, with out's particles and top K), judges the walks and, when
+ * the last frame's is trusted, sets out->mrcp, mrcp0, tip_dir, tip_dir0 and
+ * mrcp_source; always sets out's depth_noise_mm, tip_reject, tip_walk,
+ * tip_resp, tip_gain, tip_move, top_move and tip_trend. */
+void recog_extend_to_tip(recog *r, recog_result *out, int frames);
 
 /* Control points and links among the coarse particles (modifies their
  * cluster fields); fills n_control, n_clusters, outliers. */

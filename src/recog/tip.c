@@ -1,3 +1,8 @@
+/* The surface walk itself (tip.h): the region grown on the depth image
+ * from the particles through small depth steps, and the mean of its pixels
+ * at its extreme point along a direction. Recognition drives it from the
+ * top K and judges its walks in mrcp_tip.c (with walk_rules.c's rules);
+ * the live MRCP walks with it on every frame. */
 #include "recog/tip.h"
 
 #include <math.h>

@@ -1,7 +1,9 @@
 /* The recogniser's rules for a body the camera sees badly (the real cell's
  * dark, holey links): the gap a walk crosses, the body's responsive
  * centre, and the grid rule; and the motion trend along a walk
- * (recog_internal.h). */
+ * (recog_internal.h). The walk itself is tip.c's; mrcp_tip.c drives it
+ * from the top K with these rules, and recog_run's choice of the top K
+ * applies the grid rule. */
 #include <math.h>
 
 #include "recog/recog_internal.h"

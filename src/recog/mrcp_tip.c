@@ -1,0 +1,359 @@
+/* The MRCP's walk from the top K to the tip of their surface
+ * (recog_params.tip_extend), and the tests that judge each walk. Three
+ * files share the walk: tip.c is the surface walk itself (tip_finder: the
+ * region grown on the depth image from the particles, and its extreme point
+ * along a direction; the live servo walks with it too); walk_rules.c holds
+ * the rules for a body the camera sees badly that the walk and the top K
+ * use (the gap across lost readings, the responsive centre, the motion
+ * trend along a walk, the grid rule); this file drives the walk at
+ * recognition: its parameters scaled to the scene (set_walk), the
+ * direction from the body's centre, the walk again across holes, in
+ * reverse when the motion falls along it, and with hops from surface to
+ * surface, and the judging of each walk (judge_walk: leak, turned back,
+ * still, falling motion) before the MRCP moves to its end
+ * (recog_extend_to_tip). */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "common/mv_median.h"
+#include "recog/recog_internal.h"
+
+/* Responsiveness where a walk ended: the median score of the particles of
+ * both stages nearest (u, v) at frame t among those within tol_mm of its
+ * depth (on its surface, not the table beside a thin tip), as a fraction of the way from the
+ * coarse particles' median score (most of them lie on the static scene) to
+ * the top K's median. */
+#define TIP_NEAR 8
+static double resp_at(const recog_result *res, int first, double u, double v, double depth_mm, double tol_mm)
+{
+    double best_d[TIP_NEAR], best_s[TIP_NEAR];
+    int nb = 0;
+    for (int stage = 0; stage < 2; stage++) {
+        const recog_particle *p = stage ? res->fine : res->coarse;
+        const int n = stage ? res->particles_fine : res->particles_coarse;
+        for (int i = 0; i < n; i++) {
+            const double du = (first ? p[i].u0_px : p[i].u_px) - u, dv = (first ? p[i].v0_px : p[i].v_px) - v;
+            const double d = du * du + dv * dv, z = first ? p[i].depth0_mm : p[i].depth_mm;
+            if (!(fabs(z - depth_mm) <= tol_mm))
+                continue;
+            if (nb == TIP_NEAR && d >= best_d[nb - 1])
+                continue;
+            int k = nb < TIP_NEAR ? nb++ : nb - 1;
+            for (; k > 0 && best_d[k - 1] > d; k--) {
+                best_d[k] = best_d[k - 1];
+                best_s[k] = best_s[k - 1];
+            }
+            best_d[k] = d;
+            best_s[k] = p[i].score;
+        }
+    }
+    if (nb == 0 || res->particles_coarse < 1 || res->top_n < 1)
+        return 0;
+    double top[RECOG_MAX_TOP_K];
+    for (int i = 0; i < res->top_n; i++)
+        top[i] = res->top[i].score;
+    const double s_top = mv_median_sort(top, res->top_n);
+    /* The coarse particles are in score order: the median is the middle one. */
+    const double s_bg = res->coarse[res->particles_coarse / 2].score;
+    const double s_near = mv_median_sort(best_s, nb);
+    return s_top > s_bg ? (s_near - s_bg) / (s_top - s_bg) : 0;
+}
+
+/* How often the surface at (u, v) of frame t is elsewhere in the other
+ * frames: the fraction of (pixel, frame) pairs over its 3 x 3 neighbourhood
+ * whose depth differs from frame t's by more than change_mm. A part the
+ * actions move leaves its pixels; the static scene and the body near the
+ * base stay. A pixel without a reading in frame k counts as left, or with
+ * holes_unknown (a walk across a dark body's lost readings, where about
+ * half the pixels of the static base have none in any frame) is not
+ * counted. */
+static double moving_frac(const recog *r, int t, double u, double v, double change_mm, int holes_unknown)
+{
+    const int frames = frame_store_count(&r->frames), x0 = (int)lround(u), y0 = (int)lround(v);
+    mv_image_u16 dt = frame_store_depth(&r->frames, t);
+    int n = 0, moved = 0;
+    for (int k = 0; k < frames; k++) {
+        if (k == t)
+            continue;
+        /* Frame k pixel by pixel: a view would decode it for every point. */
+        for (int y = y0 - 1; y <= y0 + 1; y++)
+            for (int x = x0 - 1; x <= x0 + 1; x++) {
+                if (x < 0 || y < 0 || x >= dt.width || y >= dt.height)
+                    continue;
+                const int a = dt.data[(size_t)y * dt.stride + x], b = frame_store_depth_at(&r->frames, k, x, y);
+                if (a == 0 || (b == 0 && holes_unknown))
+                    continue;
+                n++;
+                moved += b == 0 || abs(a - b) > change_mm;
+            }
+    }
+    return n ? (double)moved / n : 0;
+}
+
+/* The tests of a walk from the top K (u[], v[], mean mrcp[]) that ended at
+ * tip[] (info), walked along dir (length dl) from the body's centre (ru,
+ * rv): RECOG_TIP_* reasons not to trust it (0: trusted); sets *resp, *gain,
+ * dir_out[] and r's tip_move and top_move. holes_unknown: moving_frac's. */
+static int judge_walk(recog *r, const recog_result *res, int t, const float *u, const float *v, const double mrcp[3],
+                      const double tip[3], const tip_info *info, double ru, double rv, const double dir[2], double dl,
+                      int holes_unknown, double dir_out[2], double *resp, double *gain)
+{
+    const int first = t == 0;
+    r->tip_trend = 0;
+    *resp = resp_at(res, first, tip[0], tip[1], tip[2], 2.0 * r->walk.seed_tol_mm);
+    *gain = (hypot(tip[0] - ru, tip[1] - rv) - dl) / dl;
+    /* How often the tip's pixels and the particles' own are left by their
+     * surface over the exploration (moving_frac), with the walk's noise-scaled
+     * notion of another surface: 20 mm at the reference noise, the
+     * tracker's depth gate. */
+    const double change_mm = 20.0 * r->walk.step_mm / r->p.tip.step_mm;
+    double mean_move = 0;
+    for (int i = 0; i < res->top_n; i++)
+        mean_move += moving_frac(r, t, u[i], v[i], change_mm, holes_unknown);
+    mean_move /= res->top_n;
+    const double tip_move = moving_frac(r, t, tip[0], tip[1], change_mm, holes_unknown);
+    r->tip_move = tip_move;
+    r->top_move = mean_move;
+    /* The servo's direction: towards where the tip was found, or the
+     * body's when the tip is the mean itself. */
+    double moved = hypot(tip[0] - mrcp[0], tip[1] - mrcp[1]);
+    dir_out[0] = moved > 1.0 ? (tip[0] - mrcp[0]) / moved : dir[0] / dl;
+    dir_out[1] = moved > 1.0 ? (tip[1] - mrcp[1]) / moved : dir[1] / dl;
+    int why = 0;
+    /* Leaked: still filling its disc at the smallest radius, or longer
+     * than any part of an arm (tip_max_walk motion scales). */
+    if (info->leaked || (r->p.tip_max_walk > 0 && moved > r->p.tip_max_walk * res->motion_px))
+        why |= RECOG_TIP_LEAK;
+    /* Turned back: nearer the body's centre than the mean. */
+    if (*gain < 0)
+        why |= RECOG_TIP_BACK;
+    /* Responsiveness grows along a moving part towards its end, so the end
+     * leaves its pixels at least as often as the particles behind it do;
+     * a walk onto the static body or scene does not. */
+    if (tip_move < r->p.tip_min_move * mean_move)
+        why |= RECOG_TIP_STILL;
+    /* Nothing moves where it ended: the particles there score near the
+     * static scene's level and its surface mostly stays (tip_still_resp).
+     * Not for a walk across holes (holes_unknown): on a dark body few
+     * particles last and lost readings are not counted as motion, so both
+     * measures are low wherever it ends (real cell, tuning seeds: amputated
+     * 6 and handheld 2 lost their walks across holes, 1.31 -> 2.79 and
+     * 0.81 -> 6.16 cm). */
+    if (r->p.tip_still_resp > 0 && !holes_unknown && *resp < r->p.tip_still_resp && tip_move < r->p.tip_still_move)
+        why |= RECOG_TIP_STILL;
+    /* Turned back along the part: its points move more the farther they
+     * are from its joints, so along a walk towards its end the responsive
+     * particles' motion grows. A body's centre pulled aside by particles
+     * on the static scene or another link can send the walk back along
+     * the hand while still farther from that centre (tuning draws 1-60:
+     * 8 walks over 2 cm worse than the mean, 5 of them with a correlation
+     * below -2 / sqrt(n); none of the 25 walks over 2 cm better). */
+    if (r->p.tip_trend_sigmas > 0 && res->particles_coarse > 0 && res->top_n > 0) {
+        const double s_bg = res->coarse[res->particles_coarse / 2].score, s_top = res->top[0].score;
+        int n = 0;
+        const double c = recog_motion_trend(res->coarse, res->particles_coarse, res->fine, res->particles_fine,
+                                            first, mrcp, tip, r->walk.radius_px, s_bg + 0.5 * (s_top - s_bg), &n);
+        r->tip_trend = c;
+        if (n >= 3 && c < -r->p.tip_trend_sigmas / sqrt((double)n))
+            why |= RECOG_TIP_FALLS;
+    }
+    return why;
+}
+
+/* tip_extend at frame t (0 or the last): from the top-K particles' mean
+ * along the direction from the best coarse particles' mean to it. Returns
+ * RECOG_TIP_* reasons why the walk is not to be trusted (0: tip[] and
+ * dir_out[] are set); mrcp[] is the mean. */
+static int walk_to_tip_once(recog *r, const recog_result *res, int t, const double mrcp[3], double tip[3],
+                            double dir_out[2], tip_info *info, double *resp, double *gain)
+{
+    memset(info, 0, sizeof *info);
+    *resp = 0;
+    *gain = 0;
+    mv_image_u16 d = frame_store_depth(&r->frames, t);
+    const int first = t == 0, nref = res->particles_coarse < r->p.tip_ref ? res->particles_coarse : r->p.tip_ref;
+    if (!d.data || res->top_n < 1 || nref < 1)
+        return RECOG_TIP_NO_WALK;
+    double ru = 0, rv = 0;
+    for (int i = 0; i < nref; i++) {
+        ru += first ? res->coarse[i].u0_px : res->coarse[i].u_px;
+        rv += first ? res->coarse[i].v0_px : res->coarse[i].v_px;
+    }
+    ru /= nref;
+    rv /= nref;
+    float u[RECOG_MAX_TOP_K], v[RECOG_MAX_TOP_K];
+    for (int i = 0; i < res->top_n; i++) {
+        u[i] = first ? res->top[i].u0_px : res->top[i].u_px;
+        v[i] = first ? res->top[i].v0_px : res->top[i].v_px;
+    }
+    const double dir[2] = {mrcp[0] - ru, mrcp[1] - rv};
+    const double dl = hypot(dir[0], dir[1]);
+    const int walked = dl >= 2.0 && tip_find_info(&r->tip, &d, u, v, res->top_n, dir, &r->walk, tip, info) == MV_OK;
+    /* Where the walk stopped among holes (a dark end's lost readings, or
+     * none at the particles), it is walked again across them
+     * (recog_hole_gap_px). Across the holes it can run the length of the
+     * dark links, so its direction then matters far more than on the few
+     * pixels it reached: on such a body few particles last the
+     * exploration, and most of the best tip_ref are the static scene's
+     * (real cell, tuning seeds 1-5 of no-tool, marker and amputated: 30 of
+     * the best 60 on the table, 15 on the clutter), which turn the
+     * direction from the body's centre 21-132 degrees (median 65) off the
+     * one from the top K to the true end. The centre is then
+     * recog_responsive_centre's (weights in nats over the static scene's
+     * level: no length): 2-54 degrees off (median 18) on the same 15 runs,
+     * and 112 and 156 on two whose top K are off the end. The walk across
+     * holes is kept when it ends more than the tip band beyond where the
+     * plain walk ended (it crossed something) and passes the tests
+     * (judge_walk, with lost readings not counted as motion: half the
+     * static base's pixels have none); else the plain walk is judged as
+     * before. */
+    tip_params wg = r->walk;
+    wg.gap_px = walked ? recog_hole_gap_px(&d, tip[0], tip[1]) : recog_hole_gap_px(&d, mrcp[0], mrcp[1]);
+    const int kept = res->particles_coarse - r->bg_rejected[0];
+    double c[2];
+    if (wg.gap_px > 0 && kept > 0 && recog_responsive_centre(res->coarse, res->particles_coarse, kept, first, c)) {
+        double tg[3], dg[2] = {mrcp[0] - c[0], mrcp[1] - c[1]}, rg, gg, og[2];
+        tip_info ig;
+        const double dlg = hypot(dg[0], dg[1]);
+        if (dlg >= 2.0 && tip_find_info(&r->tip, &d, u, v, res->top_n, dg, &wg, tg, &ig) == MV_OK &&
+            (!walked || hypot(tg[0] - tip[0], tg[1] - tip[1]) > r->walk.band_px) &&
+            judge_walk(r, res, t, u, v, mrcp, tg, &ig, c[0], c[1], dg, dlg, 1, og, &rg, &gg) == 0) {
+            memcpy(tip, tg, sizeof tg);
+            memcpy(dir_out, og, sizeof og);
+            *info = ig;
+            *resp = rg;
+            *gain = gg;
+            return 0;
+        }
+    }
+    if (!walked) {
+        memset(info, 0, sizeof *info);
+        return RECOG_TIP_NO_WALK;
+    }
+    const int why = judge_walk(r, res, t, u, v, mrcp, tip, info, ru, rv, dir, dl, 0, dir_out, resp, gain);
+    if (!(why & RECOG_TIP_FALLS))
+        return why;
+    /* The motion falls along the walk: the part's end is the other way,
+     * and the body's centre that set the direction is off (it drew the
+     * walk back along the part). The surface is walked again in the
+     * opposite direction and kept when it passes the other tests but
+     * "turned back", which measures against that same centre. */
+    double tr[3], rd[2] = {-dir[0], -dir[1]}, orr[2], rr, gr;
+    const double kept_move[3] = {r->tip_move, r->top_move, r->tip_trend};
+    tip_info ir;
+    if (tip_find_info(&r->tip, &d, u, v, res->top_n, rd, &r->walk, tr, &ir) == MV_OK &&
+        (judge_walk(r, res, t, u, v, mrcp, tr, &ir, ru, rv, rd, dl, 0, orr, &rr, &gr) & ~RECOG_TIP_BACK) == 0) {
+        memcpy(tip, tr, sizeof tr);
+        memcpy(dir_out, orr, sizeof orr);
+        *info = ir;
+        *resp = rr;
+        *gain = gr;
+        return 0;
+    }
+    r->tip_move = kept_move[0]; /* the forward walk's, which is the one rejected */
+    r->top_move = kept_move[1];
+    r->tip_trend = kept_move[2];
+    return why;
+}
+
+/* walk_to_tip_once, and with tip_hop_frac again allowing hops from one
+ * surface to the next (tip_params.hop_frac). On a held tool the top K sit
+ * on the hand, and the hand's surface ends in a depth step of 2-4 cm to its
+ * fingers and from them to the tool (tuning draws 15 and 27, pencils: hand
+ * 510-535 mm, fingers 560-590, the pencil 585-656 running on from them; the
+ * table 270-1000 mm behind), where the plain walk stops: the MRCP was the
+ * hand, 15-17 cm off. The hopped walk is kept when it passes the same tests
+ * and ends more than the tip band farther from the top K's mean than the
+ * plain walk (or the plain walk failed them): a hop that leaks onto the
+ * table, turns back or ends where nothing moves changes nothing. */
+static int walk_to_tip(recog *r, const recog_result *res, int t, const double mrcp[3], double tip[3],
+                       double dir_out[2], tip_info *info, double *resp, double *gain)
+{
+    const int why = walk_to_tip_once(r, res, t, mrcp, tip, dir_out, info, resp, gain);
+    if (!(r->p.tip_hop_frac > 0) || r->p.tip_hops < 1)
+        return why;
+    const double kept[3] = {r->tip_move, r->top_move, r->tip_trend};
+    double th[3], dh[2], rh, gh;
+    tip_info ih;
+    r->walk.hop_frac = r->p.tip_hop_frac;
+    r->walk.hops = r->p.tip_hops;
+    const int whyh = walk_to_tip_once(r, res, t, mrcp, th, dh, &ih, &rh, &gh);
+    r->walk.hop_frac = 0;
+    r->walk.hops = 0;
+    if (whyh == 0 && ih.hopped > 0 &&
+        (why != 0 || hypot(th[0] - mrcp[0], th[1] - mrcp[1]) > hypot(tip[0] - mrcp[0], tip[1] - mrcp[1]) + r->walk.band_px)) {
+        memcpy(tip, th, sizeof th);
+        memcpy(dir_out, dh, sizeof dh);
+        *info = ih;
+        *resp = rh;
+        *gain = gh;
+        return 0;
+    }
+    r->tip_move = kept[0];
+    r->top_move = kept[1];
+    r->tip_trend = kept[2];
+    return why;
+}
+
+/* The walk's parameters for this scene: its pixel lengths (radius, the
+ * smallest radius, the band) scaled by the exploration's motion scale
+ * against the cell they were set in, its depth tolerances (step, seed
+ * tolerance) by the measured depth noise when it is above the noise they
+ * were set for. */
+static void set_walk(recog *r, recog_result *out, int frames)
+{
+    tip_params w = r->p.tip;
+    w.slope_steps = r->p.tip_slope_steps;
+    w.hop_frac = 0; /* the plain walk; walk_to_tip adds the hops (tip_hop_frac) */
+    w.hops = 0;
+    out->depth_noise_mm = recog_depth_noise_mm(r, frames);
+    if (r->p.tip_motion_ref_px > 0 && out->motion_px > 0) {
+        const double k = out->motion_px / r->p.tip_motion_ref_px;
+        w.radius_px *= k;
+        w.min_radius_px *= k;
+        w.band_px *= k;
+        if (w.min_radius_px < 1)
+            w.min_radius_px = 1;
+        if (w.radius_px < w.min_radius_px)
+            w.radius_px = w.min_radius_px;
+        if (w.radius_px > r->tip.p.radius_px)
+            w.radius_px = r->tip.p.radius_px;
+    }
+    if (r->p.tip_noise_ref_mm > 0 && out->depth_noise_mm > r->p.tip_noise_ref_mm) {
+        const double k = out->depth_noise_mm / r->p.tip_noise_ref_mm;
+        w.step_mm *= k;
+        w.seed_tol_mm *= k;
+    }
+    r->walk = w;
+}
+
+/* The MRCP at frame 0 and the last frame from the tip walks, or the mean at
+ * both when the last frame's walk is not to be trusted (the MRCP the
+ * result is judged by, and the one the servo carries on); frame 0 keeps
+ * its mean when its own walk found nothing. */
+void recog_extend_to_tip(recog *r, recog_result *out, int frames)
+{
+    set_walk(r, out, frames);
+    double tip0[3], tip1[3], dir0[2], dir1[2], resp0, gain0;
+    tip_info info0;
+    int why0 = walk_to_tip(r, out, 0, out->mean0, tip0, dir0, &info0, &resp0, &gain0);
+    out->tip_reject = walk_to_tip(r, out, frames - 1, out->mean, tip1, dir1, &out->tip_walk, &out->tip_resp,
+                                  &out->tip_gain);
+    out->tip_move = r->tip_move;
+    out->top_move = r->top_move;
+    out->tip_trend = r->tip_trend;
+    if (out->tip_reject)
+        return;
+    if (r->p.mrcp_axis) {
+        tip0[2] = info0.axis_mm;
+        tip1[2] = out->tip_walk.axis_mm;
+    }
+    if (!(why0 & RECOG_TIP_NO_WALK)) {
+        memcpy(out->mrcp0, tip0, sizeof tip0);
+        memcpy(out->tip_dir0, dir0, sizeof dir0);
+    }
+    memcpy(out->mrcp, tip1, sizeof tip1);
+    memcpy(out->tip_dir, dir1, sizeof dir1);
+    out->mrcp_source = RECOG_MRCP_TIP;
+}
