@@ -51,7 +51,7 @@ struct recog {
     resp_scorer resp;
     kmeans km;
     tip_finder tip;        /* tip_extend's surface walk (mrcp_tip.c) */
-    double tip_move, top_move; /* the last judged walk's (mrcp_tip.c; recog_result) */
+    double tip_move, top_move; /* the last walk_to_tip's (mrcp_tip.c; recog_result) */
     double tip_trend;          /* the last judged walk's motion trend (recog_result) */
     recog_background bg;   /* the static scene's depth (bg_margin) */
     int bg_active;         /* the on-background test is on for this run */
