@@ -207,14 +207,9 @@ static void test_that_a_rigid_hold_refuses_a_turn_too_large_for_one_frame(void *
     assert_near(S_rig[1], S_img[1], 1e-6);
 }
 
-/* Five points on the turning bar and four on the table below it, which
- * slides down 1 px a frame: the nine fit one rigid motion worse and worse
- * (the larger group is not far enough from the fit to leave the others
- * out as outliers). Once the fit's residual is past a twentieth of the
- * points' spread (after about 4 frames here), the turn is no longer taken
- * from them: S* keeps its place from the points' mean, as in the image
- * hold, while the bar turns on. */
-static void test_that_a_rigid_hold_stops_turning_when_the_points_are_not_one_body(void **state)
+/* The scene of the two tests below at pen down: five points on the bar and
+ * four on the table below it, seeded on the unturned frame. */
+static ctl_live *seeded_on_bar_and_table(void)
 {
     static const float pu[9] = {52, 60, 68, 56, 64, 52, 60, 68, 76};
     static const float pv[9] = {56, 56, 56, 64, 64, 88, 88, 88, 88};
@@ -229,6 +224,19 @@ static void test_that_a_rigid_hold_stops_turning_when_the_points_are_not_one_bod
     table_dv = 0;
     render(0.0);
     assert_int_equal(ctl_live_seed(lm, grey, depth, pu, pv, 9, dir), MV_OK);
+    return lm;
+}
+
+/* Five points on the turning bar and four on the table below it, which
+ * slides down 1 px a frame: the nine fit one rigid motion worse and worse
+ * (the larger group is not far enough from the fit to leave the others
+ * out as outliers). Once the fit's residual is past a twentieth of the
+ * points' spread (after about 4 frames here), the turn is no longer taken
+ * from them: S* keeps its place from the points' mean, as in the image
+ * hold, while the bar turns on. */
+static void test_that_a_rigid_hold_stops_turning_when_the_points_are_not_one_body(void **state)
+{
+    ctl_live *lm = seeded_on_bar_and_table();
     ctl_live_hold_tip(lm, CTL_LIVE_HOLD_RIGID);
     double d0[2], d2[2], d8[2], d12[2];
     s_less_mean(lm, d0);
@@ -277,19 +285,7 @@ static void test_that_a_body_hold_turns_the_tip_with_the_points(void **state)
  * hold (which stops turning) and the image hold leave it behind. */
 static double slide_run(int hold, int *n_left)
 {
-    static const float pu[9] = {52, 60, 68, 56, 64, 52, 60, 68, 76};
-    static const float pv[9] = {56, 56, 56, 64, 64, 88, 88, 88, 88};
-    float u[9], v[9];
-    ctl_live *lm = seeded(u, v); /* the scene and its textures */
-    ctl_live_destroy(lm);
-    recog_params rp = {.lk = lk_params_default()};
-    rp.lk.depth_gate_mm = 20;
-    ctl_live_params p = {.lk = ctl_live_lk(&rp), .tip = tip_params_default()};
-    assert_int_equal(ctl_live_create(&p, W, H, &lm), MV_OK);
-    const double dir[2] = {1.0, 0.0};
-    table_dv = 0;
-    render(0.0);
-    assert_int_equal(ctl_live_seed(lm, grey, depth, pu, pv, 9, dir), MV_OK);
+    ctl_live *lm = seeded_on_bar_and_table();
     double S0[3], S[3];
     ctl_live_get(lm, S0, NULL);
     ctl_live_hold_tip(lm, hold);

@@ -13,6 +13,7 @@
 
 #include "common/mv_rng.h"
 #include "recog/explore.h"
+#include "recog/recog.h"
 
 #define SYN_W 160
 #define SYN_H 120
@@ -30,6 +31,21 @@ typedef struct {
     int blank_after_first;   /* 1: frames after the first are uniform (every track is lost) */
     int t;
 } syn_scene;
+
+/* The recogniser sized for this scene, as the recognition tests use it:
+ * a few candidates and links, 40 steps at most; each test sets the rest. */
+static inline recog_params syn_recog_params(void)
+{
+    recog_params p = recog_params_default();
+    p.max_width = SYN_W;
+    p.max_height = SYN_H;
+    p.max_steps = 40;
+    p.max_dof = SYN_DOF;
+    p.max_corners = 300;
+    p.candidates = 4;
+    p.clusters = 3;
+    return p;
+}
 
 /* Smooth random texture: noise blurred with a 3x3 box, stretched to 0..255. */
 static inline void syn_texture(mv_rng *r, uint8_t *out, int w, int h)

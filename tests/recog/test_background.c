@@ -64,14 +64,7 @@ static void shadow_step(shadow_scene *sc, const double *a)
 
 static recog_params small_params(void)
 {
-    recog_params p = recog_params_default();
-    p.max_width = SYN_W;
-    p.max_height = SYN_H;
-    p.max_steps = 40;
-    p.max_dof = SYN_DOF;
-    p.max_corners = 300;
-    p.candidates = 4;
-    p.clusters = 3;
+    recog_params p = syn_recog_params();
     p.tip_extend = 0; /* the MRCP is the top-K mean: this is about which particles win */
     p.max_action_lag = 0;
     return p;

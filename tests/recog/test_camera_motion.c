@@ -106,14 +106,7 @@ static void shake(double ox, double oy)
 
 static recog_params small_params(int compensate)
 {
-    recog_params p = recog_params_default();
-    p.max_width = SYN_W;
-    p.max_height = SYN_H;
-    p.max_steps = 40;
-    p.max_dof = SYN_DOF;
-    p.max_corners = 300;
-    p.candidates = 4;
-    p.clusters = 3;
+    recog_params p = syn_recog_params();
     p.control_threshold_nats = 0.3;
     p.compensate_camera = compensate;
     return p;

@@ -16,14 +16,7 @@ static uint16_t depth[SYN_W * SYN_H];
 
 static recog_params params(double behind)
 {
-    recog_params p = recog_params_default();
-    p.max_width = SYN_W;
-    p.max_height = SYN_H;
-    p.max_steps = 40;
-    p.max_dof = SYN_DOF;
-    p.max_corners = 300;
-    p.candidates = 4;
-    p.clusters = 3;
+    recog_params p = syn_recog_params();
     p.tip_extend = 0;
     p.fine_behind_noise = behind;
     return p;
