@@ -55,6 +55,16 @@ double bg_tolerance_mm(const recog_background *b, double noise_mm, double margin
     return (sqrt(2.0 * log(n)) + sqrt(2.0 * log(9.0)) + margin) * noise_mm;
 }
 
+int bg_on_at(const recog_background *b, int x, int y, int z, double tol_mm)
+{
+    if (b->frames <= 0 || x < 0 || y < 0 || x >= b->width || y >= b->height)
+        return -1;
+    const int far = b->far_mm[(size_t)y * b->width + x];
+    if (far == 0)
+        return -1;
+    return z >= far - tol_mm;
+}
+
 double bg_on_fraction(const recog_background *b, const frame_store *fs, const float *u, const float *v,
                       int frames, double tol_mm, int *counted)
 {
@@ -65,7 +75,6 @@ double bg_on_fraction(const recog_background *b, const frame_store *fs, const fl
         const int x0 = (int)lroundf(u[t]), y0 = (int)lroundf(v[t]);
         if (x0 < 0 || y0 < 0 || x0 >= b->width || y0 >= b->height)
             continue;
-        const int far = b->far_mm[(size_t)y0 * b->width + x0];
         int near = 0;
         for (int y = y0 - 1; y <= y0 + 1; y++)
             for (int x = x0 - 1; x <= x0 + 1; x++) {
@@ -75,10 +84,11 @@ double bg_on_fraction(const recog_background *b, const frame_store *fs, const fl
                 if (z > 0 && (near == 0 || z < near))
                     near = z;
             }
-        if (near == 0 || far == 0)
+        const int on_t = near ? bg_on_at(b, x0, y0, near, tol_mm) : -1;
+        if (on_t < 0)
             continue;
         n++;
-        on += near >= far - tol_mm;
+        on += on_t;
     }
     *counted = n;
     return n ? (double)on / n : 0;

@@ -19,8 +19,8 @@
  * that of the nearest of the 9 readings the test takes (sqrt(2 ln 9)), and
  * `margin` deviations more.
  *
- * Memory: bg_init takes one depth image; bg_build and bg_on_fraction
- * allocate nothing. */
+ * Memory: bg_init takes one depth image; bg_build, bg_on_at and
+ * bg_on_fraction allocate nothing. */
 #ifndef MV_RECOG_BACKGROUND_H
 #define MV_RECOG_BACKGROUND_H
 
@@ -45,6 +45,12 @@ void bg_build(recog_background *b, const frame_store *fs);
 /* The tolerance, mm, within which a reading lies on the background:
  * (sqrt(2 ln frames) + sqrt(2 ln 9) + margin) times noise_mm. */
 double bg_tolerance_mm(const recog_background *b, double noise_mm, double margin);
+
+/* Whether a reading z (mm, > 0) at pixel (x, y) lies on the static scene
+ * there: no nearer than the farthest reading less tol_mm. 1: on it; 0:
+ * nearer (a body point occludes it); -1: no background known there (outside
+ * the frames it was built from, or never a reading). */
+int bg_on_at(const recog_background *b, int x, int y, int z, double tol_mm);
 
 /* The fraction of the track's frames (u[t], v[t] in px, t < frames) at
  * which it lies on the background: the nearest reading within 1 px of it

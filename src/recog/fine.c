@@ -15,10 +15,7 @@
  * camera (tuning seed 4 of pencil.ini). */
 static int on_static(const recog *r, int x, int y, int z)
 {
-    if (!r->bg_active || x >= r->bg.width || y >= r->bg.height)
-        return 0;
-    const int far = r->bg.far_mm[(size_t)y * r->bg.width + x];
-    return far > 0 && z >= far - r->bg_tol_mm;
+    return r->bg_active && bg_on_at(&r->bg, x, y, z, r->bg_tol_mm) == 1;
 }
 
 int recog_fine_seeds(recog *r, const recog_particle *coarse, int n_coarse)

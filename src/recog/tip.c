@@ -83,9 +83,6 @@ static void seed_pixel(const mv_image_u16 *depth, int gap, double u, double v, i
                 }
 }
 
-/* The region of the surface the seeds are on, within radius r of (cu, cv),
- * into tf->queue[0..*count); every taken pixel is marked in tf->seen.
- * Returns 0 when it grew past `limit` pixels (a leak: it stopped there). */
 /* The largest depth step a hop may take (tip_params.hop_frac): hop_frac
  * times the median |depth - dmed| of the disc's pixels off the region (on
  * a grid of about 33 x 33 samples), the typical step from the part to what
@@ -117,6 +114,11 @@ static double hop_limit(const tip_finder *tf, const tip_params *P, const mv_imag
     return P->hop_frac * s[ns / 2];
 }
 
+/* The region of the surface the seeds are on, within radius r of (cu, cv),
+ * into tf->queue[0..*count); every taken pixel is marked in tf->seen.
+ * Where it ends, it may hop onto the next surface along g (tip_params.hops;
+ * info->hopped, info->hop_mm). Returns 0 when it grew past `limit` pixels
+ * (a leak: it stopped there). */
 static int grow(tip_finder *tf, const tip_params *P, const mv_image_u16 *depth, const float *u, const float *v, int n, double cu,
                 double cv, double r, int dmed, int limit, const double g[2], int *count, tip_info *info)
 {
@@ -150,47 +152,47 @@ static int grow(tip_finder *tf, const tip_params *P, const mv_image_u16 *depth, 
     info->hopped = 0;
     info->hop_mm = 0;
     for (;;) {
-    while (head < tail && tail <= limit) {
-        const int at = tf->queue[head++], x = at % w, y = at / w;
-        const int d = DEPTH(x, y);
-        for (int k = 0; k < nbrs; k++) {
-            const int X = x + NX[k], Y = y + NY[k];
-            if (!INSIDE(X, Y) || tf->seen[(size_t)Y * w + X])
-                continue;
-            if (k >= 4 && DEPTH(X, y) != 0 && DEPTH(x, Y) != 0)
-                continue; /* both elbows have readings: reached through them or not at all */
-            const int D = DEPTH(X, Y);
-            if (D == 0) {
-                int j = 2, JX = X, JY = Y, J = 0;
-                for (; j <= gap + 1 && J == 0; j++) {
-                    JX = x + j * NX[k];
-                    JY = y + j * NY[k];
-                    if (!INSIDE(JX, JY) || tf->seen[(size_t)JY * w + JX])
-                        break;
-                    J = DEPTH(JX, JY);
+        while (head < tail && tail <= limit) {
+            const int at = tf->queue[head++], x = at % w, y = at / w;
+            const int d = DEPTH(x, y);
+            for (int k = 0; k < nbrs; k++) {
+                const int X = x + NX[k], Y = y + NY[k];
+                if (!INSIDE(X, Y) || tf->seen[(size_t)Y * w + X])
+                    continue;
+                if (k >= 4 && DEPTH(X, y) != 0 && DEPTH(x, Y) != 0)
+                    continue; /* both elbows have readings: reached through them or not at all */
+                const int D = DEPTH(X, Y);
+                if (D == 0) {
+                    int j = 2, JX = X, JY = Y, J = 0;
+                    for (; j <= gap + 1 && J == 0; j++) {
+                        JX = x + j * NX[k];
+                        JY = y + j * NY[k];
+                        if (!INSIDE(JX, JY) || tf->seen[(size_t)JY * w + JX])
+                            break;
+                        J = DEPTH(JX, JY);
+                    }
+                    if (J == 0 || abs(J - d) > step)
+                        continue;
+                    tf->seen[(size_t)JY * w + JX] = 1;
+                    tf->queue[tail++] = JY * w + JX;
+                    continue;
                 }
-                if (J == 0 || abs(J - d) > step)
-                    continue;
-                tf->seen[(size_t)JY * w + JX] = 1;
-                tf->queue[tail++] = JY * w + JX;
-                continue;
+                if (abs(D - d) > step) {
+                    /* A surface seen obliquely (a pencil end-on) changes depth
+                     * by more than a step per pixel, but evenly: the pixel
+                     * behind along the same axis predicts the next one. A slope
+                     * steeper than slope_steps steps per pixel is an edge. */
+                    const int bx = x - NX[k], by = y - NY[k];
+                    if (bx < 0 || by < 0 || bx >= w || by >= h)
+                        continue;
+                    const int B = DEPTH(bx, by);
+                    if (B == 0 || abs(d - B) > slope_max || abs(D - 2 * d + B) > step)
+                        continue;
+                }
+                tf->seen[(size_t)Y * w + X] = 1;
+                tf->queue[tail++] = Y * w + X;
             }
-            if (abs(D - d) > step) {
-                /* A surface seen obliquely (a pencil end-on) changes depth
-                 * by more than a step per pixel, but evenly: the pixel
-                 * behind along the same axis predicts the next one. A slope
-                 * steeper than slope_steps steps per pixel is an edge. */
-                const int bx = x - NX[k], by = y - NY[k];
-                if (bx < 0 || by < 0 || bx >= w || by >= h)
-                    continue;
-                const int B = DEPTH(bx, by);
-                if (B == 0 || abs(d - B) > slope_max || abs(D - 2 * d + B) > step)
-                    continue;
-            }
-            tf->seen[(size_t)Y * w + X] = 1;
-            tf->queue[tail++] = Y * w + X;
         }
-    }
         /* The surface ended. A hop (tip_params.hop_frac): from its forward
          * band onto the next surface along g, a step deeper or nearer than
          * a step_mm but well within the step to the surroundings (a hand's
