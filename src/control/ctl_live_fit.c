@@ -77,6 +77,18 @@ int ctl_live__fit_turn(const float *u0, const float *v0, const float *u1, const 
     return 1;
 }
 
+int ctl_live__fit_shift(const float *u0, const float *v0, const float *u1, const float *v1, const uint8_t *use,
+                        int n, double scale, double m[4])
+{
+    centred_sums c;
+    if (sum_centred(u0, v0, u1, v1, use, n, &c) < 2)
+        return 0;
+    m[0] = scale;
+    m[1] = 0.0;
+    shift_centroid(&c, m);
+    return 1;
+}
+
 double ctl_live__similarity_residual(const double m[4], float u0, float v0, float u1, float v1)
 {
     return hypot(m[0] * u0 - m[1] * v0 + m[2] - u1, m[1] * u0 + m[0] * v0 + m[3] - v1);

@@ -252,18 +252,8 @@ void ctl_live__body_step(ctl_live *lm)
             return; /* no body to speak of this frame: the offset stays */
         ctl_live__fit_turn(lm->body_ru, lm->body_rv, u1, v1, use, ts->n, scale, m); /* least squares on the rest */
     }
-    if (lm->hold_mode == CTL_LIVE_HOLD_BODY_SHIFT) {
-        /* the shift alone: the kept points' mean motion at the depth's scale */
-        double c0u = 0, c0v = 0, c1u = 0, c1v = 0;
-        int kk = 0;
-        for (int i = 0; i < ts->n; i++)
-            if (use[i])
-                c0u += lm->body_ru[i], c0v += lm->body_rv[i], c1u += u1[i], c1v += v1[i], kk++;
-        c0u /= kk, c0v /= kk, c1u /= kk, c1v /= kk;
-        m[0] = scale, m[1] = 0;
-        m[2] = c1u - scale * c0u;
-        m[3] = c1v - scale * c0v;
-    }
+    if (lm->hold_mode == CTL_LIVE_HOLD_BODY_SHIFT) /* the shift alone: the kept points' mean motion at the depth's scale */
+        ctl_live__fit_shift(lm->body_ru, lm->body_rv, u1, v1, use, ts->n, scale, m);
     const double su = m[0] * lm->body_S[0] - m[1] * lm->body_S[1] + m[2];
     const double sv = m[1] * lm->body_S[0] + m[0] * lm->body_S[1] + m[3];
     const double ou = su - lm->S_points[0], ov = sv - lm->S_points[1];

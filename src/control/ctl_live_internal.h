@@ -154,6 +154,10 @@ int ctl_live__fit_similarity(const float *u0, const float *v0, const float *u1, 
  * scale^2). 0 with fewer than 2. */
 int ctl_live__fit_turn(const float *u0, const float *v0, const float *u1, const float *v1, const uint8_t *use, int n,
                        double scale, double m[4]);
+/* The shift alone at that scale (no turn): m = {scale, 0, the shift that
+ * carries the used points' first centroid onto their second}. */
+int ctl_live__fit_shift(const float *u0, const float *v0, const float *u1, const float *v1, const uint8_t *use,
+                        int n, double scale, double m[4]);
 /* How far point (u1, v1) is from where similarity m carries (u0, v0). */
 double ctl_live__similarity_residual(const double m[4], float u0, float v0, float u1, float v1);
 /* The used points' residuals under m into r[i] (r may be NULL) and, in
