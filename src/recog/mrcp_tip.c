@@ -349,6 +349,19 @@ void recog_extend_to_tip(recog *r, recog_result *out, int frames)
         tip0[2] = info0.axis_mm;
         tip1[2] = out->tip_walk.axis_mm;
     }
+    /* The part's end rather than the band's mean (tip_info.end, with the
+     * outline's offset when mrcp_axis; end_front without): tuning draws
+     * 1-100, on the walks that hit the region the band's mean sat a median
+     * 0.95 cm short of the end-effector point along the end link, 2.6 px of
+     * it in the image (the band's half), the rest in depth. */
+    if (r->p.tip_end) {
+        memcpy(tip0, info0.end, sizeof tip0);
+        memcpy(tip1, out->tip_walk.end, sizeof tip1);
+        if (!r->p.mrcp_axis) {
+            tip0[2] = info0.end_front_mm;
+            tip1[2] = out->tip_walk.end_front_mm;
+        }
+    }
     if (!(why0 & RECOG_TIP_NO_WALK)) {
         memcpy(out->mrcp0, tip0, sizeof tip0);
         memcpy(out->tip_dir0, dir0, sizeof dir0);

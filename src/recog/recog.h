@@ -214,6 +214,11 @@ typedef struct {
                                       holes (see judge_walk): draw 78's, one of the 4 (its top K off the
                                       end, 34.6 cm with the mean, 42.1 with the walk), stays (0.25; 0: off) */
     double tip_still_move;         /* (0.5: a moving end leaves its pixels in most frames) */
+    /* tip walk (tip9): where on the tip band the MRCP is */
+    int tip_end;                   /* 1: a trusted walk's MRCP is the part's end (tip_info.end: the band's
+                                      front row along the walk, its centre across it, its depth line at
+                                      the end); 0: the band's mean and median depth (tip[]), which sit
+                                      half a band back (1) */
 } recog_params;
 
 recog_params recog_params_default(void);

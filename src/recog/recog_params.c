@@ -83,6 +83,7 @@ recog_params recog_params_default(void)
         .seed = 1,
         .pyr_ref_side_px = 640.0,
         .fine_behind_noise = 4.0,
+        .tip_end = 1,
     };
     return p;
 }
@@ -125,6 +126,8 @@ mv_status recog_check_knobs(const recog_params *p)
     if (!(p->tip_hop_frac >= 0 && p->tip_hop_frac < 1) || p->tip_hops < 0 || p->tip_hops > TIP_MAX_HOPS)
         return MV_FAIL(MV_ERR_ARG, "need tip_hop_frac in [0, 1) and tip_hops in 0..%d (%g, %d)", TIP_MAX_HOPS,
                        p->tip_hop_frac, p->tip_hops);
+    if (p->tip_end != 0 && p->tip_end != 1)
+        return MV_FAIL(MV_ERR_ARG, "tip_end must be 0 or 1, got %d", p->tip_end);
     if (p->max_action_lag < 0 || p->max_action_lag > 4)
         return MV_FAIL(MV_ERR_ARG, "max_action_lag must be in 0..4, got %d", p->max_action_lag);
     if (!(p->bg_margin >= 0 && p->bg_margin < 100) || !(p->bg_reject > 0 && p->bg_reject <= 1))

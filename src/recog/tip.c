@@ -349,7 +349,11 @@ mv_status tip_find_info(tip_finder *tf, const mv_image_u16 *depth, const float *
         info->at_rim = hypot(at % w - cu, at / w - cv) >= info->radius_px - 1.5;
         uint16_t band[TIP_MAX_BAND], rim[TIP_MAX_BAND];
         int nb = 0, nd = 0, nr = 0;
-        double su = 0, sv = 0;
+        double su = 0, sv = 0, sq = 0;
+        /* The end (tip_info.end): the front row's position along the walk,
+         * and sums for the band's depth line against it (positions from
+         * the extreme). */
+        double nf = 0, sf = 0, zn = 0, zs = 0, zs2 = 0, zz = 0, zsz = 0;
         const int h = depth->height;
         for (int i = 0; i < tail; i++) {
             const int x = tf->queue[i] % w, y = tf->queue[i] / w;
@@ -359,6 +363,19 @@ mv_status tip_find_info(tip_finder *tf, const mv_image_u16 *depth, const float *
             sv += y;
             nb++;
             const uint16_t z = depth->data[(size_t)y * depth->stride + x];
+            const double ps = (x - cu) * gx + (y - cv) * gy - best;
+            sq += -(x - cu) * gy + (y - cv) * gx;
+            if (ps >= -1.0) {
+                nf++;
+                sf += ps;
+            }
+            if (z > 0) {
+                zn++;
+                zs += ps;
+                zs2 += ps * ps;
+                zz += z;
+                zsz += ps * z;
+            }
             if (nd < TIP_MAX_BAND)
                 band[nd++] = z;
             /* The part's side outline: a region pixel with a 4-neighbour
@@ -401,6 +418,33 @@ mv_status tip_find_info(tip_finder *tf, const mv_image_u16 *depth, const float *
                 mv_sort_u16(rim, nr);
                 info->axis_mm = nr % 2 ? rim[nr / 2] : 0.5 * (rim[nr / 2 - 1] + rim[nr / 2]);
             }
+            /* The end: the front row (pixels within 1 px of the extreme,
+             * the pixel itself) along the walk, the band's centre across
+             * it, and the band's depth line (least squares over its
+             * readings) at the front row, shifted by the outline's offset
+             * from the band's median. A band of one position along the
+             * walk has no line: its median. */
+            /* A blunt end's face (a bar's, a box's) reaches past its centre
+             * by up to its half-width times the cosine of the angle between
+             * the part and the view, which is 1/2 on average over
+             * directions: the end is taken a quarter of the band's mean
+             * width (pixels over its rows) back from the front row, at most
+             * to the band's mean. A thin tool's point is a pixel or two. */
+            const double mean_pr = (su / nb - cu) * gx + (sv / nb - cv) * gy;
+            double front = best + sf / nf - 0.25 * nb / (p->band_px + 1);
+            if (front < mean_pr)
+                front = mean_pr;
+            const double across = sq / nb;
+            info->end[0] = cu + front * gx - across * gy;
+            info->end[1] = cv + front * gy + across * gx;
+            const double den = zn * zs2 - zs * zs;
+            double zend = tip[2];
+            if (zn >= 2 && den > 1e-9 * zn * zn) {
+                const double b = (zn * zsz - zs * zz) / den, a = (zz - b * zs) / zn;
+                zend = a + b * (sf / nf);
+            }
+            info->end_front_mm = zend;
+            info->end[2] = zend + (info->axis_mm - tip[2]);
         }
     }
     unmark(tf, tail);

@@ -108,6 +108,16 @@ typedef struct {
     int gap_px;        /* the holes the walk could cross (its parameters' gap_px) */
     int hopped;        /* the steps onto another surface it took (tip_params.hops) */
     double hop_mm;     /* the largest depth step such a step could take (0: none allowed) */
+    double end[3];     /* the part's end, u px, v px, depth mm: along the walk, the mean position
+                          of the band's front row (its pixels within 1 px of the extreme) less a
+                          quarter of the band's mean width (a blunt face reaches past its centre
+                          by half its width times a cosine, 1/2 on average), at most back to the
+                          band's mean; across it, the band's centre; in depth, the line fitted to
+                          the band's depths against their position along the walk, read at the
+                          front row, plus axis_mm - tip[2] (the outline's offset from the front).
+                          tip[] is the band's mean, about half a band back from the end; a
+                          surface receding along the walk is that much nearer there */
+    double end_front_mm; /* the depth line at the front row alone (end[2] less the outline's offset) */
 } tip_info;
 
 /* tip_find with the walk's parameters p (NULL: the finder's; radius_px at

@@ -239,6 +239,55 @@ static void test_the_outline_gives_a_rounded_parts_axis_depth(void **state)
     tip_destroy(&tf);
 }
 
+/* The part's end (tip_info.end): on a rod 7 px thick running obliquely
+ * and receding 3 mm a pixel (a tool pointing away from the camera), cut
+ * flat, the band's mean lies half a band back and its median depth about
+ * half a band's rise nearer; the end is within a pixel of a quarter of the
+ * rod's width back from its last pixels (a blunt face's mean overshoot),
+ * on its axis, at their depth. */
+static void test_the_end_is_the_bands_front_row_at_its_depth(void **state)
+{
+    (void)state;
+    const double x0 = 30, y0 = 40, x1 = 190, y1 = 120, rise = 3.0;
+    const double len = hypot(x1 - x0, y1 - y0), ux = (x1 - x0) / len, uy = (y1 - y0) / len;
+    for (int y = 0; y < H; y++)
+        for (int x = 0; x < W; x++) {
+            const double along = (x - x0) * ux + (y - y0) * uy, across = -(x - x0) * uy + (y - y0) * ux;
+            const int on = along >= 0 && along <= len && fabs(across) <= 3.5;
+            depth[y * W + x] = (uint16_t)lround(on ? 700 + rise * along : 1400 + 0.5 * y);
+        }
+    float u[15], v[15];
+    particles_on_rod(x0, y0, x1, y1, u, v, 15);
+    tip_finder tf;
+    tip_params p = tip_params_default();
+    p.band_px = 12;
+    p.seed_tol_mm = 200; /* the particles span 140 mm of depth */
+    p.slope_steps = 4;   /* 3 mm a pixel along the rod, up to 4.2 mm on a diagonal step */
+    assert_int_equal(tip_init(&tf, &p, W, H), MV_OK);
+    mv_image_u16 d = mv_image_u16_view(depth, W, H, W);
+    const double dir[2] = {ux, uy};
+    double tip[3];
+    tip_info info;
+    unsigned long before = alloc_count();
+    assert_int_equal(tip_find_info(&tf, &d, u, v, 15, dir, NULL, tip, &info), MV_OK);
+    assert_int_equal(alloc_count(), before);
+    const double back_mean = (x1 - tip[0]) * ux + (y1 - tip[1]) * uy;
+    const double back_end = (x1 - info.end[0]) * ux + (y1 - info.end[1]) * uy;
+    const double off_axis = fabs(-(info.end[0] - x1) * uy + (info.end[1] - y1) * ux);
+    /* The end: a quarter of the rod's 7 px width back from its last pixels. */
+    if (!(back_mean > 0.35 * p.band_px && fabs(back_end - 0.25 * 7) <= 1.0 && off_axis <= 1.0))
+        fail_msg("band mean %.1f px back, end %.1f px back and %.1f px off the axis", back_mean, back_end, off_axis);
+    /* Depth: the end's front is the rod's depth there (the outline's offset
+     * is nil on a flat rod); the band's median is nearer by about half the
+     * band's rise. */
+    const double z_end = 700 + rise * len;
+    if (!(fabs(info.end_front_mm - z_end) <= 1.5 * rise && fabs(info.end[2] - info.end_front_mm - (info.axis_mm - tip[2])) < 1e-9 &&
+          tip[2] < z_end - 0.3 * rise * p.band_px))
+        fail_msg("end depth %.1f mm (front %.1f), band median %.1f, the rod ends at %.1f", info.end[2],
+                 info.end_front_mm, tip[2], z_end);
+    tip_destroy(&tf);
+}
+
 /* A dark rod whose camera loses about half its readings at random (a
  * fixed hash of the pixel, no generator state): the 4-neighbour walk stops
  * short of the end (a square lattice with half its sites gone has no path
@@ -431,6 +480,7 @@ int main(void)
         cmocka_unit_test(test_the_walk_says_when_it_leaked_or_ran_to_its_rim),
         cmocka_unit_test(test_an_evenly_sloping_rod_is_followed_to_its_end),
         cmocka_unit_test(test_the_outline_gives_a_rounded_parts_axis_depth),
+        cmocka_unit_test(test_the_end_is_the_bands_front_row_at_its_depth),
         cmocka_unit_test(test_the_walk_with_a_gap_crosses_a_dark_rods_holes),
         cmocka_unit_test(test_no_depth_or_no_direction_is_no_tip),
         cmocka_unit_test(test_a_hop_crosses_from_the_hand_to_the_tool_it_holds),
