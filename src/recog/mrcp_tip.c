@@ -131,7 +131,13 @@ static int judge_walk(recog *r, const recog_result *res, int t, const float *u, 
     /* Responsiveness grows along a moving part towards its end, so the end
      * leaves its pixels at least as often as the particles behind it do;
      * a walk onto the static body or scene does not. */
-    if (tip_move < r->p.tip_min_move * mean_move)
+    /* ... unless the responsiveness map says the end moves (tip_still_keep:
+     * its particles score at least halfway from the static scene's level to
+     * the top K's, the trend test's level below). Where neither the end nor
+     * the top K leave their pixels often the comparison says little: tuning
+     * draw 27 (a pencil, resp 0.66, tip_move 0.07 against 0.10) lost a walk
+     * ending 0.89 cm from the point to it (the mean: 17.97 cm). */
+    if (tip_move < r->p.tip_min_move * mean_move && !(r->p.tip_still_keep > 0 && *resp >= r->p.tip_still_keep))
         why |= RECOG_TIP_STILL;
     /* Nothing moves where it ended: the particles there score near the
      * static scene's level and its surface mostly stays (tip_still_resp).

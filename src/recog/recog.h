@@ -219,6 +219,11 @@ typedef struct {
                                       front row along the walk, its centre across it, its depth line at
                                       the end); 0: the band's mean and median depth (tip[]), which sit
                                       half a band back (1) */
+    double tip_still_keep;         /* > 0: a walk whose end scores at least this of the way from the static
+                                      scene's level to the top K's (tip_resp) is not "still" for leaving
+                                      its pixels less often than the top K (tip_min_move) (0.5: the trend
+                                      test's level; tuning draws 1-100: draw 27 kept, 17.97 -> 0.89 cm; draw
+                                      19 kept, a miss either way, 15.70 -> 19.34; 0: off) */
 } recog_params;
 
 recog_params recog_params_default(void);

@@ -84,6 +84,7 @@ recog_params recog_params_default(void)
         .pyr_ref_side_px = 640.0,
         .fine_behind_noise = 4.0,
         .tip_end = 1,
+        .tip_still_keep = 0.5,
     };
     return p;
 }
@@ -128,6 +129,8 @@ mv_status recog_check_knobs(const recog_params *p)
                        p->tip_hop_frac, p->tip_hops);
     if (p->tip_end != 0 && p->tip_end != 1)
         return MV_FAIL(MV_ERR_ARG, "tip_end must be 0 or 1, got %d", p->tip_end);
+    if (!(p->tip_still_keep >= 0 && p->tip_still_keep <= 1))
+        return MV_FAIL(MV_ERR_ARG, "tip_still_keep must be in [0, 1], got %g", p->tip_still_keep);
     if (p->max_action_lag < 0 || p->max_action_lag > 4)
         return MV_FAIL(MV_ERR_ARG, "max_action_lag must be in 0..4, got %d", p->max_action_lag);
     if (!(p->bg_margin >= 0 && p->bg_margin < 100) || !(p->bg_reject > 0 && p->bg_reject <= 1))

@@ -13,6 +13,7 @@
 
 #define TIP_MAX_BAND 256 /* band pixels whose depths are kept for the median */
 #define TIP_MAX_SEEDS 256
+#define TIP_FACE_RATIO 2.0 /* tip_info.end: a band this many times wider than long is a face */
 
 tip_params tip_params_default(void)
 {
@@ -445,6 +446,17 @@ mv_status tip_find_info(tip_finder *tf, const mv_image_u16 *depth, const float *
             }
             info->end_front_mm = zend;
             info->end[2] = zend + (info->axis_mm - tip[2]);
+            /* A band more than TIP_FACE_RATIO times wider than it is long is
+             * the face of a thick part (an amputated arm's bar, 34 mm
+             * across): its centre is the band's mean, at the outline's
+             * depth, as before (on tuning draws 1-100 the end moved the
+             * amputated arms' walks 0.3-1 cm farther from the point). */
+            if (nb / (p->band_px + 1) >= TIP_FACE_RATIO * p->band_px) {
+                info->end[0] = tip[0];
+                info->end[1] = tip[1];
+                info->end[2] = info->axis_mm;
+                info->end_front_mm = tip[2];
+            }
         }
     }
     unmark(tf, tail);

@@ -116,7 +116,9 @@ typedef struct {
                           the band's depths against their position along the walk, read at the
                           front row, plus axis_mm - tip[2] (the outline's offset from the front).
                           tip[] is the band's mean, about half a band back from the end; a
-                          surface receding along the walk is that much nearer there */
+                          surface receding along the walk is that much nearer there. A band
+                          wider than twice its length is a thick part's face: end[] is then
+                          tip[] at axis_mm, its centre */
     double end_front_mm; /* the depth line at the front row alone (end[2] less the outline's offset) */
 } tip_info;
 

@@ -236,6 +236,9 @@ static void test_the_outline_gives_a_rounded_parts_axis_depth(void **state)
      * radius of the axis. */
     if (!(info.axis_mm > axis - 0.2 * r - 0.5 && info.axis_mm <= axis + 0.5))
         fail_msg("outline depth %.1f mm, front %.1f, axis %.0f", info.axis_mm, tip[2], axis);
+    /* 21 px across, more than twice the 8 px band: a face, whose end is its
+     * centre, the band's mean, at the outline's depth. */
+    assert_memory_equal(info.end, ((double[3]){tip[0], tip[1], info.axis_mm}), 3 * sizeof(double));
     tip_destroy(&tf);
 }
 
