@@ -97,7 +97,8 @@ static int cmd_imitate(int argc, char **argv)
         "observed path, mapped into its view by displacements from each MRCP's start scaled by\n"
         "the ratio of their image-space reach during exploration. Reports rms_px between the\n"
         "commanded and the achieved path (true end-effector, offset at the start removed) and\n"
-        "writes imitate.png (source | target) in the run directory.",
+        "writes imitate.png (source | target), source.csv and target.csv (each arm's samples, as\n"
+        "follow.csv) in the run directory.",
         specs, 0, 0,
     };
     int r = args_parse(&cmd, argc, argv, NULL, NULL);
@@ -180,6 +181,16 @@ static int cmd_imitate(int argc, char **argv)
         char png[700];
         snprintf(png, sizeof png, "%s/imitate.png", root);
         cvshim_write_png8(png, pic, 2 * w, h, 3);
+        /* Each arm's samples (true end-effector and MRCP against its own
+         * path), as follow.csv: where a target's rms comes from. */
+        const eval_draw *arms[2] = {&g_src, &g_tgt};
+        const char *names[2] = {"source", "target"};
+        for (int a = 0; a < 2; a++) {
+            char csv[700];
+            snprintf(csv, sizeof csv, "%s/%s.csv", root, names[a]);
+            if (eval_draw_write_csv(csv, arms[a]) != MV_OK)
+                status = 1; /* said by eval_draw_write_csv */
+        }
         if (!json || !io.quiet)
             printf("imitate: source C %d waypoints (rms %.2f px); target %d waypoints, scale %.3f: rms %.2f px, "
                    "max %.2f px (MRCP rms %.2f px)\n", n, g_src.rms_px, m, scale, g_tgt.rms_px, g_tgt.max_px,

@@ -156,6 +156,10 @@ enum {
     CTL_LIVE_HOLD_BODY_SHIFT = 4
 };
 void ctl_live_hold_tip(ctl_live *lm, int hold);
+/* The hold asked for by the last ctl_live_hold_tip (CTL_LIVE_HOLD_OFF when
+ * none). A seed ends the hold itself but not this: a drawing that seeds the
+ * set again in its middle can take the hold up again (ctl_task). */
+int ctl_live_hold_asked(const ctl_live *lm);
 
 /* The holes (px without a depth reading) the live walk crosses from now on
  * (tip_params.gap_px, 0..TIP_MAX_GAP): the gap recognition's own walk

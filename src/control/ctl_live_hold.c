@@ -314,6 +314,8 @@ int ctl_live__hold_needs_anchor(const ctl_live *lm)
         k += lm->hold_use[i] && lm->ts.alive[i];
     return k < RIGID_HOLD_MIN;
 }
+int ctl_live_hold_asked(const ctl_live *lm) { return lm ? lm->hold_mode : CTL_LIVE_HOLD_OFF; }
+
 void ctl_live_hold_tip(ctl_live *lm, int hold)
 {
     if (!lm)

@@ -277,6 +277,11 @@ void ctl_servo_hold_tip(ctl_servo *sr, int hold)
                                                             : CTL_LIVE_HOLD_IMAGE);
 }
 
+int ctl_servo_tip_hold_asked(const ctl_servo *sr)
+{
+    return sr && !sr->fn && ctl_live_hold_asked(sr->live) != CTL_LIVE_HOLD_OFF;
+}
+
 void ctl_servo_set_offset(ctl_servo *sr, const double offset[3])
 {
     if (sr && offset)

@@ -134,6 +134,8 @@ mv_status ctl_servo_goal(ctl_servo *sr, ctl_cell *cell, const double *G, int goa
  * it) until 0 or the next seed; for short image-plane paths, where the part
  * hardly turns and a re-measured offset would only add its jitter. */
 void ctl_servo_hold_tip(ctl_servo *sr, int hold);
+/* 1 while a ctl_servo_hold_tip(sr, 1) is in force (a seed since does not end it). */
+int ctl_servo_tip_hold_asked(const ctl_servo *sr);
 
 /* S* is the live points' S* plus `offset` (u px, v px, depth mm) until
  * the next seed: a point re-found on new particles after its old ones were

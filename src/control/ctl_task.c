@@ -166,7 +166,33 @@ static mv_status recognise(ctl_task *t, ctl_cell *cell)
      * (a glossy cap, a dark link): else it stops where they begin, short of
      * the tip recognition found (real cell, marker tuning seeds 1-3). */
     ctl_servo_set_tip_gap(t->sr, t->res.mrcp_source == RECOG_MRCP_TIP ? t->res.tip_walk.gap_px : 0);
-    return ctl_servo_seed(t->sr, cell, u, v, n, t->res.tip_dir);
+    /* In the middle of a drawing (the tip held since pen down) the drawing's
+     * point is S* as it was where the exploration began, not the new MRCP:
+     * the new one may sit elsewhere on the part (the forearm, the wrist:
+     * 50-100 px from the old S* on real/default with the turn hold, tuning
+     * seeds 4 and 6), and the path would then be drawn with another point.
+     * The exploration began on the frame S* was last measured on, and the
+     * new MRCP's frame-0 place (mrcp0) is on that frame too: their
+     * difference is carried to the new MRCP's place on the last frame, and
+     * the hold is taken up again from there. */
+    const int drawing = ctl_servo_tip_hold_asked(t->sr);
+    double S_last[3];
+    ctl_servo_last(t->sr, S_last, NULL);
+    s = ctl_servo_seed(t->sr, cell, u, v, n, t->res.tip_dir);
+    if (s != MV_OK || !drawing || t->recognitions < 2)
+        return s;
+    double S_new[3], off[3];
+    ctl_servo_last(t->sr, S_new, NULL);
+    for (int k = 0; k < 3; k++)
+        off[k] = S_last[k] - t->res.mrcp0[k] + t->res.mrcp[k] - S_new[k];
+    if (!(t->res.mrcp0[2] > 0 && t->res.mrcp[2] > 0))
+        off[2] = 0.0; /* no depth to carry */
+    ctl_servo_set_offset(t->sr, off);
+    ctl_servo_hold_tip(t->sr, 1);
+    if (t->trace)
+        fprintf(stderr, "recog-trace drawing: S* %.1f %.1f carried by %.1f %.1f px to the new MRCP's place\n",
+                S_last[0], S_last[1], off[0], off[1]);
+    return s;
 }
 
 mv_status ctl_task_begin(ctl_task *t, ctl_cell *cell)

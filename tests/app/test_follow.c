@@ -53,6 +53,11 @@ static void test_that_imitation_follows_the_source_path_in_the_target_view(void 
     assert_true(mrcp >= 0 && mrcp <= 5.0);
     snprintf(png, sizeof png, "%s/imitate.png", dir);
     assert_true(file_size(png) > 1000);
+    /* Each arm's samples: a header and one row per sample. */
+    for (int a = 0; a < 2; a++) {
+        snprintf(png, sizeof png, "%s/%s.csv", dir, a ? "target" : "source");
+        assert_true(file_size(png) > 100);
+    }
     tu_rmdir(dir);
 }
 

@@ -124,6 +124,25 @@ static void test_that_a_rigid_hold_turns_the_tip_with_the_points(void **state)
     assert_true(off_rigid < 2.0);
 }
 
+/* A seed in the middle of a drawing (self-recognition again) ends the hold
+ * itself, but ctl_task must still see that one was asked for, to take it up
+ * again; ending the drawing ends that too. */
+static void test_that_the_hold_asked_for_outlives_a_seed_but_not_its_end(void **state)
+{
+    float pu[9], pv[9];
+    ctl_live *lm = seeded(pu, pv);
+    assert_int_equal(ctl_live_hold_asked(lm), CTL_LIVE_HOLD_OFF);
+    ctl_live_hold_tip(lm, CTL_LIVE_HOLD_BODY_SHIFT);
+    assert_int_equal(ctl_live_hold_asked(lm), CTL_LIVE_HOLD_BODY_SHIFT);
+    const double dir[2] = {1.0, 0.0};
+    assert_int_equal(ctl_live_seed(lm, grey, depth, pu, pv, 9, dir), MV_OK);
+    assert_int_equal(ctl_live_hold_asked(lm), CTL_LIVE_HOLD_BODY_SHIFT);
+    ctl_live_hold_tip(lm, CTL_LIVE_HOLD_OFF);
+    assert_int_equal(ctl_live_hold_asked(lm), CTL_LIVE_HOLD_OFF);
+    assert_int_equal(ctl_live_hold_asked(NULL), CTL_LIVE_HOLD_OFF);
+    ctl_live_destroy(lm);
+}
+
 static void test_that_a_rigid_hold_takes_its_anchor_again_without_a_jump(void **state)
 {
     float pu[9], pv[9];
@@ -330,6 +349,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_that_a_rigid_hold_turns_the_tip_with_the_points),
         cmocka_unit_test(test_that_a_rigid_hold_takes_its_anchor_again_without_a_jump),
+        cmocka_unit_test(test_that_the_hold_asked_for_outlives_a_seed_but_not_its_end),
         cmocka_unit_test(test_that_a_rigid_hold_refuses_a_turn_too_large_for_one_frame),
         cmocka_unit_test(test_that_a_rigid_hold_turns_nothing_seen_by_points_too_close_together),
         cmocka_unit_test(test_that_a_rigid_hold_stops_turning_when_the_points_are_not_one_body),
