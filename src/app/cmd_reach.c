@@ -17,13 +17,27 @@
 #include "eval/eval_reach.h"
 
 /* Why and when each self-recognition after the first began (a tool
- * change, lost points): "actions" counts the robot actions sent before it. */
-static void print_events(const mv_rig *rig, const ctl_task *t)
+ * change, lost points): "actions" counts the robot actions sent before it;
+ * with r (eval_reach, the simulator), that recognition's own errors against
+ * the true end-effector then: its MRCP (cm, px) and the live S* seeded from
+ * it (px). */
+static void print_events(const mv_rig *rig, const ctl_task *t, const eval_reach_result *r)
 {
     printf(",\"tool_change_at_step\":%d,\"rerecognitions_at\":[", rig->sc.tool_change_at_step);
-    for (int i = 0; i < t->n_events; i++)
-        printf("%s{\"actions\":%ld,\"why\":\"%s\"}", i ? "," : "", t->events[i].grabs - 1,
+    for (int i = 0; i < t->n_events; i++) {
+        printf("%s{\"actions\":%ld,\"why\":\"%s\"", i ? "," : "", t->events[i].grabs - 1,
                t->events[i].why < 0 ? "points lost" : ctl_change_str(t->events[i].why));
+        const int k = t->events[i].recognition;
+        if (r && k >= 0 && k < r->n_recogs) {
+            printf(",\"ee_error_cm\":");
+            json_number(stdout, r->recog_error_cm[k]);
+            printf(",\"ee_error_px\":");
+            json_number(stdout, r->recog_error_px[k]);
+            printf(",\"s_off_px\":");
+            json_number(stdout, r->recog_s_off_px[k]);
+        }
+        printf("}");
+    }
     printf("],\"reseeds\":%d", t->reseeds);
 }
 
@@ -75,7 +89,7 @@ static void print_json(const mv_rig *rig, const char *method, const ctl_task *t,
     printf("],\"start_error_cm\":");
     json_numbers(stdout, r->start_error_cm, r->n);
     if (t->p.servo.detect_change || rig->sc.tool_change_at_step > 0)
-        print_events(rig, t);
+        print_events(rig, t, r);
     printf(",\"ms\":%.1f}\n", r->ms);
 }
 
@@ -125,7 +139,7 @@ static void print_point_json(const mv_rig *rig, const char *point, const ctl_tas
            t->p.servo.servo.eta);
     json_string(stdout, rig->run_dir);
     if (t->p.servo.detect_change || rig->sc.tool_change_at_step > 0)
-        print_events(rig, t);
+        print_events(rig, t, NULL);
     printf(",\"ms\":%.1f}\n", r->ms);
 }
 

@@ -90,7 +90,7 @@ mv_status ctl_task_create(const ctl_task_params *p, const ctl_cell *cell, ctl_ta
 }
 
 /* Explore where the arm is and recognise; seeds the live MRCP. */
-static mv_status recognise(ctl_task *t, ctl_cell *cell)
+static mv_status recognise_and_seed(ctl_task *t, ctl_cell *cell)
 {
     explore_params ep = t->p.explore;
     ep.seed += (uint64_t)t->recognitions * 7919u; /* a new plan for a new look */
@@ -167,6 +167,15 @@ static mv_status recognise(ctl_task *t, ctl_cell *cell)
      * the tip recognition found (real cell, marker tuning seeds 1-3). */
     ctl_servo_set_tip_gap(t->sr, t->res.mrcp_source == RECOG_MRCP_TIP ? t->res.tip_walk.gap_px : 0);
     return ctl_servo_seed(t->sr, cell, u, v, n, t->res.tip_dir);
+}
+
+/* recognise_and_seed, then the caller's hook (t->on_recognised) on success. */
+static mv_status recognise(ctl_task *t, ctl_cell *cell)
+{
+    const mv_status s = recognise_and_seed(t, cell);
+    if (s == MV_OK && t->on_recognised)
+        t->on_recognised(t->on_recognised_ctx, t, cell);
+    return s;
 }
 
 mv_status ctl_task_begin(ctl_task *t, ctl_cell *cell)
@@ -511,6 +520,7 @@ mv_status ctl_task_goal(ctl_task *t, ctl_cell *cell, const double *G, int goal_i
         if (t->n_events < CTL_TASK_MAX_EVENTS) {
             t->events[t->n_events].grabs = cell->grabs;
             t->events[t->n_events].why = out->end == CTL_END_CHANGED ? out->change : -1;
+            t->events[t->n_events].recognition = t->recognitions;
             t->n_events++;
         }
         if ((s = recognise(t, cell)) != MV_OK) {

@@ -59,7 +59,7 @@ typedef struct {
     double dir[2];      /* the tip's direction there (tip 1) */
 } ctl_task_ref;
 
-typedef struct {
+typedef struct ctl_task {
     ctl_task_params p;
     recog *rec;
     recog_result res;
@@ -78,7 +78,13 @@ typedef struct {
     struct {
         long grabs;
         int why;
+        int recognition;          /* the recognition it ran: its number, 0 the first */
     } events[CTL_TASK_MAX_EVENTS];
+    /* Called after every self-recognition, once the live points are seeded
+     * from it (NULL: nothing): an evaluation judges each recognition there
+     * against ground truth (eval_reach: the re-recognitions' own errors). */
+    void (*on_recognised)(void *ctx, const struct ctl_task *t, const ctl_cell *cell);
+    void *on_recognised_ctx;
     double recog_ms;              /* wall time of the first recog_run */
     int reseeds;                  /* lost points seeded again without recognition (reseed_lost) */
     int trace;                    /* MV_REACH_TRACE set: the return's steps on stderr */

@@ -39,6 +39,35 @@ static void trace_step(void *ctx, const ctl_cell *cell, int step, const double S
             hypot(S[0] - ee.u, S[1] - ee.v), S[2] - 1e3 * ee.depth_m, n, ctl_servo_reacquired(tc->t->sr));
 }
 
+/* ctl_task's hook after each recognition (t->on_recognised): the new MRCP
+ * and the live S* seeded from it against the true end-effector on the same
+ * frame, the tool it holds now. */
+typedef struct {
+    const eval_world *w;
+    eval_reach_result *r;
+} judge_ctx;
+
+static void judge_recognition(void *ctx, const ctl_task *t, const ctl_cell *cell)
+{
+    judge_ctx *jc = ctx;
+    eval_reach_result *r = jc->r;
+    if (r->n_recogs >= EVAL_MAX_RECOGS)
+        return;
+    const int k = r->n_recogs++;
+    r->recog_error_cm[k] = r->recog_error_px[k] = r->recog_s_off_px[k] = NAN;
+    eval_recog_result e;
+    if (eval_recog(cell, jc->w, 0, &t->res, &e) != MV_OK)
+        return;
+    r->recog_error_cm[k] = e.ee_error_cm;
+    r->recog_error_px[k] = e.ee_error_px;
+    double S[3];
+    ctl_servo_last(t->sr, S, NULL);
+    r->recog_s_off_px[k] = hypot(S[0] - e.ee_true[0], S[1] - e.ee_true[1]);
+}
+
+static mv_status eval_reach_goals(ctl_task *t, ctl_cell *cell, eval_world *w, const eval_reach_options *o,
+                                  eval_reach_result *r, sim_point ee0, double t0);
+
 /* Before goal k. RESET: to the first frame again, the cell as it was before
  * exploration (sim), or nothing to do (hardware: one explicit goal).
  * RETURN: back to the start pose through the robot. SEQUENCE: on from here.
@@ -93,7 +122,22 @@ mv_status eval_reach(ctl_task *t, ctl_cell *cell, eval_world *w, const eval_reac
     mv_status s;
     if (o->between != CTL_BETWEEN_RESET && w->sim && (s = eval_world_ee(w, &ee0)) != MV_OK)
         return s;
-    s = ctl_task_begin(t, cell);
+    judge_ctx jc = {w, r};
+    if (!t->p.source && w->sim) {
+        t->on_recognised = judge_recognition;
+        t->on_recognised_ctx = &jc;
+    }
+    s = eval_reach_goals(t, cell, w, o, r, ee0, t0);
+    t->on_recognised = NULL; /* jc is this call's */
+    t->on_recognised_ctx = NULL;
+    return s;
+}
+
+/* eval_reach from ctl_task_begin on. */
+static mv_status eval_reach_goals(ctl_task *t, ctl_cell *cell, eval_world *w, const eval_reach_options *o,
+                                  eval_reach_result *r, sim_point ee0, double t0)
+{
+    mv_status s = ctl_task_begin(t, cell);
     if (s != MV_OK)
         return s;
     /* Right after exploration, before anything moves or resets. */

@@ -15,6 +15,8 @@
 #include "eval/eval_goals.h"
 #include "eval/eval_recog.h"
 
+#define EVAL_MAX_RECOGS 32 /* recognitions judged per run (1 + CTL_TASK_MAX_EVENTS would all fit) */
+
 typedef struct {
     int goals;           /* 1..EVAL_MAX_GOALS (9) */
     double radius_m;     /* distance of the goals from the end-effector (0.15) */
@@ -41,6 +43,14 @@ typedef struct {
     double ms;                         /* wall time of the whole run */
     eval_recog_result recog;           /* the first recognition against ground truth (MAVRIC, sim) */
     int have_recog;
+    /* Every recognition in order (0: the first; the later ones after a tool
+     * change or lost points: ctl_task.events[].recognition), judged when the
+     * live points were seeded from it (MAVRIC, sim; NaN when not known):
+     * its MRCP against the true end-effector then, the tool held then (cm,
+     * and px in the image), and the live S* seeded from it against the same
+     * (px). */
+    int n_recogs;
+    double recog_error_cm[EVAL_MAX_RECOGS], recog_error_px[EVAL_MAX_RECOGS], recog_s_off_px[EVAL_MAX_RECOGS];
 } eval_reach_result;
 
 /* Runs every goal with the task's controller (ctl_task_begin is done here).
