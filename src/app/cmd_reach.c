@@ -20,7 +20,7 @@
  * change, lost points): "actions" counts the robot actions sent before it;
  * with r (eval_reach, the simulator), that recognition's own errors against
  * the true end-effector then: its MRCP (cm, px) and the live S* seeded from
- * it (px). */
+ * it (px), and where its MRCP came from (mrcp_source, tip_reject as recognize --json's). */
 static void print_events(const mv_rig *rig, const ctl_task *t, const eval_reach_result *r)
 {
     printf(",\"tool_change_at_step\":%d,\"rerecognitions_at\":[", rig->sc.tool_change_at_step);
@@ -35,6 +35,8 @@ static void print_events(const mv_rig *rig, const ctl_task *t, const eval_reach_
             json_number(stdout, r->recog_error_px[k]);
             printf(",\"s_off_px\":");
             json_number(stdout, r->recog_s_off_px[k]);
+            printf(",\"mrcp_source\":\"%s\",\"tip_reject\":%d", r->recog_tip[k] ? "tip" : "mean",
+                   r->recog_tip_reject[k]);
         }
         printf("}");
     }

@@ -23,7 +23,8 @@ ctl_change_params ctl_change_params_default(void)
                                .jump_rel = 0.4,
                                .stay = 3,
                                .holdoff = 0,
-                               .leap = 7.0};
+                               .leap = 7.0,
+                               .collapse_abs = 1};
 }
 
 void ctl_change_init(ctl_change *c, const ctl_change_params *p)
@@ -71,7 +72,7 @@ int ctl_change_frame_points(ctl_change *c, double moved_px, double points_px)
     const int leap = c->p.leap > 0 && isfinite(moved_px) && moved_px > bound && !(points_px <= bound);
     const int quiet = c->latched || c->since_reset < c->p.holdoff;
     if (c->record)
-        fprintf(c->record, "frame,%.6g,%d\n", moved_px, leap && !quiet ? CTL_CHANGE_LEAP : 0);
+        fprintf(c->record, "frame,%.6g,%d,%.6g\n", moved_px, leap && !quiet ? CTL_CHANGE_LEAP : 0, points_px);
     if (quiet || !leap)
         return CTL_CHANGE_NONE;
     c->latched = 1;
@@ -140,7 +141,12 @@ static int judge(ctl_change *c, double pred_px, double obs_px, int tip_on, const
             sp += c->pred[i];
             so += c->obs[i];
         }
-        if (sp >= c->p.min_pred * c->scale_px && so < c->p.collapse * sp)
+        /* and the points moved less than that fraction of a motion scale a
+         * move: a set left on the static scene moves by the tracker's noise
+         * whatever the Jacobian says, while one the Jacobian over-predicts
+         * (it learnt an S* leap of the tip's walk as motion) still moves */
+        if (sp >= c->p.min_pred * c->scale_px && so < c->p.collapse * sp &&
+            !(c->p.collapse_abs && so >= c->p.collapse * W * c->scale_px))
             return CTL_CHANGE_COLLAPSE;
     }
     if (!tip_on || !off) {

@@ -62,6 +62,8 @@ typedef struct {
     int holdoff;        /* moves after a reset watched but not judged (0: off, the default: 10 made a
                            change 3 moves after a recognition go unseen, test_tool_change) */
     double leap;        /* S* moved farther than this in one frame: a jump, motion scales (7; 0: off) */
+    int collapse_abs;   /* 1: a collapse also needs the points to have moved less than `collapse` motion
+                           scales a move over the window (ctl_change.c; 0: the ratio alone) */
 } ctl_change_params;
 
 ctl_change_params ctl_change_params_default(void);
@@ -79,7 +81,8 @@ typedef struct {
     double scale_px;    /* the motion scale, px (ctl_change_set_scale; 1 until set) */
     double ref_len;     /* the first tip offset's length since the reset, px (-1: none yet) */
     FILE *record;       /* MV_CHANGE_RECORD=FILE at init: every move's inputs and answer, one CSV line
-                           (pred, obs, tip_on, off_u, off_v, reported), every frame's "frame,moved,reported",
+                           (pred, obs, tip_on, off_u, off_v, reported), every frame's "frame,moved,reported,points" (points: the
+                           live points' own motion, nan when not known),
                            and "reset,scale" lines: a recorded run for tests (tests/data/tool_change_*.csv);
                            NULL: none */
 } ctl_change;

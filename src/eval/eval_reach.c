@@ -55,6 +55,8 @@ static void judge_recognition(void *ctx, const ctl_task *t, const ctl_cell *cell
         return;
     const int k = r->n_recogs++;
     r->recog_error_cm[k] = r->recog_error_px[k] = r->recog_s_off_px[k] = NAN;
+    r->recog_tip[k] = t->res.mrcp_source == RECOG_MRCP_TIP;
+    r->recog_tip_reject[k] = t->res.tip_reject;
     eval_recog_result e;
     if (eval_recog(cell, jc->w, 0, &t->res, &e) != MV_OK)
         return;

@@ -48,9 +48,10 @@ typedef struct {
      * live points were seeded from it (MAVRIC, sim; NaN when not known):
      * its MRCP against the true end-effector then, the tool held then (cm,
      * and px in the image), and the live S* seeded from it against the same
-     * (px). */
+     * (px); and where its MRCP came from (recog_result.mrcp_source, tip_reject). */
     int n_recogs;
     double recog_error_cm[EVAL_MAX_RECOGS], recog_error_px[EVAL_MAX_RECOGS], recog_s_off_px[EVAL_MAX_RECOGS];
+    int recog_tip[EVAL_MAX_RECOGS], recog_tip_reject[EVAL_MAX_RECOGS];
 } eval_reach_result;
 
 /* Runs every goal with the task's controller (ctl_task_begin is done here).

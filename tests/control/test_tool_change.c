@@ -37,6 +37,32 @@ static void test_that_a_collapse_of_responsiveness_is_seen_and_normal_moves_are_
     assert_true(steps <= p.window);
 }
 
+/* A Jacobian that learnt an S* leap as motion over-predicts for a while (tool-change tuning seed 2: 8.5-9.6 px
+ * predicted a move, 1.0-3.9 px seen, 4.8-6.1 px per motion scale): the points still move, so no collapse; a set
+ * left on the static scene moves by the tracker's noise and is one. */
+static void test_that_an_over_predicting_jacobian_is_no_collapse_and_still_points_are(void **state)
+{
+    ctl_change_params p = ctl_change_params_default();
+    ctl_change c;
+    ctl_change_init(&c, &p);
+    ctl_change_set_scale(&c, 6.0);
+    const double off[2] = {20, 30};
+    for (int i = 0; i < 20; i++)
+        assert_int_equal(ctl_change_step(&c, 9.0, 2.0, 1, off), CTL_CHANGE_NONE);
+    int seen = 0;
+    for (int i = 0; i < p.window && !seen; i++)
+        seen = ctl_change_step(&c, 9.0, 0.2, 1, off) == CTL_CHANGE_COLLAPSE;
+    assert_true(seen);
+    /* the ratio alone (collapse_abs 0) calls the first one a collapse */
+    p.collapse_abs = 0;
+    ctl_change_init(&c, &p);
+    ctl_change_set_scale(&c, 6.0);
+    seen = 0;
+    for (int i = 0; i < 20 && !seen; i++)
+        seen = ctl_change_step(&c, 9.0, 2.0, 1, off) == CTL_CHANGE_COLLAPSE;
+    assert_true(seen);
+}
+
 static void test_that_a_tip_offset_that_jumps_and_stays_is_seen_and_a_turning_one_is_not(void **state)
 {
     ctl_change_params p = ctl_change_params_default();
@@ -290,6 +316,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_that_a_collapse_of_responsiveness_is_seen_and_normal_moves_are_not),
+        cmocka_unit_test(test_that_an_over_predicting_jacobian_is_no_collapse_and_still_points_are),
         cmocka_unit_test(test_that_a_tip_offset_that_jumps_and_stays_is_seen_and_a_turning_one_is_not),
         cmocka_unit_test(test_that_one_change_is_reported_once_and_a_glitch_coming_back_is_not_a_change),
         cmocka_unit_test(test_that_a_leap_of_s_star_is_seen_in_motion_scales_and_ordinary_frames_are_not),
