@@ -34,6 +34,48 @@ static double json_num(const char *json, const char *key)
 
 static int json_has(const char *json, const char *text) { return strstr(json, text) != NULL; }
 
+/* The median of the numbers in "key":[...] (nulls and a missing key left
+ * out); NAN when there are none. */
+static double json_array_median(const char *json, const char *key)
+{
+    char pat[80];
+    snprintf(pat, sizeof pat, "\"%s\":[", key);
+    const char *p = strstr(json, pat);
+    double v[64];
+    int n = 0;
+    for (p = p ? p + strlen(pat) : NULL; p && *p && *p != ']' && n < 64;) {
+        char *end;
+        double x = strtod(p, &end);
+        if (end != p && isfinite(x))
+            v[n++] = x;
+        p = strpbrk(end != p ? end : p, ",]");
+        if (p && *p == ',')
+            p++;
+    }
+    if (!n)
+        return NAN;
+    for (int i = 1; i < n; i++) /* insertion sort: at most 9 goals */
+        for (int j = i; j > 0 && v[j] < v[j - 1]; j--) {
+            double t = v[j];
+            v[j] = v[j - 1];
+            v[j - 1] = t;
+        }
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+/* How many entries of "key":[...] are the string "text". */
+static int json_array_count(const char *json, const char *key, const char *text)
+{
+    char pat[80], item[80];
+    snprintf(pat, sizeof pat, "\"%s\":[", key);
+    snprintf(item, sizeof item, "\"%s\"", text);
+    const char *p = strstr(json, pat), *end = p ? strchr(p, ']') : NULL;
+    int n = 0;
+    for (p = p ? strstr(p, item) : NULL; p && p < end; p = strstr(p + 1, item))
+        n++;
+    return n;
+}
+
 /* The last line of DIR/json/<i>.json into buf ("" when there is none). */
 static void last_line(const char *dir, int i, char *buf, size_t n)
 {
@@ -156,7 +198,9 @@ int eval_random_cmd(const char *self, const char *out, int n, uint64_t seed, con
     fprintf(csv, "seed,redraws,width,height,hfov_deg,azimuth_deg,elevation_deg,distance_m,roll_deg,tool,amputate,"
                  "ambient,pixel_noise,depth_noise_mm,act_noise,shake_rot_deg,shake_trans_mm,distractor,clutter,steps,"
                  "profile,real,ok,%s,tip\n",
-            reach ? "median_error_cm,etr,ms" : "ee_error_cm,ee_error_px,region_hit,mrcp_source,compute_ms");
+            reach ? "median_error_cm,etr,ms,recog_error_cm,recog_error_px,region_hit,mrcp_source,mrcp_off_cm,"
+                    "servo_off_cm,goals_lost,rerecognitions"
+                  : "ee_error_cm,ee_error_px,region_hit,mrcp_source,compute_ms");
     double *err = malloc((size_t)n * sizeof *err), *ms = malloc((size_t)n * sizeof *ms), etr_sum = 0;
     int nerr = 0, nms = 0, hits = 0, tips = 0;
     char line[16384];
@@ -171,7 +215,17 @@ int eval_random_cmd(const char *self, const char *out, int n, uint64_t seed, con
                 s->steps, s->profile, s->real, ok);
         if (reach) {
             const double e = json_num(line, "median_error_cm"), etr = json_num(line, "etr"), t = json_num(line, "ms");
-            fprintf(csv, "%.4f,%.4f,%.1f,%d\n", e, etr, t, tip);
+            /* Recognition's part of the error (its MRCP against the true
+             * end-effector after exploration) and the servo's: at each
+             * goal's end S* against the true end-effector (mrcp_off: the
+             * recognised point and the live tracker's drift from it) and
+             * against the goal (servo_off), medians over the goals. */
+            fprintf(csv, "%.4f,%.4f,%.1f,%.4f,%.4f,%d,%s,%.4f,%.4f,%d,%.0f,%d\n", e, etr, t,
+                    json_num(line, "recog_ee_error_cm"), json_num(line, "recog_ee_error_px"),
+                    json_has(line, "\"recog_region_hit\":true"),
+                    json_has(line, "\"recog_mrcp_source\":\"tip\"") ? "tip" : "mean",
+                    json_array_median(line, "mrcp_off_cm"), json_array_median(line, "servo_off_cm"),
+                    json_array_count(line, "ends", "tracking lost"), json_num(line, "recognitions") - 1, tip);
             err[nerr++] = ok && isfinite(e) ? e : INFINITY;
             if (isfinite(etr))
                 etr_sum += etr;

@@ -63,9 +63,18 @@ static void print_json(const mv_rig *rig, const char *method, const ctl_task *t,
     json_numbers(stdout, r->s_off_px, r->n);
     printf(",\"mrcp_off_depth_mm\":");
     json_numbers(stdout, r->s_off_depth_mm, r->n);
+    printf(",\"mrcp_off_cm\":");
+    json_numbers(stdout, r->s_off_cm, r->n);
+    printf(",\"servo_off_cm\":");
+    json_numbers(stdout, r->s_goal_cm, r->n);
     printf(",\"recognitions\":%d,\"reacquired\":%d,\"return_found\":%d,\"recog_ee_error_cm\":", t->recognitions,
            ctl_servo_reacquired(t->sr), t->return_found);
     json_number(stdout, r->have_recog ? r->recog.ee_error_cm : NAN);
+    printf(",\"recog_ee_error_px\":");
+    json_number(stdout, r->have_recog ? r->recog.ee_error_px : NAN);
+    if (r->have_recog)
+        printf(",\"recog_region_hit\":%s,\"recog_mrcp_source\":\"%s\"", r->recog.region_hit ? "true" : "false",
+               r->recog_tip ? "tip" : "mean");
     printf(",\"eta\":%g,\"out\":", t->p.servo.servo.eta);
     json_string(stdout, rig->run_dir);
     printf(",\"stale_frames\":%lu,\"dropped_frames\":%lu", rig->cell.stale, rig->cell.dropped);

@@ -39,6 +39,17 @@ static void trace_step(void *ctx, const ctl_cell *cell, int step, const double S
             hypot(S[0] - ee.u, S[1] - ee.v), S[2] - 1e3 * ee.depth_m, n, ctl_servo_reacquired(tc->t->sr));
 }
 
+/* (u px, v px, depth mm) back-projected with the simulated camera's
+ * pinhole model, camera frame, m (evaluation only). */
+static void back_project(const eval_world *w, const double s[3], double out[3])
+{
+    const sim_camera_params *c = &sim_get_params(w->sim)->camera;
+    const double z = s[2] * 1e-3;
+    out[0] = (s[0] - c->cx) * z / c->fx;
+    out[1] = (s[1] - c->cy) * z / c->fy;
+    out[2] = z;
+}
+
 /* Before goal k. RESET: to the first frame again, the cell as it was before
  * exploration (sim), or nothing to do (hardware: one explicit goal).
  * RETURN: back to the start pose through the robot. SEQUENCE: on from here.
@@ -99,6 +110,7 @@ mv_status eval_reach(ctl_task *t, ctl_cell *cell, eval_world *w, const eval_reac
     /* Right after exploration, before anything moves or resets. */
     if (!t->p.source && w->sim)
         r->have_recog = eval_recog(cell, w, 0, &t->res, &r->recog) == MV_OK;
+    r->recog_tip = !t->p.source && t->res.mrcp_source == RECOG_MRCP_TIP;
     r->n = o->has_goal ? 1 : o->goals;
     trace_ctx tc = {w, t};
     const int trace = w->sim && getenv("MV_REACH_TRACE") != NULL;
@@ -121,7 +133,7 @@ mv_status eval_reach(ctl_task *t, ctl_cell *cell, eval_world *w, const eval_reac
         } else {
             eval_goal_make(w, &ee0, k, o->radius_m, g);
         }
-        r->error_cm[k] = r->s_off_px[k] = r->s_off_depth_mm[k] = NAN;
+        r->error_cm[k] = r->s_off_px[k] = r->s_off_depth_mm[k] = r->s_off_cm[k] = r->s_goal_cm[k] = NAN;
         r->in_image[k] = o->has_goal ? 1 : eval_goal_in_image(cell->width, cell->height, g->cam, 0.0);
         if (!r->in_image[k]) {
             fprintf(stderr, "mavric: reach: goal %d (%.0f, %.0f) lies outside the image: skipped\n", k, g->cam[0],
@@ -145,6 +157,13 @@ mv_status eval_reach(ctl_task *t, ctl_cell *cell, eval_world *w, const eval_reac
             if (r->res[k].end != CTL_END_LOST) {
                 r->s_off_px[k] = hypot(r->res[k].S[0] - ee.u, r->res[k].S[1] - ee.v);
                 r->s_off_depth_mm[k] = r->res[k].S[2] - 1e3 * ee.depth_m;
+                double S_cam[3], G_cam[3];
+                if (r->res[k].S[2] > 0 && g->cam[2] > 0) {
+                    back_project(w, r->res[k].S, S_cam);
+                    back_project(w, g->cam, G_cam);
+                    r->s_off_cm[k] = eval_dist_cm(S_cam, ee.cam);
+                    r->s_goal_cm[k] = eval_dist_cm(S_cam, G_cam);
+                }
             }
         }
         if (t->p.progress && isfinite(r->error_cm[k]))

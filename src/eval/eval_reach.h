@@ -36,11 +36,18 @@ typedef struct {
      * end-effector (simulator, set goals only; NaN otherwise): image
      * distance, px, and depth S* minus true, mm. */
     double s_off_px[EVAL_MAX_GOALS], s_off_depth_mm[EVAL_MAX_GOALS];
+    /* The same split in 3-D (cm), S* back-projected with the simulated
+     * camera's pinhole model as eval_recog does the MRCP (NaN as above):
+     * s_off_cm, S* from the true end-effector (what recognition and the
+     * live tracker got wrong); s_goal_cm, S* from the goal (what the servo
+     * left). error_cm is at most their sum (for a fixed camera). */
+    double s_off_cm[EVAL_MAX_GOALS], s_goal_cm[EVAL_MAX_GOALS];
     int in_image[EVAL_MAX_GOALS];
     double median_error_cm, etr;
     double ms;                         /* wall time of the whole run */
     eval_recog_result recog;           /* the first recognition against ground truth (MAVRIC, sim) */
     int have_recog;
+    int recog_tip;                     /* 1: that recognition's MRCP is its tip walk's (RECOG_MRCP_TIP) */
 } eval_reach_result;
 
 /* Runs every goal with the task's controller (ctl_task_begin is done here).
