@@ -35,6 +35,20 @@ lk_params ctl_live_lk(const recog_params *rp)
     return lk;
 }
 
+/* The live tracker's coarsest level for a width x height image: lk's, and
+ * one more per doubling of the larger side over CTL_LIVE_PYR_REF_SIDE_PX
+ * (rounded up), as recognition's trackers get (recog_lk_levels): a servo
+ * step, like the camera's shake, moves a point by a fraction of the image,
+ * so by more pixels the more pixels the image has. */
+static int live_levels(const lk_params *lk, int width, int height)
+{
+    int level = lk->max_level;
+    const double side = width > height ? width : height;
+    if (side > CTL_LIVE_PYR_REF_SIDE_PX)
+        level += (int)ceil(log2(side / CTL_LIVE_PYR_REF_SIDE_PX) - 1e-9);
+    return level + 1 < PYR_MAX_LEVELS ? level : PYR_MAX_LEVELS - 1;
+}
+
 void ctl_live_destroy(ctl_live *lm)
 {
     if (!lm)
@@ -65,9 +79,13 @@ mv_status ctl_live_create(const ctl_live_params *p, int width, int height, ctl_l
     lm->width = width;
     lm->height = height;
     size_t n = (size_t)width * (size_t)height;
+    lk_params lkp = p->lk;
+    lkp.max_level = live_levels(&p->lk, width, height);
     pyr_params pp = pyr_params_default();
     pp.max_width = width;
     pp.max_height = height;
+    if (pp.max_levels < lkp.max_level + 1)
+        pp.max_levels = lkp.max_level + 1;
     trackset_params tp = {.max_particles = N_MAX, .max_frames = LIVE_FRAMES};
     lm->reacquire = p->reacquire != 0;
     lm->refind = p->refind != 0;
@@ -80,7 +98,7 @@ mv_status ctl_live_create(const ctl_live_params *p, int width, int height, ctl_l
     if (s == MV_OK)
         s = pyr_init(&lm->pyr[1], &pp);
     if (s == MV_OK)
-        s = lk_init(&lm->lk, &p->lk, N_MAX);
+        s = lk_init(&lm->lk, &lkp, N_MAX);
     if (s == MV_OK && lm->refind) {
         lk_params near = p->lk;
         near.max_level = REFIND_MAX_LEVEL;
@@ -435,7 +453,48 @@ void ctl_live_expect_motion(ctl_live *lm, double du, double dv)
 void ctl_live_set_tip_gap(ctl_live *lm, int gap_px)
 {
     if (lm)
-        lm->tip.finder.p.gap_px = gap_px < 0 ? 0 : gap_px > TIP_MAX_GAP ? TIP_MAX_GAP : gap_px;
+        lm->tip.walk.gap_px = gap_px < 0 ? 0 : gap_px > TIP_MAX_GAP ? TIP_MAX_GAP : gap_px;
+}
+
+void ctl_live_anchor_next_seed(ctl_live *lm, const double S[3])
+{
+    if (!lm)
+        return;
+    lm->anchor_next = S && isfinite(S[0]) && isfinite(S[1]) && S[2] > 0;
+    if (lm->anchor_next)
+        memcpy(lm->anchor, S, sizeof lm->anchor);
+}
+
+void ctl_live_set_scene(ctl_live *lm, const recog_params *rp, const recog_result *res)
+{
+    if (!lm || !rp || !res)
+        return;
+    /* recognition's own rule (recog/mrcp_tip.c, set_walk; docs/scale.md):
+     * the pixel lengths by the motion scale over its reference, the depth
+     * tolerances by the measured noise over the sensor's nominal */
+    tip_params w = rp->tip;
+    double k = 1.0;
+    if (rp->tip_motion_ref_px > 0 && res->motion_px > 0) {
+        k = res->motion_px / rp->tip_motion_ref_px;
+        w.radius_px *= k;
+        w.min_radius_px *= k;
+        w.band_px *= k;
+        if (w.radius_px < w.min_radius_px)
+            w.radius_px = w.min_radius_px;
+    }
+    if (rp->tip_noise_ref_mm > 0 && res->depth_noise_mm > rp->tip_noise_ref_mm) {
+        const double kn = res->depth_noise_mm / rp->tip_noise_ref_mm;
+        w.step_mm *= kn;
+        w.seed_tol_mm *= kn;
+    }
+    w.slope_steps = rp->tip_slope_steps;
+    const int tip = res->mrcp_source == RECOG_MRCP_TIP;
+    w.gap_px = tip ? res->tip_walk.gap_px : 0;
+    /* A walk that reached the tip across surfaces (the hand to a held
+     * tool) does so live too, over as many. */
+    w.hops = tip && res->tip_walk.hopped > 0 && res->tip_walk.hopped <= TIP_MAX_HOPS ? res->tip_walk.hopped : 0;
+    w.hop_frac = w.hops ? rp->tip_hop_frac : 0.0;
+    ctl_tip_set_walk(&lm->tip, &w, k);
 }
 
 void ctl_live_lose_point(ctl_live *lm, int i)

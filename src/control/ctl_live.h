@@ -163,6 +163,17 @@ void ctl_live_hold_tip(ctl_live *lm, int hold);
  * is the one recognition found. 0 (the default) stops the walk at holes. */
 void ctl_live_set_tip_gap(ctl_live *lm, int gap_px);
 
+/* The live walk's lengths for the scene recognition measured (res, found
+ * with rp): recognition's walk scaled as it scales its own (the motion
+ * scale, the depth noise; docs/scale.md), its holes and its hops onto a
+ * held tool's surface. From the next seed on. */
+void ctl_live_set_scene(ctl_live *lm, const recog_params *rp, const recog_result *res);
+
+/* The next ctl_live_seed's S* (only it): S (u px, v px, depth mm), the
+ * MRCP recognition found for that frame and those points, which the tip's
+ * later walks carry on (ctl_tip_anchor). NULL: none. */
+void ctl_live_anchor_next_seed(ctl_live *lm, const double S[3]);
+
 /* The same points again, where they were (control/ctl_task.c, after a loss
  * and one action undone, the arm back where they were last tracked): every
  * track first holds the alive points of the frame it starts from (up to

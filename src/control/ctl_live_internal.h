@@ -52,6 +52,12 @@
  * the window on the point's own surface. */
 #define REFIND_MAX_LEVEL 0
 
+/* The larger image side the live tracker's pyramid (lk_params_default's 4
+ * levels) was set on: the shipped 640x480 cell. Larger images get one level
+ * more per doubling (ctl_live.c, live_levels), as recognition's trackers
+ * do (recog_params.pyr_ref_side_px). */
+#define CTL_LIVE_PYR_REF_SIDE_PX 640.0
+
 struct ctl_live {
     /* --- frames and tracker (ctl_live.c) ---
      * two frames (the pyramids borrow the grey ones; the trackset's depth
@@ -80,6 +86,8 @@ struct ctl_live {
     double S[3];
     int n_points;
     double gate_px; /* the tip walk's gate (GATE_FRAC), set at the seed */
+    int anchor_next;       /* ctl_live_anchor_next_seed: the next seed's S* is anchor (then cleared) */
+    double anchor[3];
 
     /* --- the search's motion guess (ctl_live.c, predict_motion) --- */
     float guess_du[N_MAX], guess_dv[N_MAX]; /* predict_motion */

@@ -5,6 +5,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "recog/mrcp.h"
+
 struct ctl_servo {
     ctl_servo_params p;
     servo core;
@@ -22,6 +24,11 @@ struct ctl_servo {
     double S_held[3];     /* S* before the last action (the frame a loss's points are held from) */
     double pts_mean[2];   /* the live points' mean on the last frame watched, and their number (watch_change) */
     int pts_n;            /* 0: none known */
+    /* The last recognition (ctl_servo_set_scene): its top K at frame 0 and
+     * at its last frame, and its MRCP on each, for ctl_servo_seed's anchor. */
+    int rec_n0, rec_n1;
+    float rec_u0[RECOG_MAX_TOP_K], rec_v0[RECOG_MAX_TOP_K], rec_u1[RECOG_MAX_TOP_K], rec_v1[RECOG_MAX_TOP_K];
+    double rec_S0[3], rec_S1[3];
 };
 
 ctl_servo_params ctl_servo_params_default(void)
@@ -54,6 +61,7 @@ ctl_servo_params ctl_servo_params_default(void)
      * no-tool 12.95 -> 3.64 cm (ETR 0.51 -> 0.78), pencil ETR 0.93 -> 0.99,
      * marker 2.68 -> 2.73 cm, pliers 3.85 -> 4.12 cm. */
     p.vel_cap_rad_s = 0.3;
+    p.scene_tol = 1;
     p.change = ctl_change_params_default();
     return p;
 }
@@ -118,6 +126,17 @@ mv_status ctl_servo_create(const ctl_servo_params *p, const ctl_cell *cell, ctl_
 const ctl_servo_params *ctl_servo_get_params(const ctl_servo *sr) { return &sr->p; }
 servo *ctl_servo_core(ctl_servo *sr) { return &sr->core; }
 
+/* 1 when (u, v) are exactly the n points (a, b) of m. */
+static int same_points(const float *u, const float *v, int n, const float *a, const float *b, int m)
+{
+    if (n != m || n < 1 || !u || !v)
+        return 0;
+    for (int i = 0; i < n; i++)
+        if (u[i] != a[i] || v[i] != b[i])
+            return 0;
+    return 1;
+}
+
 mv_status ctl_servo_seed(ctl_servo *sr, const ctl_cell *cell, const float *u, const float *v, int n,
                          const double *tip_dir)
 {
@@ -127,7 +146,15 @@ mv_status ctl_servo_seed(ctl_servo *sr, const ctl_cell *cell, const float *u, co
     sr->offset[0] = sr->offset[1] = sr->offset[2] = 0.0;
     sr->pts_n = 0;
     ctl_change_reset(&sr->change);
+    /* The points of the last recognition on its frame 0 or its last frame:
+     * S* starts on the MRCP it found there (the live walk from the same
+     * points may end elsewhere: tuning draw 6, 18 px from it at 1280x720). */
+    const double *anchor = same_points(u, v, n, sr->rec_u0, sr->rec_v0, sr->rec_n0)   ? sr->rec_S0
+                           : same_points(u, v, n, sr->rec_u1, sr->rec_v1, sr->rec_n1) ? sr->rec_S1
+                                                                                        : NULL;
+    ctl_live_anchor_next_seed(sr->live, tip_dir ? anchor : NULL);
     mv_status s = ctl_live_seed(sr->live, cell->grey, cell->depth_mm, u, v, n, tip_dir);
+    ctl_live_anchor_next_seed(sr->live, NULL);
     if (s != MV_OK)
         return s;
     servo_restart(&sr->core);
@@ -287,6 +314,35 @@ void ctl_servo_set_tip_gap(ctl_servo *sr, int gap_px)
 {
     if (sr)
         ctl_live_set_tip_gap(sr->live, gap_px);
+}
+
+void ctl_servo_set_scene(ctl_servo *sr, const recog_params *rp, const recog_result *res)
+{
+    if (!sr || !rp || !res)
+        return;
+    ctl_live_set_scene(sr->live, rp, res);
+    sr->rec_n0 = sr->rec_n1 = 0;
+    if (res->mrcp_source == RECOG_MRCP_TIP) {
+        sr->rec_n0 = res->top_n < RECOG_MAX_TOP_K ? res->top_n : RECOG_MAX_TOP_K;
+        for (int i = 0; i < sr->rec_n0; i++) {
+            sr->rec_u0[i] = res->top[i].u0_px;
+            sr->rec_v0[i] = res->top[i].v0_px;
+        }
+        sr->rec_n1 = mrcp_top_k(res, NULL, NULL, sr->rec_u1, sr->rec_v1, NULL);
+        memcpy(sr->rec_S0, res->mrcp0, sizeof sr->rec_S0);
+        memcpy(sr->rec_S1, res->mrcp, sizeof sr->rec_S1);
+    }
+    /* 3-D reaching: the convergence ball is tol_px in the image and
+     * tol_px / weight[2] mm in depth on the cell the weights were set on;
+     * on another camera a pixel is another length, so the image's part
+     * scales with the motion scale recognition measured (as its walk's
+     * lengths do) and the depth weight with it: the same ball in the world
+     * (docs/scale.md). */
+    const double k = rp->tip_motion_ref_px > 0 && res->motion_px > 0 ? res->motion_px / rp->tip_motion_ref_px : 1.0;
+    if (sr->p.m == 3 && sr->p.scene_tol) {
+        sr->core.p.tol_px = sr->p.servo.tol_px * k;
+        sr->core.p.weight[2] = sr->p.servo.weight[2] * k;
+    }
 }
 
 void ctl_servo_set_point(ctl_servo *sr, int kind, int link)

@@ -35,6 +35,8 @@ typedef struct {
     int hold_rigid;      /* 1: ctl_servo_hold_tip holds the tip rigidly with the points (CTL_LIVE_HOLD_RIGID);
                             2: as one body (CTL_LIVE_HOLD_BODY); 3: its shift alone (CTL_LIVE_HOLD_BODY_SHIFT);
                             0 (the zeroed default): in the image (CTL_LIVE_HOLD_IMAGE) */
+    int scene_tol;       /* 1 (the default): with m = 3, ctl_servo_set_scene scales tol_px and weight[2] by the
+                            motion scale recognition measured over its reference (ctl_servo.c says why) */
     int probe_no_guess;  /* 1: a probe's frame is searched without the last pair's motion as the guess
                             (ctl_servo.c says why); 0 (the default, the ideal cell's tables): with it */
 } ctl_servo_params;
@@ -142,6 +144,10 @@ void ctl_servo_set_offset(ctl_servo *sr, const double offset[3]);
 
 /* The holes the live tip's walk crosses (ctl_live_set_tip_gap). */
 void ctl_servo_set_tip_gap(ctl_servo *sr, int gap_px);
+
+/* The live walk's lengths for the scene a recognition measured
+ * (ctl_live_set_scene); call before ctl_servo_seed. */
+void ctl_servo_set_scene(ctl_servo *sr, const recog_params *rp, const recog_result *res);
 
 /* Names the point S* is for the reports (ctl_point_kind, link number or
  * -1); the MRCP (0, -1) until set. */

@@ -165,7 +165,7 @@ static mv_status recognise(ctl_task *t, ctl_cell *cell)
     /* The live walk crosses the holes recognition's walk crossed to the tip
      * (a glossy cap, a dark link): else it stops where they begin, short of
      * the tip recognition found (real cell, marker tuning seeds 1-3). */
-    ctl_servo_set_tip_gap(t->sr, t->res.mrcp_source == RECOG_MRCP_TIP ? t->res.tip_walk.gap_px : 0);
+    ctl_servo_set_scene(t->sr, &t->p.recog, &t->res);
     return ctl_servo_seed(t->sr, cell, u, v, n, t->res.tip_dir);
 }
 

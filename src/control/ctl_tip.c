@@ -7,13 +7,69 @@
 
 /* The live walk's radius: 1.5 times the tip's distance from the points at
  * the seed plus this, at least twice this: close enough around a bare
- * gripper's fingertips that the wrist's far side stays out. */
+ * gripper's fingertips that the wrist's far side stays out. Pixels on the
+ * shipped cell's motion scale: ctl_tip_set_walk scales it as recognition
+ * scales its walk's lengths. */
 #define TIP_RADIUS_MARGIN_PX 10.0
 
 mv_status ctl_tip_init(ctl_tip *t, const tip_params *p, int width, int height)
 {
     memset(t, 0, sizeof *t);
-    return tip_init(&t->finder, p, width, height);
+    if (!p)
+        return MV_FAIL(MV_ERR_ARG, "need the walk's parameters");
+    /* The queue holds a walk as long as recognition's may be (half the
+     * larger image side: its scaled radius's cap), so that the live walk
+     * can take recognition's lengths (ctl_tip_set_walk). */
+    tip_params q = *p;
+    const double half_side = 0.5 * (width > height ? width : height);
+    if (q.radius_px < half_side && half_side <= 1000)
+        q.radius_px = half_side;
+    t->walk = *p;
+    t->max_radius_px = q.radius_px;
+    t->margin_px = TIP_RADIUS_MARGIN_PX;
+    return tip_init(&t->finder, &q, width, height);
+}
+
+void ctl_tip_set_walk(ctl_tip *t, const tip_params *walk, double scale)
+{
+    t->walk = *walk;
+    if (t->walk.radius_px > t->max_radius_px)
+        t->walk.radius_px = t->max_radius_px;
+    if (t->walk.min_radius_px < 1)
+        t->walk.min_radius_px = 1;
+    t->margin_px = TIP_RADIUS_MARGIN_PX * (scale > 0 ? scale : 1.0);
+}
+
+/* The walk along dir within radius_px: the tip's position, and for its
+ * depth the walk's axis depth (tip_info.axis_mm: the part's side outline,
+ * as deep as its axis, where recognition's MRCP takes its depth too) rather
+ * than its front (measured on tuning draw 2, a wrench at 1280x720: the
+ * front sat 14-16 mm before the true end-effector at every goal's end). */
+static mv_status walk_tip(ctl_tip *t, const mv_image_u16 *depth, const float *u, const float *v, int n,
+                          const double *dir, double radius_px, double tip[3])
+{
+    tip_params p = t->walk;
+    if (radius_px > 0 && radius_px < p.radius_px)
+        p.radius_px = radius_px;
+    tip_info info;
+    mv_status s = tip_find_info(&t->finder, depth, u, v, n, dir, &p, tip, &info);
+    if (s == MV_OK && info.axis_mm > 0)
+        tip[2] = info.axis_mm;
+    if (s == MV_OK)
+        for (int k = 0; k < 3; k++)
+            tip[k] += t->bias[k];
+    return s;
+}
+
+void ctl_tip_anchor(ctl_tip *t, const double anchor[3], const double S_points[3], double S[3])
+{
+    if (!t->on || !anchor || !(anchor[2] > 0))
+        return;
+    for (int k = 0; k < 3; k++) {
+        t->bias[k] = anchor[k] - S[k];
+        t->offset[k] = t->hist[0][k] = t->walked[k] = t->walked_hist[0][k] = anchor[k] - S_points[k];
+        S[k] = anchor[k];
+    }
 }
 
 void ctl_tip_destroy(ctl_tip *t)
@@ -26,18 +82,19 @@ void ctl_tip_seed(ctl_tip *t, const mv_image_u16 *depth, const float *u, const f
                   const double S_points[3], double S[3])
 {
     t->on = t->held = 0;
+    t->bias[0] = t->bias[1] = t->bias[2] = 0.0;
     t->n_hist = t->next_hist = 0;
     t->rejected = t->run_rejected = t->recovered = 0;
     if (!dir || !(hypot(dir[0], dir[1]) > 0))
         return;
     double tip[3];
-    if (tip_find(&t->finder, depth, u, v, n, dir, 0, tip, NULL) != MV_OK)
+    if (walk_tip(t, depth, u, v, n, dir, 0, tip) != MV_OK)
         return;
     for (int k = 0; k < 3; k++)
         t->offset[k] = t->hist[0][k] = t->walked[k] = t->walked_hist[0][k] = tip[k] - S_points[k];
     t->n_hist = t->next_hist = t->n_walked = t->next_walked = 1;
-    t->radius_px = fmin(fmax(1.5 * hypot(t->offset[0], t->offset[1]) + TIP_RADIUS_MARGIN_PX, 2 * TIP_RADIUS_MARGIN_PX),
-                        t->finder.p.radius_px);
+    t->radius_px = fmin(fmax(1.5 * hypot(t->offset[0], t->offset[1]) + t->margin_px, 2 * t->margin_px),
+                        t->walk.radius_px);
     memcpy(S, tip, sizeof tip);
     t->on = 1;
 }
@@ -80,7 +137,7 @@ static void walk_offset(ctl_tip *t, const mv_image_u16 *depth, const float *u, c
                         const double S_points[3], const double *pred, double gate_px)
 {
     double tip[3];
-    if (n == 0 || tip_find(&t->finder, depth, u, v, n, t->offset, t->radius_px, tip, NULL) != MV_OK) {
+    if (n == 0 || walk_tip(t, depth, u, v, n, t->offset, t->radius_px, tip) != MV_OK) {
         if (!pred)
             return;
         memcpy(tip, pred, sizeof tip);

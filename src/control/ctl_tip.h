@@ -17,7 +17,11 @@
 #define CTL_TIP_HISTORY 5
 
 typedef struct {
-    tip_finder finder;
+    tip_finder finder;       /* its queue sized for walks up to max_radius_px */
+    tip_params walk;         /* the walk's parameters (the init's; ctl_tip_set_walk) */
+    double max_radius_px;    /* the finder's: half the image's larger side, at least the init's radius */
+    double margin_px;        /* the live walk's radius margin (ctl_tip.c, TIP_RADIUS_MARGIN_PX, scaled) */
+    double bias[3];          /* added to every walk's end since the seed (ctl_tip_anchor; zero otherwise) */
     int on;                  /* 1: seeded with a direction and a tip was found */
     int held;                /* 1: the offset in use is kept, not walked again */
     int n_hist, next_hist;
@@ -36,6 +40,13 @@ typedef struct {
 } ctl_tip;
 
 mv_status ctl_tip_init(ctl_tip *t, const tip_params *p, int width, int height);
+
+/* The walk's parameters from now on (the next seed's and every frame's):
+ * recognition's own walk for the scene it measured, its pixel lengths
+ * scaled by `scale` (the motion scale over its reference, as recognition's;
+ * 1: none), which also scales the live radius's margin. The radius is at
+ * most the finder's (max_radius_px). */
+void ctl_tip_set_walk(ctl_tip *t, const tip_params *walk, double scale);
 void ctl_tip_destroy(ctl_tip *t); /* accepts a zeroed one */
 
 /* On the seed frame: the walk from the points u, v (n) along dir starts the
@@ -44,6 +55,13 @@ void ctl_tip_destroy(ctl_tip *t); /* accepts a zeroed one */
  * alone. */
 void ctl_tip_seed(ctl_tip *t, const mv_image_u16 *depth, const float *u, const float *v, int n, const double *dir,
                   const double S_points[3], double S[3]);
+
+/* Right after a seed that found a tip (t->on): S* on the seed frame is
+ * `anchor` (recognition's MRCP for that very frame and those points) rather
+ * than where this walk ended, and every later walk's end is moved by the
+ * same difference, so that the walks carry recognition's tip on, not their
+ * own. S gets the anchor. Nothing without a tip. */
+void ctl_tip_anchor(ctl_tip *t, const double anchor[3], const double S_points[3], double S[3]);
 
 /* On a new frame: S = S_points, or with a tip S_points + the offset, walked
  * again first (from the alive points u, v, n) unless held. */
