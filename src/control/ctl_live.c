@@ -487,7 +487,11 @@ void ctl_live_set_scene(ctl_live *lm, const recog_params *rp, const recog_result
         w.step_mm *= kn;
         w.seed_tol_mm *= kn;
     }
-    w.slope_steps = rp->tip_slope_steps;
+    /* The slope rule stays off (tip_params' 0): recognition's 4 steps a
+     * pixel let the live walk run on along the shipped pencil's end-on
+     * surface, a frame at a time (tuning seed 3: 1.03 -> 5.67 cm with it,
+     * 1.04 without). */
+    w.slope_steps = rp->tip.slope_steps;
     const int tip = res->mrcp_source == RECOG_MRCP_TIP;
     w.gap_px = tip ? res->tip_walk.gap_px : 0;
     /* A walk that reached the tip across surfaces (the hand to a held
