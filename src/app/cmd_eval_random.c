@@ -23,13 +23,19 @@ typedef struct {
     eval_random_scene s;
 } drawn;
 
-/* The number after "key": in a one-line JSON object; NAN when absent. */
+/* The number after "key": in a one-line JSON object; NAN when absent or not
+ * a number (a run with no depth at its MRCP writes "ee_error_cm":null, which
+ * strtod alone would read as 0 cm: a perfect run). */
 static double json_num(const char *json, const char *key)
 {
     char pat[80];
     snprintf(pat, sizeof pat, "\"%s\":", key);
     const char *p = strstr(json, pat);
-    return p ? strtod(p + strlen(pat), NULL) : NAN;
+    if (!p)
+        return NAN;
+    char *end;
+    const double x = strtod(p + strlen(pat), &end);
+    return end == p + strlen(pat) ? NAN : x;
 }
 
 static int json_has(const char *json, const char *text) { return strstr(json, text) != NULL; }
