@@ -165,7 +165,10 @@ static mv_status recognise_and_seed(ctl_task *t, ctl_cell *cell)
     /* The live walk crosses the holes recognition's walk crossed to the tip
      * (a glossy cap, a dark link): else it stops where they begin, short of
      * the tip recognition found (real cell, marker tuning seeds 1-3). */
-    ctl_servo_set_scene(t->sr, &t->p.recog, &t->res);
+    if (t->p.servo.m == 3)
+        ctl_servo_set_scene(t->sr, &t->p.recog, &t->res);
+    else
+        ctl_servo_set_tip_gap(t->sr, t->res.mrcp_source == RECOG_MRCP_TIP ? t->res.tip_walk.gap_px : 0);
     /* In the middle of a drawing (the tip held since pen down) the drawing's
      * point is S* as it was where the exploration began, not the new MRCP:
      * the new one may sit elsewhere on the part (the forearm, the wrist:
