@@ -35,20 +35,6 @@ lk_params ctl_live_lk(const recog_params *rp)
     return lk;
 }
 
-/* The live tracker's coarsest level for a width x height image: lk's, and
- * one more per doubling of the larger side over CTL_LIVE_PYR_REF_SIDE_PX
- * (rounded up), as recognition's trackers get (recog_lk_levels): a servo
- * step, like the camera's shake, moves a point by a fraction of the image,
- * so by more pixels the more pixels the image has. */
-static int live_levels(const lk_params *lk, int width, int height)
-{
-    int level = lk->max_level;
-    const double side = width > height ? width : height;
-    if (side > CTL_LIVE_PYR_REF_SIDE_PX)
-        level += (int)ceil(log2(side / CTL_LIVE_PYR_REF_SIDE_PX) - 1e-9);
-    return level + 1 < PYR_MAX_LEVELS ? level : PYR_MAX_LEVELS - 1;
-}
-
 void ctl_live_destroy(ctl_live *lm)
 {
     if (!lm)
@@ -80,7 +66,11 @@ mv_status ctl_live_create(const ctl_live_params *p, int width, int height, ctl_l
     lm->height = height;
     size_t n = (size_t)width * (size_t)height;
     lk_params lkp = p->lk;
-    lkp.max_level = live_levels(&p->lk, width, height);
+    /* lk's levels, and one more per doubling of the larger side over
+     * CTL_LIVE_PYR_REF_SIDE_PX, recognition's rule: a servo step, like the
+     * camera's shake, moves a point by a fraction of the image, so by more
+     * pixels the more pixels the image has. */
+    lkp.max_level = recog_levels_for_size(p->lk.max_level, CTL_LIVE_PYR_REF_SIDE_PX, width, height);
     pyr_params pp = pyr_params_default();
     pp.max_width = width;
     pp.max_height = height;

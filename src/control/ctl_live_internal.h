@@ -54,8 +54,8 @@
 
 /* The larger image side the live tracker's pyramid (lk_params_default's 4
  * levels) was set on: the shipped 640x480 cell. Larger images get one level
- * more per doubling (ctl_live.c, live_levels), as recognition's trackers
- * do (recog_params.pyr_ref_side_px). */
+ * more per doubling (ctl_live.c, ctl_live_create), as recognition's trackers
+ * do (recog_levels_for_size, recog_params.pyr_ref_side_px). */
 #define CTL_LIVE_PYR_REF_SIDE_PX 640.0
 
 struct ctl_live {

@@ -230,6 +230,11 @@ recog_params recog_params_default(void);
 /* The coarsest pyramid level the trackers use for p's image size
  * (lk.max_level, and more for images larger than pyr_ref_side_px). */
 int recog_lk_levels(const recog_params *p);
+/* The rule itself: max_level for images whose larger side is ref_side_px
+ * (0: any), one level more per doubling of a width x height image's larger
+ * side over it (rounded up), within the pyramid's limit. The live tracker
+ * takes it too (control/ctl_live.c). */
+int recog_levels_for_size(int max_level, double ref_side_px, int width, int height);
 
 /* One scored particle. Positions in px (pixel centres at integers), depth in
  * mm (0: no reading). */

@@ -151,10 +151,15 @@ mv_status recog_check_knobs(const recog_params *p)
  * max_height (recog_params.pyr_ref_side_px), within the pyramid's limit. */
 int recog_lk_levels(const recog_params *p)
 {
-    int level = p->lk.max_level;
-    const double side = p->max_width > p->max_height ? p->max_width : p->max_height;
-    if (p->pyr_ref_side_px > 0 && side > p->pyr_ref_side_px)
-        level += (int)ceil(log2(side / p->pyr_ref_side_px) - 1e-9);
+    return recog_levels_for_size(p->lk.max_level, p->pyr_ref_side_px, p->max_width, p->max_height);
+}
+
+int recog_levels_for_size(int max_level, double ref_side_px, int width, int height)
+{
+    int level = max_level;
+    const double side = width > height ? width : height;
+    if (ref_side_px > 0 && side > ref_side_px)
+        level += (int)ceil(log2(side / ref_side_px) - 1e-9);
     return level + 1 < PYR_MAX_LEVELS ? level : PYR_MAX_LEVELS - 1;
 }
 
