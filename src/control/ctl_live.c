@@ -459,29 +459,15 @@ void ctl_live_set_scene(ctl_live *lm, const recog_params *rp, const recog_result
 {
     if (!lm || !rp || !res)
         return;
-    /* recognition's own rule (recog/mrcp_tip.c, set_walk; docs/scale.md):
-     * the pixel lengths by the motion scale over its reference, the depth
-     * tolerances by the measured noise over the sensor's nominal */
-    tip_params w = rp->tip;
-    double k = 1.0;
-    if (rp->tip_motion_ref_px > 0 && res->motion_px > 0) {
-        k = res->motion_px / rp->tip_motion_ref_px;
-        w.radius_px *= k;
-        w.min_radius_px *= k;
-        w.band_px *= k;
-        if (w.radius_px < w.min_radius_px)
-            w.radius_px = w.min_radius_px;
-    }
-    if (rp->tip_noise_ref_mm > 0 && res->depth_noise_mm > rp->tip_noise_ref_mm) {
-        const double kn = res->depth_noise_mm / rp->tip_noise_ref_mm;
-        w.step_mm *= kn;
-        w.seed_tol_mm *= kn;
-    }
-    /* The slope rule stays off (tip_params' 0): recognition's 4 steps a
+    /* recognition's own rule (recog_scene_walk; docs/scale.md): the pixel
+     * lengths by the motion scale over its reference, the depth tolerances
+     * by the measured noise over the sensor's nominal. The slope rule stays
+     * off (tip_params' 0, not recognition's tip_slope_steps): its 4 steps a
      * pixel let the live walk run on along the shipped pencil's end-on
      * surface, a frame at a time (tuning seed 3: 1.03 -> 5.67 cm with it,
      * 1.04 without). */
-    w.slope_steps = rp->tip.slope_steps;
+    double k;
+    tip_params w = recog_scene_walk(rp, res->motion_px, res->depth_noise_mm, &k);
     const int tip = res->mrcp_source == RECOG_MRCP_TIP;
     w.gap_px = tip ? res->tip_walk.gap_px : 0;
     /* A walk that reached the tip across surfaces (the hand to a held

@@ -307,15 +307,12 @@ static int walk_to_tip(recog *r, const recog_result *res, int t, const double mr
  * against the cell they were set in, its depth tolerances (step, seed
  * tolerance) by the measured depth noise when it is above the noise they
  * were set for. */
-static void set_walk(recog *r, recog_result *out, int frames)
+tip_params recog_scene_walk(const recog_params *p, double motion_px, double depth_noise_mm, double *scale)
 {
-    tip_params w = r->p.tip;
-    w.slope_steps = r->p.tip_slope_steps;
-    w.hop_frac = 0; /* the plain walk; walk_to_tip adds the hops (tip_hop_frac) */
-    w.hops = 0;
-    out->depth_noise_mm = recog_depth_noise_mm(r, frames);
-    if (r->p.tip_motion_ref_px > 0 && out->motion_px > 0) {
-        const double k = out->motion_px / r->p.tip_motion_ref_px;
+    tip_params w = p->tip;
+    double k = 1.0;
+    if (p->tip_motion_ref_px > 0 && motion_px > 0) {
+        k = motion_px / p->tip_motion_ref_px;
         w.radius_px *= k;
         w.min_radius_px *= k;
         w.band_px *= k;
@@ -323,14 +320,26 @@ static void set_walk(recog *r, recog_result *out, int frames)
             w.min_radius_px = 1;
         if (w.radius_px < w.min_radius_px)
             w.radius_px = w.min_radius_px;
-        if (w.radius_px > r->tip.p.radius_px)
-            w.radius_px = r->tip.p.radius_px;
     }
-    if (r->p.tip_noise_ref_mm > 0 && out->depth_noise_mm > r->p.tip_noise_ref_mm) {
-        const double k = out->depth_noise_mm / r->p.tip_noise_ref_mm;
-        w.step_mm *= k;
-        w.seed_tol_mm *= k;
+    if (p->tip_noise_ref_mm > 0 && depth_noise_mm > p->tip_noise_ref_mm) {
+        const double kn = depth_noise_mm / p->tip_noise_ref_mm;
+        w.step_mm *= kn;
+        w.seed_tol_mm *= kn;
     }
+    if (scale)
+        *scale = k;
+    return w;
+}
+
+static void set_walk(recog *r, recog_result *out, int frames)
+{
+    out->depth_noise_mm = recog_depth_noise_mm(r, frames);
+    tip_params w = recog_scene_walk(&r->p, out->motion_px, out->depth_noise_mm, NULL);
+    if (w.radius_px > r->tip.p.radius_px)
+        w.radius_px = r->tip.p.radius_px;
+    w.slope_steps = r->p.tip_slope_steps;
+    w.hop_frac = 0; /* the plain walk; walk_to_tip adds the hops (tip_hop_frac) */
+    w.hops = 0;
     r->walk = w;
 }
 

@@ -230,6 +230,15 @@ recog_params recog_params_default(void);
 /* The coarsest pyramid level the trackers use for p's image size
  * (lk.max_level, and more for images larger than pyr_ref_side_px). */
 int recog_lk_levels(const recog_params *p);
+/* The tip walk's parameters (p->tip) for a scene whose measured motion
+ * scale is motion_px and depth noise depth_noise_mm: the pixel lengths
+ * (radius, smallest radius, band) times motion_px / tip_motion_ref_px, the
+ * smallest radius at least 1 px and the radius at least that; the depth
+ * step and seed tolerance times the noise over tip_noise_ref_mm when it is
+ * larger (docs/scale.md). *scale (may be NULL) gets the motion factor (1:
+ * none). Recognition's walk (mrcp_tip.c) and the servo's live walk
+ * (control/ctl_live.c) both start from it. */
+tip_params recog_scene_walk(const recog_params *p, double motion_px, double depth_noise_mm, double *scale);
 /* The rule itself: max_level for images whose larger side is ref_side_px
  * (0: any), one level more per doubling of a width x height image's larger
  * side over it (rounded up), within the pyramid's limit. The live tracker
