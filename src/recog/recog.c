@@ -60,15 +60,9 @@ mv_status recog_init(const recog_params *p, recog **out)
         fine_lk.win_px = p->fine_win_px;
     if ((s = lk_init(&r->lk_fine, &fine_lk, r->max_fine > 0 ? r->max_fine : 1)) != MV_OK)
         goto fail;
-    /* The coarse stage's corners start from their own position, and those
-     * that do not converge once more from the scene's shift in that frame
-     * pair (trackset.h): a shaking camera moves the whole image by more than
-     * the pyramid reaches (the fine stage starts from its candidates' coarse
-     * motion instead). */
-    trackset_params tp = {.max_particles = p->max_corners, .max_frames = frames, .retry_shift = 1};
+    trackset_params tp = {.max_particles = p->max_corners, .max_frames = frames};
     if ((s = trackset_init(&r->ts[0], &tp)) != MV_OK)
         goto fail;
-    tp.retry_shift = 0;
     tp.max_particles = r->max_fine > 0 ? r->max_fine : 1;
     if ((s = trackset_init(&r->ts[1], &tp)) != MV_OK)
         goto fail;

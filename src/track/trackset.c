@@ -14,7 +14,7 @@ mv_status trackset_init(trackset *ts, const trackset_params *params)
         return MV_FAIL(MV_ERR_ARG, "bad sizes: %d particles, %d frames", params->max_particles, params->max_frames);
     ts->params = *params;
     const size_t np = (size_t)params->max_particles, hist = np * (size_t)params->max_frames;
-    size_t bytes = 3 * hist * sizeof(float) + np * (2 + 2 + 8 * sizeof(float) + 4 * sizeof(int));
+    size_t bytes = 3 * hist * sizeof(float) + np * (2 + 1 + 4 * sizeof(float) + 3 * sizeof(int));
     ts->mem = malloc(bytes);
     if (!ts->mem)
         return MV_FAIL(MV_ERR_NOMEM, "cannot allocate %zu bytes", bytes);
@@ -26,20 +26,14 @@ mv_status trackset_init(trackset *ts, const trackset_params *params)
     ts->v0 = ts->u0 + np;
     ts->u1 = ts->v0 + np;
     ts->v1 = ts->u1 + np;
-    ts->r_u0 = ts->v1 + np;
-    ts->r_v0 = ts->r_u0 + np;
-    ts->r_u1 = ts->r_v0 + np;
-    ts->r_v1 = ts->r_u1 + np;
-    int *i = (int *)(ts->r_v1 + np);
+    int *i = (int *)(ts->v1 + np);
     ts->first_frame = i;
     ts->lost_frame = i + np;
     ts->idx = i + 2 * np;
-    ts->r_idx = i + 3 * np;
-    uint8_t *b = (uint8_t *)(i + 4 * np);
+    uint8_t *b = (uint8_t *)(i + 3 * np);
     ts->alive = b;
     ts->status = b + np;
     ts->st = b + 2 * np;
-    ts->r_st = b + 3 * np;
     trackset_clear(ts);
     return MV_OK;
 }
@@ -57,7 +51,6 @@ void trackset_clear(trackset *ts)
     if (!ts || !ts->mem)
         return;
     ts->n = ts->frames = ts->n_alive = 0;
-    ts->retried = ts->recovered = 0;
     memset(&ts->last_depth, 0, sizeof ts->last_depth);
     size_t hist = (size_t)ts->params.max_particles * (size_t)ts->params.max_frames;
     memset(ts->u, 0, 3 * hist * sizeof(float));
@@ -122,87 +115,6 @@ mv_status trackset_add(trackset *ts, int n, const float *u, const float *v, int 
     return MV_OK;
 }
 
-/* The k-th smallest of a[0..n-1] (0-based), reordering a; n >= 1. */
-static float select_kth(float *a, int n, int k)
-{
-    int lo = 0, hi = n - 1;
-    while (lo < hi) {
-        const float pivot = a[lo + (hi - lo) / 2];
-        int i = lo, j = hi;
-        while (i <= j) {
-            while (a[i] < pivot)
-                i++;
-            while (a[j] > pivot)
-                j--;
-            if (i <= j) {
-                float t = a[i];
-                a[i] = a[j];
-                a[j] = t;
-                i++;
-                j--;
-            }
-        }
-        if (k <= j)
-            hi = j;
-        else if (k >= i)
-            lo = i;
-        else
-            return a[k];
-    }
-    return a[k];
-}
-
-/* Median of n values (the lower of the middle two), reordering a. */
-static float median_of(float *a, int n) { return select_kth(a, n, (n - 1) / 2); }
-
-/* The retry of the points that did not converge from their own start, from
- * the scene's shift in this pair (trackset.h, TRACKSET_SHIFT_MIN_POINTS). */
-/* The retry of the points that did not converge from their own start, from
- * the scene's shift in this pair (trackset.h, trackset_params.retry_shift). */
-static mv_status retry_shifted(trackset *ts, lk_tracker *lk, const pyr *prev, const pyr *next, const mv_image_u16 *d0,
-                               const mv_image_u16 *depth, int m)
-{
-    int ok = 0, nr = 0;
-    for (int k = 0; k < m; k++) {
-        if (ts->st[k] == LK_TRACKED) {
-            ts->r_u0[ok] = ts->u1[k] - ts->u0[k];
-            ts->r_v0[ok] = ts->v1[k] - ts->v0[k];
-            ok++;
-        } else if (ts->st[k] == LK_LOST_NOCONVERGE) {
-            nr++;
-        }
-    }
-    if (nr == 0 || ok < TRACKSET_SHIFT_MIN_POINTS)
-        return MV_OK;
-    const float su = median_of(ts->r_u0, ok), sv = median_of(ts->r_v0, ok);
-    const double tol = lk->params.diverge_px;
-    if (!((double)su * su + (double)sv * sv >= tol * tol))
-        return MV_OK; /* the same start */
-    nr = 0;
-    for (int k = 0; k < m; k++)
-        if (ts->st[k] == LK_LOST_NOCONVERGE) {
-            ts->r_idx[nr] = k;
-            ts->r_u0[nr] = ts->u0[k];
-            ts->r_v0[nr] = ts->v0[k];
-            ts->r_u1[nr] = ts->u0[k] + su;
-            ts->r_v1[nr] = ts->v0[k] + sv;
-            nr++;
-        }
-    mv_status s = lk_track_depth(lk, prev, next, d0, depth, nr, ts->r_u0, ts->r_v0, ts->r_u1, ts->r_v1, ts->r_st, 1);
-    if (s != MV_OK)
-        return s;
-    ts->retried += nr;
-    for (int j = 0; j < nr; j++)
-        if (ts->r_st[j] == LK_TRACKED) {
-            const int k = ts->r_idx[j];
-            ts->u1[k] = ts->r_u1[j];
-            ts->v1[k] = ts->r_v1[j];
-            ts->st[k] = LK_TRACKED;
-            ts->recovered++;
-        }
-    return MV_OK;
-}
-
 static mv_status advance(trackset *ts, lk_tracker *lk, const pyr *prev, const pyr *next,
                          const mv_image_u16 *depth, const float *du, const float *dv)
 {
@@ -237,8 +149,6 @@ static mv_status advance(trackset *ts, lk_tracker *lk, const pyr *prev, const py
                d0->height != next->level[0].height))
         d0 = NULL;
     mv_status s = lk_track_depth(lk, prev, next, d0, depth, m, ts->u0, ts->v0, ts->u1, ts->v1, ts->st, du != NULL);
-    if (s == MV_OK && !du && ts->params.retry_shift)
-        s = retry_shifted(ts, lk, prev, next, d0, depth, m);
     if (s != MV_OK)
         return s;
     if (depth)

@@ -23,8 +23,6 @@
 typedef struct {
     int max_particles;  /* particles that may be added in all */
     int max_frames;     /* history length, frame 0 included */
-    int retry_shift;    /* 1: trackset_advance tracks the points that did not converge once more,
-                           from the scene's shift in the frame pair (below); 0: not (default) */
 } trackset_params;
 
 typedef struct {
@@ -45,10 +43,6 @@ typedef struct {
     int *idx;
     float *u0, *v0, *u1, *v1;
     uint8_t *st;
-    int *r_idx;                  /* the retried points (trackset_advance) */
-    float *r_u0, *r_v0, *r_u1, *r_v1;
-    uint8_t *r_st;
-    int retried, recovered;      /* points retried and recovered by the last advance */
     void *mem;
 } trackset;
 
@@ -81,19 +75,6 @@ mv_status trackset_add(trackset *ts, int n, const float *u, const float *v, int 
  * the gate off nothing of this matters and results are as before. */
 mv_status trackset_advance(trackset *ts, lk_tracker *lk, const pyr *prev, const pyr *next,
                            const mv_image_u16 *depth);
-/* The second start of trackset_advance (params.retry_shift, and no guesses
- * given): a point that did not converge from
- * its own position (LK_LOST_NOCONVERGE) is tracked once more from its
- * position plus the scene's shift in this frame pair, the median
- * displacement of the points that converged (at least
- * TRACKSET_SHIFT_MIN_POINTS of them), when that shift is at least the
- * tracker's convergence tolerance (lk diverge_px; a smaller one is the same
- * start). A camera that shakes moves the whole image between two frames by
- * more than the pyramid's coarsest level reaches from a still start (tens of
- * px at 1280x720), and the window then slides off the point's texture; the
- * other points measured that shift. The retry is kept only if it converges.
- * With the caller's own guesses (trackset_advance_guess) there is no retry. */
-#define TRACKSET_SHIFT_MIN_POINTS 8
 
 /* trackset_advance with an initial guess per particle: particle i (index
  * in the set, du[i] for i < n) starts its search in next at its position in

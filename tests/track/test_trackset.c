@@ -152,87 +152,12 @@ static void test_that_guesses_start_each_particle_near_its_motion(void **state)
     free(img[1]);
 }
 
-/* The retry from the scene's shift (trackset_params.retry_shift): the whole
- * image moves 12 px, out of reach from a still start with two pyramid levels
- * and a 7 px window for some points, which do not converge; the points that
- * did give the shift, and from it the rest converge on the motion. Without
- * the option, or on a still pair, nothing is retried. */
-static void test_that_points_lost_to_a_shift_are_retried_from_the_scene_shift(void **state)
-{
-    synth_texture t;
-    synth_texture_init(&t, 5);
-    uint8_t *img[2] = {malloc(W * H), malloc(W * H)};
-    synth_render(&t, img[0], W, H, 0, 0, 0, 1, 0);
-    synth_render(&t, img[1], W, H, 12, -4, 0, 1, 0);
-    pyr_params pp = pyr_params_default();
-    pp.max_width = W;
-    pp.max_height = H;
-    pyr py[2];
-    lk_params lp = lk_params_default();
-    lp.win_px = 7;
-    lp.max_level = 1;
-    lk_tracker lk;
-    enum { NP = 40 };
-    trackset ts[3];
-    trackset_params tp = {.max_particles = NP, .max_frames = 3};
-    assert_int_equal(pyr_init(&py[0], &pp) | pyr_init(&py[1], &pp) | lk_init(&lk, &lp, NP), MV_OK);
-    assert_int_equal(trackset_init(&ts[0], &tp), MV_OK);
-    tp.retry_shift = 1;
-    assert_int_equal(trackset_init(&ts[1], &tp) | trackset_init(&ts[2], &tp), MV_OK);
-    for (int f = 0; f < 2; f++) {
-        mv_image_u8 im = mv_image_u8_view(img[f], W, H, W);
-        assert_int_equal(pyr_build(&py[f], &im), MV_OK);
-    }
-    float u[NP], v[NP];
-    for (int i = 0; i < NP; i++) {
-        u[i] = 30 + (float)(i % 8) * 23;
-        v[i] = 30 + (float)(i / 8) * 27;
-    }
-    for (int k = 0; k < 3; k++)
-        assert_int_equal(trackset_add(&ts[k], NP, u, v, W, H, NULL), MV_OK);
-    unsigned long before = alloc_count();
-    assert_int_equal(trackset_advance(&ts[0], &lk, &py[0], &py[1], NULL), MV_OK);
-    assert_int_equal(trackset_advance(&ts[1], &lk, &py[0], &py[1], NULL), MV_OK);
-    assert_int_equal(trackset_advance(&ts[2], &lk, &py[0], &py[0], NULL), MV_OK); /* still */
-    assert_int_equal(alloc_count(), before);
-    assert_int_equal(ts[0].retried, 0);
-    assert_int_equal(ts[2].retried, 0);
-    int lost = 0, on = 0;
-    for (int i = 0; i < NP; i++) {
-        const int ok0 = ts[0].alive[i] && fabsf(trackset_u(&ts[0], i)[1] - (u[i] + 12)) < 0.1f &&
-                        fabsf(trackset_v(&ts[0], i)[1] - (v[i] - 4)) < 0.1f;
-        on += ok0;
-        lost += ts[0].status[i] == LK_LOST_NOCONVERGE;
-        if (ts[0].alive[i]) { /* tracked from its own start: the retry does not touch it */
-            assert_true(ts[1].alive[i]);
-            assert_memory_equal(&trackset_u(&ts[0], i)[1], &trackset_u(&ts[1], i)[1], sizeof(float));
-        }
-        if (ts[0].status[i] == LK_LOST_NOCONVERGE) { /* retried: on the motion */
-            assert_true(ts[1].alive[i]);
-            assert_near(trackset_u(&ts[1], i)[1], u[i] + 12, 0.1);
-            assert_near(trackset_v(&ts[1], i)[1], v[i] - 4, 0.1);
-        }
-    }
-    assert_true(on >= TRACKSET_SHIFT_MIN_POINTS); /* the shift is measured */
-    assert_true(lost >= 3);                       /* and some did not converge from a still start */
-    assert_int_equal(ts[1].retried, lost);
-    assert_int_equal(ts[1].recovered, lost);
-    for (int k = 0; k < 3; k++)
-        trackset_destroy(&ts[k]);
-    pyr_destroy(&py[0]);
-    pyr_destroy(&py[1]);
-    lk_destroy(&lk);
-    free(img[0]);
-    free(img[1]);
-}
-
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_that_a_sequence_keeps_histories_depth_and_alive_flags),
         cmocka_unit_test(test_that_depth_sampling_ignores_zero_readings),
         cmocka_unit_test(test_that_guesses_start_each_particle_near_its_motion),
-        cmocka_unit_test(test_that_points_lost_to_a_shift_are_retried_from_the_scene_shift),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
