@@ -48,7 +48,7 @@ static int open_arm(const char *role, const char *scenario, const rig_options *b
     tp.servo.servo.tol_px = io->tol_px;
     tp.servo.servo.max_steps = io->max_steps;
     /* follow's default (cmd_follow.c says why) */
-    tp.servo.hold_rigid = io->hold_rigid >= 0 ? io->hold_rigid : 3;
+    tp.servo.hold_rigid = io->hold_rigid >= 0 ? io->hold_rigid : 2;
     tp.progress = !io->quiet;
     if (io->explore_steps >= 0)
         tp.explore.steps = io->explore_steps;
@@ -85,7 +85,7 @@ static int cmd_imitate(int argc, char **argv)
         {"--spacing-px", ARG_DOUBLE, &spacing_px, "D", "distance between waypoints, px (default 4)", 0.5, 50, 0},
         {"--step-s", ARG_DOUBLE, &io.step_s, "S", "how long each servo action is held, s (default 0.05)", 0.005, 5, 0},
         {"--explore-steps", ARG_INT, &io.explore_steps, "N", "self-recognition actions (default: the scenarios')", 0, 1000, 0},
-        {"--hold-rigid", ARG_INT, &io.hold_rigid, "0..3", "as follow --hold-rigid, on both arms (default 3)", 0, 3, 0},
+        {"--hold-rigid", ARG_INT, &io.hold_rigid, "0..3", "as follow --hold-rigid, on both arms (default 2)", 0, 3, 0},
         {"--quiet", ARG_FLAG, &io.quiet, 0, "no progress lines", 0, 0, 0},
         {"--json", ARG_FLAG, &json, 0, "print one JSON object with the results as the last line", 0, 0, 0},
         {0},

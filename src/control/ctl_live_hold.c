@@ -3,7 +3,8 @@
  * the similarity of the points from the hold's anchor, within bounds) and
  * the body holds (CTL_LIVE_HOLD_BODY, _BODY_SHIFT: one robust turn and
  * shift, or the shift alone, from pen down at the depth's scale, slid points
- * left out). ctl_live_track (ctl_live.c) calls the carry before it places
+ * left out; the turn given up once the set was anchored again
+ * BODY_TURN_MAX_RESTARTS times). ctl_live_track (ctl_live.c) calls the carry before it places
  * the tip and the anchor's upkeep after re-acquisition; the image hold
  * (CTL_LIVE_HOLD_IMAGE) is ctl_tip's own (tip.held). */
 #include <math.h>
@@ -153,6 +154,21 @@ void ctl_live__carry_held_tip(ctl_live *lm)
  * the offset stays as in the image and the anchor is taken again once
  * there are. */
 #define BODY_MIN 3
+/* CTL_LIVE_HOLD_BODY takes the turn from the points only until the step
+ * bound (below) has taken the anchor again BODY_TURN_MAX_RESTARTS times
+ * since pen down; from then on it holds the shift alone, as
+ * CTL_LIVE_HOLD_BODY_SHIFT does. A set that has to be anchored again and
+ * again is not moving as one body: its points slide on the dark arm and
+ * are replaced, and each short anchor gives a turn of a few px of spread
+ * seen 3-9 times farther away, which the step bound then freezes into the
+ * offset. Traced on real/default, tuning seeds 1-10: the body hold's
+ * anchors since pen down were 1-3 on seeds 1, 3, 7, 9, 10 (the points stay
+ * on the hand, which turns 10-13 deg) and 16-40 on seeds 2, 4, 6, 8 (the
+ * set slides and is replaced). A count, no length. Tried 1, 2 and 3 on
+ * those seeds: following median 4.94, 5.01 and 4.84 px (the shift alone
+ * 5.40, the turn always 5.63); docs/results/real-cell.md, eleventh
+ * session. */
+#define BODY_TURN_MAX_RESTARTS 3
 
 static void body_anchor(ctl_live *lm)
 {
@@ -252,7 +268,8 @@ void ctl_live__body_step(ctl_live *lm)
             return; /* no body to speak of this frame: the offset stays */
         ctl_live__fit_turn(lm->body_ru, lm->body_rv, u1, v1, use, ts->n, scale, m); /* least squares on the rest */
     }
-    if (lm->hold_mode == CTL_LIVE_HOLD_BODY_SHIFT) /* the shift alone: the kept points' mean motion at the depth's scale */
+    /* the shift alone: the kept points' mean motion at the depth's scale */
+    if (lm->hold_mode == CTL_LIVE_HOLD_BODY_SHIFT || lm->body_restarts >= BODY_TURN_MAX_RESTARTS)
         ctl_live__fit_shift(lm->body_ru, lm->body_rv, u1, v1, use, ts->n, scale, m);
     const double su = m[0] * lm->body_S[0] - m[1] * lm->body_S[1] + m[2];
     const double sv = m[1] * lm->body_S[0] + m[0] * lm->body_S[1] + m[3];
