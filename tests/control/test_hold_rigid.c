@@ -344,6 +344,52 @@ static void test_that_a_body_hold_leaves_out_the_points_that_slide_off_the_part(
     assert_true(e_shift > 6.0 && e_shift < 9.0);
 }
 
+/* The body hold takes its anchor again when one frame's fit moves S* more
+ * than a drawing's step turns the part (an 8 deg jump, as above). After
+ * `jumps` such frames (8 deg there and back) the bar turns 10 deg in steps
+ * of 1; returns S* less the points' mean, before and after the turn. */
+static void jumps_then_turn(int hold, int jumps, double d_before[2], double d_after[2])
+{
+    float pu[9], pv[9];
+    ctl_live *lm = seeded(pu, pv);
+    ctl_live_hold_tip(lm, hold);
+    double th = 0.0;
+    for (int j = 0; j < jumps; j++) {
+        th = th > 0 ? 0.0 : 8.0 * M_PI / 180.0;
+        render(th);
+        assert_int_equal(ctl_live_track(lm, grey, depth), MV_OK);
+    }
+    s_less_mean(lm, d_before);
+    for (int k = 1; k <= 10; k++) {
+        render(th + k * M_PI / 180.0);
+        assert_int_equal(ctl_live_track(lm, grey, depth), MV_OK);
+    }
+    s_less_mean(lm, d_after);
+    int n;
+    ctl_live_get(lm, NULL, &n);
+    assert_int_equal(n, 9);
+    ctl_live_destroy(lm);
+}
+
+/* A set anchored again and again is not one body: after three restarts
+ * (BODY_TURN_MAX_RESTARTS) the body hold holds the shift alone, as
+ * CTL_LIVE_HOLD_BODY_SHIFT does, so a turn after them moves S* with the
+ * points' mean only; after two it still turns S* with the points. */
+static void test_that_a_body_hold_gives_up_the_turn_after_three_restarts(void **state)
+{
+    double b2[2], a2[2], b3[2], a3[2], bs[2], as[2];
+    jumps_then_turn(CTL_LIVE_HOLD_BODY, 2, b2, a2);
+    jumps_then_turn(CTL_LIVE_HOLD_BODY, 3, b3, a3);
+    jumps_then_turn(CTL_LIVE_HOLD_BODY_SHIFT, 3, bs, as);
+    const double turned2 = hypot(a2[0] - b2[0], a2[1] - b2[1]), turned3 = hypot(a3[0] - b3[0], a3[1] - b3[1]);
+    printf("10 deg after 2 restarts: S* less the points' mean moved %.2f px; after 3: %.2f px (the shift alone: "
+           "%.2f px)\n", turned2, turned3, hypot(as[0] - bs[0], as[1] - bs[1]));
+    assert_true(turned2 > 4.0); /* ~ 0.17 x the tip's ~36 px from the points' mean */
+    assert_true(turned3 < 0.5);
+    assert_near(a3[0], as[0], 1e-6);
+    assert_near(a3[1], as[1], 1e-6);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -355,6 +401,7 @@ int main(void)
         cmocka_unit_test(test_that_a_rigid_hold_stops_turning_when_the_points_are_not_one_body),
         cmocka_unit_test(test_that_a_body_hold_turns_the_tip_with_the_points),
         cmocka_unit_test(test_that_a_body_hold_leaves_out_the_points_that_slide_off_the_part),
+        cmocka_unit_test(test_that_a_body_hold_gives_up_the_turn_after_three_restarts),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
