@@ -78,7 +78,7 @@ static int cmd_follow(int argc, char **argv)
         {"--keep-direction", ARG_FLAG, &keep, 0, "hold the tool's direction while drawing: the tip and a second point along the end part (reach --pose's) are servoed together in the image; reports the true direction's turn from pen down (simulator)", 0, 0, 0},
         {"--measure-direction", ARG_FLAG, &measure, 0, "the plain drawing (the tip alone), judged as --keep-direction is: the comparison", 0, 0, 0},
         {"--reacquire", ARG_INT, &reacquire, "0|1", "as reach --reacquire (default 1 with position servos or on hardware, else 0)", 0, 1, 0},
-        {"--hold-rigid", ARG_INT, &hold_rigid, "0..3", "how the tip is held while drawing: 0 its offset from the live points held in the image; 1 carried with the points as one rigid body while they fit one; 2 carried by one robust turn and shift of the points since pen down, points off it left out of the fit, the turn given up once the fit was started again three times (the default; 0 with --keep-direction or --measure-direction); 3 the same, the shift alone throughout. Measured: docs/results/real-cell.md", 0, 3, 0},
+        {"--hold-rigid", ARG_INT, &hold_rigid, "0..3", "how the tip is held while drawing: 0 its offset from the live points held in the image; 1 carried with the points as one rigid body while they fit one; 2 carried by one robust turn and shift of the points since pen down, points off it left out of the fit, the turn given up once the fit was started again three times and not taken with the tip within a tracker window of the points (the default; 0 with --keep-direction or --measure-direction); 3 the same, the shift alone throughout. Measured: docs/results/real-cell.md", 0, 3, 0},
         {"--quiet", ARG_FLAG, &quiet, 0, "no progress lines", 0, 0, 0},
         {"--json", ARG_FLAG, &json, 0, "print one JSON object with the results as the last line", 0, 0, 0},
         {0},
@@ -138,10 +138,12 @@ static int cmd_follow(int argc, char **argv)
     if (reacquire >= 0)
         tp.servo.live.reacquire = tp.servo.probe_no_guess = reacquire;
     /* The drawing's default: the body hold with the turn, given up for the
-     * shift alone once the set had to be anchored again three times
-     * (--hold-rigid 2; ctl_live_hold.c, BODY_TURN_MAX_RESTARTS). Tuning
-     * seeds 1-10, real/default, median rms: 4.84 px against 5.40 for the
-     * shift alone (3) and 5.69 for the image hold (0); docs/results/
+     * shift alone once the set had to be anchored again three times, and
+     * not taken while the tip is within a tracker window of its points
+     * (--hold-rigid 2; ctl_live_hold.c, BODY_TURN_MAX_RESTARTS,
+     * BODY_TURN_NEAR_WINDOWS). Tuning seeds 1-10, real/default, median rms:
+     * 4.84 px against 5.40 for the shift alone (3) and 5.69 for the image
+     * hold (0); the ideal default 1.85 as the shift alone; docs/results/
      * real-cell.md, eleventh session. --keep-direction and
      * --measure-direction keep the image hold they were measured with. */
     if (hold_rigid < 0 && !keep && !measure)

@@ -4,7 +4,8 @@
  * the body holds (CTL_LIVE_HOLD_BODY, _BODY_SHIFT: one robust turn and
  * shift, or the shift alone, from pen down at the depth's scale, slid points
  * left out; the turn given up once the set was anchored again
- * BODY_TURN_MAX_RESTARTS times). ctl_live_track (ctl_live.c) calls the carry before it places
+ * BODY_TURN_MAX_RESTARTS times, and not taken while S* is within a tracker
+ * window of the points). ctl_live_track (ctl_live.c) calls the carry before it places
  * the tip and the anchor's upkeep after re-acquisition; the image hold
  * (CTL_LIVE_HOLD_IMAGE) is ctl_tip's own (tip.held). */
 #include <math.h>
@@ -169,6 +170,18 @@ void ctl_live__carry_held_tip(ctl_live *lm)
  * 5.40, the turn always 5.63); docs/results/real-cell.md, eleventh
  * session. */
 #define BODY_TURN_MAX_RESTARTS 3
+/* Nor is the turn taken while S* is within BODY_TURN_NEAR_WINDOWS of the
+ * live tracker's window side (21 px) from the kept points' centroid on the
+ * anchor frame: the points are on the tip itself, a 10 deg turn moves S*
+ * by under 0.2 of that distance (under 4 px) against their mean, and the
+ * turn fit of a clump a few px wide cost more than it gave. Ideal cell,
+ * tuning seeds 1-10 (the textured hand: points 8-10 px from S*): following
+ * median 1.85 px with the shift alone, 2.49 with the turn until the third
+ * start, 2.05 with half a window, 1.85 with one (every seed as the shift
+ * alone); real/default (points 29-70 px from S*) 4.84 px with either. A
+ * length in the tracker's own window, which the renderer's texture scale
+ * set (docs/scale.md). */
+#define BODY_TURN_NEAR_WINDOWS 1.0
 
 static void body_anchor(ctl_live *lm)
 {
@@ -268,8 +281,15 @@ void ctl_live__body_step(ctl_live *lm)
             return; /* no body to speak of this frame: the offset stays */
         ctl_live__fit_turn(lm->body_ru, lm->body_rv, u1, v1, use, ts->n, scale, m); /* least squares on the rest */
     }
+    double c0u = 0, c0v = 0;
+    int n0 = 0;
+    for (int i = 0; i < ts->n; i++)
+        if (use[i])
+            c0u += lm->body_ru[i], c0v += lm->body_rv[i], n0++;
+    const int near = n0 > 0 && hypot(lm->body_S[0] - c0u / n0, lm->body_S[1] - c0v / n0) <=
+                                   BODY_TURN_NEAR_WINDOWS * lm->lk.params.win_px;
     /* the shift alone: the kept points' mean motion at the depth's scale */
-    if (lm->hold_mode == CTL_LIVE_HOLD_BODY_SHIFT || lm->body_restarts >= BODY_TURN_MAX_RESTARTS)
+    if (lm->hold_mode == CTL_LIVE_HOLD_BODY_SHIFT || lm->body_restarts >= BODY_TURN_MAX_RESTARTS || near)
         ctl_live__fit_shift(lm->body_ru, lm->body_rv, u1, v1, use, ts->n, scale, m);
     const double su = m[0] * lm->body_S[0] - m[1] * lm->body_S[1] + m[2];
     const double sv = m[1] * lm->body_S[0] + m[0] * lm->body_S[1] + m[3];

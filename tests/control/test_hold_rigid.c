@@ -390,6 +390,49 @@ static void test_that_a_body_hold_gives_up_the_turn_after_three_restarts(void **
     assert_near(a3[1], as[1], 1e-6);
 }
 
+/* Nine points on the bar's far part, the tip within a tracker window (21
+ * px) of their centroid: the body hold takes no turn there
+ * (BODY_TURN_NEAR_WINDOWS) and holds the shift alone, to the bit. */
+static void near_run(int hold, double S[3], double *dist)
+{
+    static const float pu[9] = {80, 86, 92, 80, 86, 92, 80, 86, 92};
+    static const float pv[9] = {54, 54, 54, 60, 60, 60, 66, 66, 66};
+    float u[9], v[9];
+    ctl_live *lm = seeded(u, v); /* the scene and its textures */
+    ctl_live_destroy(lm);
+    recog_params rp = {.lk = lk_params_default()};
+    rp.lk.depth_gate_mm = 20;
+    ctl_live_params p = {.lk = ctl_live_lk(&rp), .tip = tip_params_default()};
+    assert_int_equal(ctl_live_create(&p, W, H, &lm), MV_OK);
+    const double dir[2] = {1.0, 0.0};
+    render(0.0);
+    assert_int_equal(ctl_live_seed(lm, grey, depth, pu, pv, 9, dir), MV_OK);
+    double S0[3];
+    ctl_live_get(lm, S0, NULL);
+    *dist = hypot(S0[0] - 86.0, S0[1] - 60.0);
+    ctl_live_hold_tip(lm, hold);
+    for (int k = 1; k <= 10; k++) {
+        render(k * M_PI / 180.0);
+        assert_int_equal(ctl_live_track(lm, grey, depth), MV_OK);
+    }
+    int n;
+    ctl_live_get(lm, S, &n);
+    assert_int_equal(n, 9);
+    ctl_live_destroy(lm);
+}
+
+static void test_that_a_body_hold_takes_no_turn_with_the_tip_among_its_points(void **state)
+{
+    double Sb[3], Ss[3], dist;
+    near_run(CTL_LIVE_HOLD_BODY_SHIFT, Ss, &dist);
+    near_run(CTL_LIVE_HOLD_BODY, Sb, &dist);
+    printf("tip %.1f px from the points' centroid, 10 deg: S* %.3f, %.3f held as one body, %.3f, %.3f by the "
+           "shift alone\n", dist, Sb[0], Sb[1], Ss[0], Ss[1]);
+    assert_true(dist > 5.0 && dist < 21.0);
+    assert_near(Sb[0], Ss[0], 1e-6);
+    assert_near(Sb[1], Ss[1], 1e-6);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -402,6 +445,7 @@ int main(void)
         cmocka_unit_test(test_that_a_body_hold_turns_the_tip_with_the_points),
         cmocka_unit_test(test_that_a_body_hold_leaves_out_the_points_that_slide_off_the_part),
         cmocka_unit_test(test_that_a_body_hold_gives_up_the_turn_after_three_restarts),
+        cmocka_unit_test(test_that_a_body_hold_takes_no_turn_with_the_tip_among_its_points),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
