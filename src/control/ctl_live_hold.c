@@ -5,9 +5,9 @@
  * shift, or the shift alone, from pen down at the depth's scale, slid points
  * left out; the turn given up once the set was anchored again
  * BODY_TURN_MAX_RESTARTS times, and not taken while S* is within a tracker
- * window of the points). ctl_live_track (ctl_live.c) calls the carry before it places
- * the tip and the anchor's upkeep after re-acquisition; the image hold
- * (CTL_LIVE_HOLD_IMAGE) is ctl_tip's own (tip.held). */
+ * window of the points). ctl_live_track (ctl_live.c) calls the carry
+ * before it places the tip and the anchor's upkeep after re-acquisition;
+ * the image hold (CTL_LIVE_HOLD_IMAGE) is ctl_tip's own (tip.held). */
 #include <math.h>
 #include <string.h>
 
