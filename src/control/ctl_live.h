@@ -146,7 +146,8 @@ int ctl_live_tip_walked(const ctl_live *lm, double off[3]);
  * of the fit; points that join are placed on the start's frame by the fit
  * they join under; a fit that moves S* more in one frame than a drawing's
  * step turns the part takes its start again (ctl_live_hold.c, body_step);
- * after three such starts the turn is given up for the shift alone.
+ * after three such starts the turn is given up for the shift alone, and
+ * no turn is taken while S* is within a tracker window of the points.
  * CTL_LIVE_HOLD_BODY_SHIFT (4): the same with the shift alone (no turn):
  * the slid points left out, the offset otherwise held in the image. */
 enum {
