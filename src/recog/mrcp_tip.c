@@ -167,6 +167,21 @@ static int judge_walk(recog *r, const recog_result *res, int t, const float *u, 
     return why;
 }
 
+/* The body's centre a walk's direction starts from: the mean of the best
+ * tip_ref coarse particles at frame 0 (first) or the last frame (needs at
+ * least one). */
+static void body_centre(const recog *r, const recog_result *res, int first, double *ru, double *rv)
+{
+    const int nref = res->particles_coarse < r->p.tip_ref ? res->particles_coarse : r->p.tip_ref;
+    double su = 0, sv = 0;
+    for (int i = 0; i < nref; i++) {
+        su += first ? res->coarse[i].u0_px : res->coarse[i].u_px;
+        sv += first ? res->coarse[i].v0_px : res->coarse[i].v_px;
+    }
+    *ru = nref > 0 ? su / nref : 0;
+    *rv = nref > 0 ? sv / nref : 0;
+}
+
 /* tip_extend at frame t (0 or the last): from the top-K particles' mean
  * along the direction from the best coarse particles' mean to it. Returns
  * RECOG_TIP_* reasons why the walk is not to be trusted (0: tip[] and
@@ -181,13 +196,8 @@ static int walk_to_tip_once(recog *r, const recog_result *res, int t, const doub
     const int first = t == 0, nref = res->particles_coarse < r->p.tip_ref ? res->particles_coarse : r->p.tip_ref;
     if (!d.data || res->top_n < 1 || nref < 1)
         return RECOG_TIP_NO_WALK;
-    double ru = 0, rv = 0;
-    for (int i = 0; i < nref; i++) {
-        ru += first ? res->coarse[i].u0_px : res->coarse[i].u_px;
-        rv += first ? res->coarse[i].v0_px : res->coarse[i].v_px;
-    }
-    ru /= nref;
-    rv /= nref;
+    double ru, rv;
+    body_centre(r, res, first, &ru, &rv);
     float u[RECOG_MAX_TOP_K], v[RECOG_MAX_TOP_K];
     for (int i = 0; i < res->top_n; i++) {
         u[i] = first ? res->top[i].u0_px : res->top[i].u_px;
@@ -238,7 +248,7 @@ static int walk_to_tip_once(recog *r, const recog_result *res, int t, const doub
         return RECOG_TIP_NO_WALK;
     }
     const int why = judge_walk(r, res, t, u, v, mrcp, tip, info, ru, rv, dir, dl, 0, dir_out, resp, gain);
-    if (!(why & RECOG_TIP_FALLS))
+    if (!(why & RECOG_TIP_FALLS) || r->walk.far_turn) /* far_turn: walk_to_tip */
         return why;
     /* The motion falls along the walk: the part's end is the other way,
      * and the body's centre that set the direction is off (it drew the
@@ -273,8 +283,8 @@ static int walk_to_tip_once(recog *r, const recog_result *res, int t, const doub
  * and ends more than the tip band farther from the top K's mean than the
  * plain walk (or the plain walk failed them): a hop that leaks onto the
  * table, turns back or ends where nothing moves changes nothing. */
-static int walk_to_tip(recog *r, const recog_result *res, int t, const double mrcp[3], double tip[3],
-                       double dir_out[2], tip_info *info, double *resp, double *gain)
+static int walk_to_tip_hops(recog *r, const recog_result *res, int t, const double mrcp[3], double tip[3],
+                            double dir_out[2], tip_info *info, double *resp, double *gain)
 {
     const int why = walk_to_tip_once(r, res, t, mrcp, tip, dir_out, info, resp, gain);
     if (!(r->p.tip_hop_frac > 0) || r->p.tip_hops < 1)
@@ -294,6 +304,51 @@ static int walk_to_tip(recog *r, const recog_result *res, int t, const double mr
         *info = ih;
         *resp = rh;
         *gain = gh;
+        return 0;
+    }
+    r->tip_move = kept[0];
+    r->top_move = kept[1];
+    r->tip_trend = kept[2];
+    return why;
+}
+
+/* walk_to_tip_hops, and again with the extreme taken towards the region's
+ * farthest pixel through it (tip_params.far_turn, tip_far_turn). The
+ * direction from the body's centre to the top K is the hand's, and a tool
+ * held in it leaves at an angle: on tuning draws 10 (a pencil) and 19 (a
+ * wrench) the walk's region held the hand and the tool, but its extreme
+ * along that direction was the hand's side, 14.6 and 19.3 cm from the
+ * point. The turned walk is kept when it passes the same tests and ends
+ * farther from the body's centre (body_centre: the plain walk's, for both
+ * walks, which may have been judged against the responsive centre across
+ * holes) than the other by more than the tip band. Farther from the top
+ * K's mean instead, as a hop is judged, lost tuning draw 27 (0.89 -> 14.35
+ * cm: a turned walk back along the pencil's hand) and 6, 97, 98 (0.7-1.2
+ * -> 1.9-2.1 cm). It is tried only after a trusted walk (a rejected one keeps the
+ * mean: after a rejected walk it changed none of the nine tuning draws
+ * whose walk missed the held tool), and never reversed when its motion falls (it
+ * chose its own direction; reversed, it gave tuning draw 61 a walk along
+ * the wrong link, 1.14 -> 2.22 cm). */
+static int walk_to_tip(recog *r, const recog_result *res, int t, const double mrcp[3], double tip[3],
+                       double dir_out[2], tip_info *info, double *resp, double *gain)
+{
+    const int why = walk_to_tip_hops(r, res, t, mrcp, tip, dir_out, info, resp, gain);
+    if (!r->p.tip_far_turn || why != 0)
+        return why;
+    const double kept[3] = {r->tip_move, r->top_move, r->tip_trend};
+    double tf[3], df[2], rf, gf;
+    tip_info inf;
+    r->walk.far_turn = 1;
+    const int whyf = walk_to_tip_hops(r, res, t, mrcp, tf, df, &inf, &rf, &gf);
+    r->walk.far_turn = 0;
+    double ru, rv;
+    body_centre(r, res, t == 0, &ru, &rv);
+    if (whyf == 0 && hypot(tf[0] - ru, tf[1] - rv) > hypot(tip[0] - ru, tip[1] - rv) + r->walk.band_px) {
+        memcpy(tip, tf, sizeof tf);
+        memcpy(dir_out, df, sizeof df);
+        *info = inf;
+        *resp = rf;
+        *gain = gf;
         return 0;
     }
     r->tip_move = kept[0];
@@ -340,6 +395,7 @@ static void set_walk(recog *r, recog_result *out, int frames)
     w.slope_steps = r->p.tip_slope_steps;
     w.hop_frac = 0; /* the plain walk; walk_to_tip adds the hops (tip_hop_frac) */
     w.hops = 0;
+    w.far_turn = 0; /* walk_to_tip adds the turned walk (tip_far_turn) */
     r->walk = w;
 }
 

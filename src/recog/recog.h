@@ -224,6 +224,12 @@ typedef struct {
                                       its pixels less often than the top K (tip_min_move) (0.5: the trend
                                       test's level; tuning draws 1-100: draw 27 kept, 17.97 -> 0.89 cm; draw
                                       19 kept, a miss either way, 15.70 -> 19.34; 0: off) */
+    /* tip walk (walk10): a held tool at an angle to the direction from the body's centre */
+    int tip_far_turn;              /* 1: each walk is also taken along the direction to its region's
+                                      farthest pixel through the region (tip_params.far_turn), and
+                                      kept when it passes the tests and ends farther from the body's
+                                      centre than the walk along that direction by more than the tip
+                                      band (1; 0: off) */
 } recog_params;
 
 recog_params recog_params_default(void);

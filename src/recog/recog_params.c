@@ -85,6 +85,7 @@ recog_params recog_params_default(void)
         .fine_behind_noise = 4.0,
         .tip_end = 1,
         .tip_still_keep = 0.5,
+        .tip_far_turn = 1,
     };
     return p;
 }
@@ -131,6 +132,8 @@ mv_status recog_check_knobs(const recog_params *p)
         return MV_FAIL(MV_ERR_ARG, "tip_end must be 0 or 1, got %d", p->tip_end);
     if (!(p->tip_still_keep >= 0 && p->tip_still_keep <= 1))
         return MV_FAIL(MV_ERR_ARG, "tip_still_keep must be in [0, 1], got %g", p->tip_still_keep);
+    if (p->tip_far_turn != 0 && p->tip_far_turn != 1)
+        return MV_FAIL(MV_ERR_ARG, "tip_far_turn must be 0 or 1, got %d", p->tip_far_turn);
     if (p->max_action_lag < 0 || p->max_action_lag > 4)
         return MV_FAIL(MV_ERR_ARG, "max_action_lag must be in 0..4, got %d", p->max_action_lag);
     if (!(p->bg_margin >= 0 && p->bg_margin < 100) || !(p->bg_reject > 0 && p->bg_reject <= 1))

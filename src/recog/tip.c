@@ -18,7 +18,7 @@
 tip_params tip_params_default(void)
 {
     return (tip_params){.step_mm = 6.0, .radius_px = 160.0, .band_px = 8.0, .seed_tol_mm = 15.0, .leak_frac = 0.5, .min_radius_px = 40.0,
-                        .slope_steps = 0.0, .gap_px = 0, .hop_frac = 0.0, .hops = 0};
+                        .slope_steps = 0.0, .gap_px = 0, .hop_frac = 0.0, .hops = 0, .far_turn = 0};
 }
 
 mv_status tip_init(tip_finder *tf, const tip_params *p, int max_width, int max_height)
@@ -328,7 +328,8 @@ mv_status tip_find_info(tip_finder *tf, const mv_image_u16 *depth, const float *
     const double dn = hypot(dir[0], dir[1]);
     if (n < 1 || !(dn > 0))
         return MV_ERR_STATE;
-    const double gx = dir[0] / dn, gy = dir[1] / dn;
+    double gx = dir[0] / dn, gy = dir[1] / dn;
+    const double g0x = gx, g0y = gy; /* far_turn keeps its extreme ahead of the mean along dir */
     const int w = depth->width;
     double cu, cv;
     int tail = 0;
@@ -336,11 +337,28 @@ mv_status tip_find_info(tip_finder *tf, const mv_image_u16 *depth, const float *
     mv_status s = walk(tf, p, depth, u, v, n, g, &cu, &cv, &tail, info);
     info->mean[0] = cu;
     info->mean[1] = cv;
+    /* far_turn: the queue is in breadth-first order from the seeds (a hop's
+     * or a gap's pixels come after the surface they left), so its last pixel
+     * ahead of the mean is the farthest through the region. */
+    if (s == MV_OK && p->far_turn) {
+        for (int i = tail - 1; i >= 0; i--) {
+            const double du = tf->queue[i] % w - cu, dv = tf->queue[i] / w - cv, l = hypot(du, dv);
+            if (du * gx + dv * gy > 0 && l >= 1.0) {
+                gx = du / l;
+                gy = dv / l;
+                break;
+            }
+        }
+    }
+    info->dir[0] = gx;
+    info->dir[1] = gy;
     if (s == MV_OK) {
         double best = -INFINITY;
         int at = 0;
         for (int i = 0; i < tail; i++) {
             const double pr = (tf->queue[i] % w - cu) * gx + (tf->queue[i] / w - cv) * gy;
+            if (p->far_turn && (tf->queue[i] % w - cu) * g0x + (tf->queue[i] / w - cv) * g0y < 0)
+                continue;
             if (pr > best) {
                 best = pr;
                 at = tf->queue[i];
@@ -358,7 +376,8 @@ mv_status tip_find_info(tip_finder *tf, const mv_image_u16 *depth, const float *
         const int h = depth->height;
         for (int i = 0; i < tail; i++) {
             const int x = tf->queue[i] % w, y = tf->queue[i] / w;
-            if ((x - cu) * gx + (y - cv) * gy < best - p->band_px)
+            if ((x - cu) * gx + (y - cv) * gy < best - p->band_px ||
+                (p->far_turn && (x - cu) * g0x + (y - cv) * g0y < 0))
                 continue;
             su += x;
             sv += y;

@@ -67,6 +67,12 @@ typedef struct {
                            (0: off; the recogniser sets it, recog_params.tip_hop_frac) */
     int hops;           /* at most this many such steps, each followed by the walk on the surface
                            reached (0..TIP_MAX_HOPS; 0: off) */
+    int far_turn;       /* 1: the extreme is taken along the direction from the particles' mean to
+                           the region's pixel farthest from the particles through the region (the
+                           walk's last breadth-first layer) among those ahead of the mean along
+                           `dir`: a held tool leaves the hand at an angle to the direction from
+                           the body's centre, and the plain extreme is then the hand's side (0:
+                           off, the extreme along `dir`; recognition tries both, mrcp_tip.c) */
 } tip_params;
 
 #define TIP_MAX_GAP 8
@@ -120,6 +126,7 @@ typedef struct {
                           wider than twice its length is a thick part's face: end[] is then
                           tip[] at axis_mm, its centre */
     double end_front_mm; /* the depth line at the front row alone (end[2] less the outline's offset) */
+    double dir[2];      /* the unit direction the extreme was taken along (dir, or far_turn's) */
 } tip_info;
 
 /* tip_find with the walk's parameters p (NULL: the finder's; radius_px at

@@ -474,6 +474,56 @@ static void test_a_hop_crosses_from_the_hand_to_the_tool_it_holds(void **state)
     tip_destroy(&tf);
 }
 
+/* A hand (a 40 px square at 800 mm) holding a rod 5 px thick that leaves
+ * its top edge upwards, 50 px long, on the same surface; the table at
+ * 1000 mm. */
+static void hand_with_rod(void)
+{
+    for (int y = 0; y < H; y++)
+        for (int x = 0; x < W; x++) {
+            const int hand = x >= 60 && x < 100 && y >= 70 && y < 110, rod = abs(x - 80) <= 2 && y >= 20 && y < 70;
+            depth[y * W + x] = (uint16_t)(hand || rod ? 800 : 1000);
+        }
+}
+
+static void test_the_turned_walk_finds_a_tool_at_an_angle_to_its_direction(void **state)
+{
+    (void)state;
+    tip_finder tf;
+    tip_params p = tip_params_default();
+    p.band_px = 2;
+    assert_int_equal(tip_init(&tf, &p, W, H), MV_OK);
+    hand_with_rod();
+    float u[15], v[15];
+    for (int i = 0; i < 15; i++) { /* the middle of the hand */
+        u[i] = (float)(74 + 3 * (i % 5));
+        v[i] = (float)(86 + 4 * (i / 5));
+    }
+    mv_image_u16 d = mv_image_u16_view(depth, W, H, W);
+    const double dir[2] = {1, -0.2}; /* from a body's centre down and to the left of the hand */
+    double tip[3];
+    tip_info info;
+    assert_int_equal(tip_find_info(&tf, &d, u, v, 15, dir, NULL, tip, &info), MV_OK);
+    if (!(tip[0] >= 96))
+        fail_msg("plain walk: tip at (%.1f, %.1f), the extreme along the direction is the hand's right side",
+                 tip[0], tip[1]);
+    tip_params fp = p;
+    fp.far_turn = 1;
+    unsigned long before = alloc_count();
+    assert_int_equal(tip_find_info(&tf, &d, u, v, 15, dir, &fp, tip, &info), MV_OK);
+    assert_int_equal(alloc_count(), before);
+    if (!(fabs(tip[0] - 80) <= 2.5 && tip[1] <= 23))
+        fail_msg("turned walk: tip at (%.1f, %.1f), the rod ends at (80, 20)", tip[0], tip[1]);
+    assert_true(info.dir[1] < -0.9);
+    /* Nothing ahead but the hand: walking the other way, the turn stays on
+     * the hand's left half, never the rod behind the mean. */
+    const double back[2] = {-1, 0.2};
+    assert_int_equal(tip_find_info(&tf, &d, u, v, 15, back, &fp, tip, &info), MV_OK);
+    if (!(tip[0] < 80 && tip[1] >= 70))
+        fail_msg("turned back: tip at (%.1f, %.1f)", tip[0], tip[1]);
+    tip_destroy(&tf);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -487,6 +537,7 @@ int main(void)
         cmocka_unit_test(test_the_walk_with_a_gap_crosses_a_dark_rods_holes),
         cmocka_unit_test(test_no_depth_or_no_direction_is_no_tip),
         cmocka_unit_test(test_a_hop_crosses_from_the_hand_to_the_tool_it_holds),
+        cmocka_unit_test(test_the_turned_walk_finds_a_tool_at_an_angle_to_its_direction),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
