@@ -324,11 +324,17 @@ static int walk_to_tip_hops(recog *r, const recog_result *res, int t, const doub
  * holes) than the other by more than the tip band. Farther from the top
  * K's mean instead, as a hop is judged, lost tuning draw 27 (0.89 -> 14.35
  * cm: a turned walk back along the pencil's hand) and 6, 97, 98 (0.7-1.2
- * -> 1.9-2.1 cm). It is tried only after a trusted walk (a rejected one keeps the
+ * -> 1.9-2.1 cm). It must also end more than RECOG_FAR_TURN_BANDS tip
+ * bands farther from the top K's mean than the plain walk: on the real
+ * cell's arm without a tool (tuning seeds 2, 7, 8) the turned walks ended
+ * 0.45-1.0 bands farther, on the gripper's own corner (0.17-0.91 -> 5.05-
+ * 5.30 cm without this), and on held tools 6.6-7.6 bands farther (real
+ * pencil seeds 3 and 4, draw 10). It is tried only after a trusted walk (a rejected one keeps the
  * mean: after a rejected walk it changed none of the nine tuning draws
  * whose walk missed the held tool), and never reversed when its motion falls (it
  * chose its own direction; reversed, it gave tuning draw 61 a walk along
  * the wrong link, 1.14 -> 2.22 cm). */
+#define RECOG_FAR_TURN_BANDS 2.0
 static int walk_to_tip(recog *r, const recog_result *res, int t, const double mrcp[3], double tip[3],
                        double dir_out[2], tip_info *info, double *resp, double *gain)
 {
@@ -343,7 +349,9 @@ static int walk_to_tip(recog *r, const recog_result *res, int t, const double mr
     r->walk.far_turn = 0;
     double ru, rv;
     body_centre(r, res, t == 0, &ru, &rv);
-    if (whyf == 0 && hypot(tf[0] - ru, tf[1] - rv) > hypot(tip[0] - ru, tip[1] - rv) + r->walk.band_px) {
+    if (whyf == 0 && hypot(tf[0] - ru, tf[1] - rv) > hypot(tip[0] - ru, tip[1] - rv) + r->walk.band_px &&
+        hypot(tf[0] - mrcp[0], tf[1] - mrcp[1]) >
+            hypot(tip[0] - mrcp[0], tip[1] - mrcp[1]) + RECOG_FAR_TURN_BANDS * r->walk.band_px) {
         memcpy(tip, tf, sizeof tf);
         memcpy(dir_out, df, sizeof df);
         *info = inf;
