@@ -101,6 +101,7 @@ mv_status ctl_live_create(const ctl_live_params *p, int width, int height, ctl_l
     /* The tip walk's gate in depth: what a servo step moves a part by at
      * most (DEPTH_JUMP_MM, as for the points' own readings). */
     lm->tip.gate_mm = DEPTH_JUMP_MM;
+    lm->tip.keep_length = 1;
     if (s == MV_OK && lm->reacquire) {
         corners_params cp = corners_params_default();
         cp.max_width = width;
