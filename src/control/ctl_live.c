@@ -475,13 +475,6 @@ void ctl_live_set_scene(ctl_live *lm, const recog_params *rp, const recog_result
     w.hops = tip && res->tip_walk.hopped > 0 && res->tip_walk.hopped <= TIP_MAX_HOPS ? res->tip_walk.hopped : 0;
     w.hop_frac = w.hops ? rp->tip_hop_frac : 0.0;
     ctl_tip_set_walk(&lm->tip, &w, k);
-    /* The tip gate in depth, what a servo step moves a part by at most
-     * (DEPTH_JUMP_MM, as for the points' own readings), and the take-over
-     * at the carried tip's distance (ctl_tip.h). Set with the scene, so for
-     * 3-D reaching alone: drawing keeps its former live walk (docs/results,
-     * real-cell.md). */
-    lm->tip.gate_mm = DEPTH_JUMP_MM;
-    lm->tip.keep_length = 1;
 }
 
 void ctl_live_lose_point(ctl_live *lm, int i)

@@ -230,8 +230,6 @@ mv_status ctl_task_begin(ctl_task *t, ctl_cell *cell)
         return MV_OK;
     }
     t->n_top = t->res.top_n;
-    t->dir0[0] = t->res.tip_dir0[0];
-    t->dir0[1] = t->res.tip_dir0[1];
     for (int i = 0; i < t->n_top; i++) {
         t->u0[i] = t->res.top[i].u0_px;
         t->v0[i] = t->res.top[i].v0_px;
@@ -254,9 +252,8 @@ mv_status ctl_task_restart_at_first_frame(ctl_task *t, ctl_cell *cell)
     }
     if (t->n_top < 1)
         return MV_FAIL(MV_ERR_STATE, "no recognition to restart from");
-    /* The first recognition's points with its direction (t->res is the
-     * latest recognition's). */
-    return ctl_servo_seed(t->sr, cell, t->u0, t->v0, t->n_top, t->p.point.kind == CTL_POINT_MRCP ? t->dir0 : NULL);
+    return ctl_servo_seed(t->sr, cell, t->u0, t->v0, t->n_top,
+                          t->p.point.kind == CTL_POINT_MRCP ? t->res.tip_dir0 : NULL);
 }
 
 const char *ctl_between_str(ctl_between b)

@@ -68,7 +68,6 @@ typedef struct ctl_task {
      * MRCP), at its frame 0 and its last frame */
     float u0[RECOG_MAX_TOP_K], v0[RECOG_MAX_TOP_K], u1[RECOG_MAX_TOP_K], v1[RECOG_MAX_TOP_K];
     int n_top;
-    double dir0[2];               /* the first recognition's tip direction at its frame 0 (tip_dir0) */
     ctl_point_set point;          /* the last recognition's particles of the point */
     ctl_point_set point0;         /* the first recognition's */
     int recognitions;             /* self-recognitions run so far */
