@@ -273,6 +273,32 @@ static int walk_to_tip_once(recog *r, const recog_result *res, int t, const doub
     return why;
 }
 
+/* A second walk (hopped or turned) tried after the first: its outputs. */
+typedef struct {
+    double tip[3], dir[2], resp, gain;
+    tip_info info;
+} walk_try;
+
+/* The second walk's outputs replace the first's when `better` (returns 0,
+ * trusted); otherwise the first walk's motion measures, which the second
+ * overwrote, are put back (`kept`) and its reasons `why` returned. */
+static int take_better(recog *r, int better, const walk_try *w, const double kept[3], int why, double tip[3],
+                       double dir_out[2], tip_info *info, double *resp, double *gain)
+{
+    if (better) {
+        memcpy(tip, w->tip, sizeof w->tip);
+        memcpy(dir_out, w->dir, sizeof w->dir);
+        *info = w->info;
+        *resp = w->resp;
+        *gain = w->gain;
+        return 0;
+    }
+    r->tip_move = kept[0];
+    r->top_move = kept[1];
+    r->tip_trend = kept[2];
+    return why;
+}
+
 /* walk_to_tip_once, and with tip_hop_frac again allowing hops from one
  * surface to the next (tip_params.hop_frac). On a held tool the top K sit
  * on the hand, and the hand's surface ends in a depth step of 2-4 cm to its
@@ -290,26 +316,16 @@ static int walk_to_tip_hops(recog *r, const recog_result *res, int t, const doub
     if (!(r->p.tip_hop_frac > 0) || r->p.tip_hops < 1)
         return why;
     const double kept[3] = {r->tip_move, r->top_move, r->tip_trend};
-    double th[3], dh[2], rh, gh;
-    tip_info ih;
+    walk_try h;
     r->walk.hop_frac = r->p.tip_hop_frac;
     r->walk.hops = r->p.tip_hops;
-    const int whyh = walk_to_tip_once(r, res, t, mrcp, th, dh, &ih, &rh, &gh);
+    const int whyh = walk_to_tip_once(r, res, t, mrcp, h.tip, h.dir, &h.info, &h.resp, &h.gain);
     r->walk.hop_frac = 0;
     r->walk.hops = 0;
-    if (whyh == 0 && ih.hopped > 0 &&
-        (why != 0 || hypot(th[0] - mrcp[0], th[1] - mrcp[1]) > hypot(tip[0] - mrcp[0], tip[1] - mrcp[1]) + r->walk.band_px)) {
-        memcpy(tip, th, sizeof th);
-        memcpy(dir_out, dh, sizeof dh);
-        *info = ih;
-        *resp = rh;
-        *gain = gh;
-        return 0;
-    }
-    r->tip_move = kept[0];
-    r->top_move = kept[1];
-    r->tip_trend = kept[2];
-    return why;
+    const int better = whyh == 0 && h.info.hopped > 0 &&
+                       (why != 0 || hypot(h.tip[0] - mrcp[0], h.tip[1] - mrcp[1]) >
+                                        hypot(tip[0] - mrcp[0], tip[1] - mrcp[1]) + r->walk.band_px);
+    return take_better(r, better, &h, kept, why, tip, dir_out, info, resp, gain);
 }
 
 /* walk_to_tip_hops, and again with the extreme taken towards the region's
@@ -342,27 +358,16 @@ static int walk_to_tip(recog *r, const recog_result *res, int t, const double mr
     if (!r->p.tip_far_turn || why != 0)
         return why;
     const double kept[3] = {r->tip_move, r->top_move, r->tip_trend};
-    double tf[3], df[2], rf, gf;
-    tip_info inf;
+    walk_try f;
     r->walk.far_turn = 1;
-    const int whyf = walk_to_tip_hops(r, res, t, mrcp, tf, df, &inf, &rf, &gf);
+    const int whyf = walk_to_tip_hops(r, res, t, mrcp, f.tip, f.dir, &f.info, &f.resp, &f.gain);
     r->walk.far_turn = 0;
     double ru, rv;
     body_centre(r, res, t == 0, &ru, &rv);
-    if (whyf == 0 && hypot(tf[0] - ru, tf[1] - rv) > hypot(tip[0] - ru, tip[1] - rv) + r->walk.band_px &&
-        hypot(tf[0] - mrcp[0], tf[1] - mrcp[1]) >
-            hypot(tip[0] - mrcp[0], tip[1] - mrcp[1]) + RECOG_FAR_TURN_BANDS * r->walk.band_px) {
-        memcpy(tip, tf, sizeof tf);
-        memcpy(dir_out, df, sizeof df);
-        *info = inf;
-        *resp = rf;
-        *gain = gf;
-        return 0;
-    }
-    r->tip_move = kept[0];
-    r->top_move = kept[1];
-    r->tip_trend = kept[2];
-    return why;
+    const int better = whyf == 0 && hypot(f.tip[0] - ru, f.tip[1] - rv) > hypot(tip[0] - ru, tip[1] - rv) + r->walk.band_px &&
+                       hypot(f.tip[0] - mrcp[0], f.tip[1] - mrcp[1]) >
+                           hypot(tip[0] - mrcp[0], tip[1] - mrcp[1]) + RECOG_FAR_TURN_BANDS * r->walk.band_px;
+    return take_better(r, better, &f, kept, why, tip, dir_out, info, resp, gain);
 }
 
 /* The walk's parameters for this scene: its pixel lengths (radius, the

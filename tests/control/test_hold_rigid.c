@@ -226,12 +226,10 @@ static void test_that_a_rigid_hold_refuses_a_turn_too_large_for_one_frame(void *
     assert_near(S_rig[1], S_img[1], 1e-6);
 }
 
-/* The scene of the two tests below at pen down: five points on the bar and
- * four on the table below it, seeded on the unturned frame. */
-static ctl_live *seeded_on_bar_and_table(void)
+/* A live set not yet seeded, on seeded()'s scene and textures (which a
+ * seeded() run sets up), with the depth gate at 20 mm. */
+static ctl_live *unseeded_on_scene(void)
 {
-    static const float pu[9] = {52, 60, 68, 56, 64, 52, 60, 68, 76};
-    static const float pv[9] = {56, 56, 56, 64, 64, 88, 88, 88, 88};
     float u[9], v[9];
     ctl_live *lm = seeded(u, v); /* the scene and its textures */
     ctl_live_destroy(lm);
@@ -239,6 +237,16 @@ static ctl_live *seeded_on_bar_and_table(void)
     rp.lk.depth_gate_mm = 20;
     ctl_live_params p = {.lk = ctl_live_lk(&rp), .tip = tip_params_default()};
     assert_int_equal(ctl_live_create(&p, W, H, &lm), MV_OK);
+    return lm;
+}
+
+/* The scene of the two tests below at pen down: five points on the bar and
+ * four on the table below it, seeded on the unturned frame. */
+static ctl_live *seeded_on_bar_and_table(void)
+{
+    static const float pu[9] = {52, 60, 68, 56, 64, 52, 60, 68, 76};
+    static const float pv[9] = {56, 56, 56, 64, 64, 88, 88, 88, 88};
+    ctl_live *lm = unseeded_on_scene();
     const double dir[2] = {1.0, 0.0};
     table_dv = 0;
     render(0.0);
@@ -397,13 +405,7 @@ static void near_run(int hold, double S[3], double *dist)
 {
     static const float pu[9] = {80, 86, 92, 80, 86, 92, 80, 86, 92};
     static const float pv[9] = {54, 54, 54, 60, 60, 60, 66, 66, 66};
-    float u[9], v[9];
-    ctl_live *lm = seeded(u, v); /* the scene and its textures */
-    ctl_live_destroy(lm);
-    recog_params rp = {.lk = lk_params_default()};
-    rp.lk.depth_gate_mm = 20;
-    ctl_live_params p = {.lk = ctl_live_lk(&rp), .tip = tip_params_default()};
-    assert_int_equal(ctl_live_create(&p, W, H, &lm), MV_OK);
+    ctl_live *lm = unseeded_on_scene();
     const double dir[2] = {1.0, 0.0};
     render(0.0);
     assert_int_equal(ctl_live_seed(lm, grey, depth, pu, pv, 9, dir), MV_OK);
