@@ -13,6 +13,7 @@
 #include "app/eval_jobs.h"
 #include "app/rig.h"
 #include "app/scenario.h"
+#include "common/mv_median.h"
 #include "eval/eval_random.h"
 
 #define RANDOM_MAX_REDRAWS 200 /* per scene: a draw with the end-effector in view is far likelier */
@@ -58,15 +59,7 @@ static double json_array_median(const char *json, const char *key)
         if (p && *p == ',')
             p++;
     }
-    if (!n)
-        return NAN;
-    for (int i = 1; i < n; i++) /* insertion sort: at most 9 goals */
-        for (int j = i; j > 0 && v[j] < v[j - 1]; j--) {
-            double t = v[j];
-            v[j] = v[j - 1];
-            v[j - 1] = t;
-        }
-    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+    return n ? mv_median_sort(v, n) : NAN; /* at most 9 goals */
 }
 
 /* How many entries of "key":[...] are the string "text". */
