@@ -36,16 +36,19 @@
 mv_status ctl_live_seed(ctl_live *lm, const uint8_t *grey, const uint16_t *depth_mm, const float *u, const float *v,
                         int n, const double *tip_dir)
 {
+    /* ctl_live_anchor_next_seed's anchor is this seed's alone, whatever
+     * becomes of it */
+    const int anchored = lm && lm->anchor_next;
+    if (lm)
+        lm->anchor_next = 0;
     if (!lm || !grey || !u || !v || n < 1 || n > RECOG_MAX_TOP_K)
         return MV_FAIL(MV_ERR_ARG, "need 1..%d points to seed, got %d", RECOG_MAX_TOP_K, n);
     lm->seeded = 0;
     lm->cur = 0;
     lm->body_on = 0; /* the set is numbered anew (and the seed ends any hold) */
     mv_status s = ctl_live__take_frame(lm, grey, depth_mm, 0);
-    if (s != MV_OK) {
-        lm->anchor_next = 0;
+    if (s != MV_OK)
         return s;
-    }
     mv_image_u16 dv = ctl_live__depth_view(lm, 0);
     trackset_clear(&lm->ts);
     if ((s = trackset_add(&lm->ts, n, u, v, lm->width, lm->height, &dv)) != MV_OK)
@@ -73,9 +76,8 @@ mv_status ctl_live_seed(ctl_live *lm, const uint8_t *grey, const uint16_t *depth
     lm->carry[0] = lm->carry[1] = lm->carry[2] = 0.0;
     memcpy(lm->S, lm->S_points, sizeof lm->S);
     ctl_tip_seed(&lm->tip, &dv, u, v, n, tip_dir, lm->S_points, lm->S);
-    if (lm->anchor_next)
+    if (anchored)
         ctl_tip_anchor(&lm->tip, lm->anchor, lm->S_points, lm->S);
-    lm->anchor_next = 0;
     lm->gate_px = fmax(GATE_FRAC * hypot(lm->tip.offset[0], lm->tip.offset[1]), GATE_MIN_PX);
     lm->n_points = n;
     lm->n_seed = n;

@@ -154,7 +154,6 @@ mv_status ctl_servo_seed(ctl_servo *sr, const ctl_cell *cell, const float *u, co
                                                                                         : NULL;
     ctl_live_anchor_next_seed(sr->live, tip_dir ? anchor : NULL);
     mv_status s = ctl_live_seed(sr->live, cell->grey, cell->depth_mm, u, v, n, tip_dir);
-    ctl_live_anchor_next_seed(sr->live, NULL);
     if (s != MV_OK)
         return s;
     servo_restart(&sr->core);
