@@ -15,13 +15,14 @@
 #include "drivers/cv_shim.h"
 #include "eval/eval_follow.h"
 #include "eval/eval_imitate.h"
+#include "recog/mrcp.h"
 
 static double g_src_path[EVAL_MAX_PATH][2], g_tgt_path[EVAL_MAX_PATH][2];
 static eval_draw g_src, g_tgt;
 
 typedef struct {
     double step_s, tol_px;
-    int max_steps, explore_steps, quiet, hold_rigid;
+    int max_steps, explore_steps, quiet, hold_rigid, far_points;
 } imitate_opts;
 
 /* Opens one arm's rig and task (MAVRIC, 2-D servo) and recognises. */
@@ -68,11 +69,46 @@ static int open_arm(const char *role, const char *scenario, const rig_options *b
     return 0;
 }
 
+/* The far group's grouping distance, in motion scales (recog_result.
+ * motion_px): three, one tracker window (21 px) at the reference cell's
+ * 7 px (docs/scale.md). */
+#define FAR_LINK_MOTIONS 3.0
+
+/* The target's far points (eval_imitate_far_points) seeded in place of its
+ * MRCP's, S* their mean. Returns how many (0: the MRCP's kept). */
+static int target_far_points(ctl_task *t, ctl_cell *cell, int far)
+{
+    float u[RECOG_MAX_TOP_K], v[RECOG_MAX_TOP_K], u0[RECOG_MAX_TOP_K], v0[RECOG_MAX_TOP_K];
+    const int n = eval_imitate_far_points(&t->res, far, t->p.recog.top_k, t->p.recog.top_rel,
+                                          FAR_LINK_MOTIONS * t->res.motion_px, t->p.recog.grid_spacing_px,
+                                          ctl_servo_get_params(t->sr)->min_points, u, v, u0, v0);
+    if (n < 1)
+        return 0;
+    ctl_servo_set_tip_gap(t->sr, 0);
+    if (ctl_servo_seed(t->sr, cell, u, v, n, NULL) != MV_OK) {
+        /* too few tracked: back to the MRCP's own points */
+        float mu[RECOG_MAX_TOP_K], mv[RECOG_MAX_TOP_K];
+        const int m = mrcp_top_k(&t->res, NULL, NULL, mu, mv, NULL);
+        ctl_servo_set_tip_gap(t->sr, t->res.mrcp_source == RECOG_MRCP_TIP ? t->res.tip_walk.gap_px : 0);
+        (void)ctl_servo_seed(t->sr, cell, mu, mv, m, t->res.tip_dir);
+        return 0;
+    }
+    t->n_top = n;
+    for (int i = 0; i < n; i++) {
+        t->u0[i] = u0[i];
+        t->v0[i] = v0[i];
+        t->u1[i] = u[i];
+        t->v1[i] = v[i];
+    }
+    return n;
+}
+
 static int cmd_imitate(int argc, char **argv)
 {
     rig_options o = {0};
     const char *source = NULL, *target = NULL;
-    imitate_opts io = {.step_s = 0.05, .tol_px = 2.0, .max_steps = 30, .explore_steps = -1, .hold_rigid = -1};
+    imitate_opts io = {.step_s = 0.05, .tol_px = 2.0, .max_steps = 30, .explore_steps = -1, .hold_rigid = -1,
+                       .far_points = 1};
     double radius_px = 40.0, spacing_px = 4.0;
     int json = 0;
     const arg_spec specs[] = {
@@ -86,6 +122,7 @@ static int cmd_imitate(int argc, char **argv)
         {"--step-s", ARG_DOUBLE, &io.step_s, "S", "how long each servo action is held, s (default 0.05)", 0.005, 5, 0},
         {"--explore-steps", ARG_INT, &io.explore_steps, "N", "self-recognition actions (default: the scenarios')", 0, 1000, 0},
         {"--hold-rigid", ARG_INT, &io.hold_rigid, "0..3", "as follow --hold-rigid, on both arms (default 2)", 0, 3, 0},
+        {"--far-points", ARG_INT, &io.far_points, "0..2", "the target draws with the group of its top K that reaches farthest when its MRCP is on another: 1 the top K of the MRCP's stage, 2 of both stages (default 1); 0: with its MRCP", 0, 2, 0},
         {"--quiet", ARG_FLAG, &io.quiet, 0, "no progress lines", 0, 0, 0},
         {"--json", ARG_FLAG, &json, 0, "print one JSON object with the results as the last line", 0, 0, 0},
         {0},
@@ -164,6 +201,7 @@ static int cmd_imitate(int argc, char **argv)
         free(pic);
         return 2;
     }
+    const int far_n = io.far_points ? target_far_points(t, &rig.cell, io.far_points) : 0;
     double T0[3];
     ctl_servo_last(t->sr, T0, NULL);
     double reach_t = ctl_task_explore_reach_px(t);
@@ -210,6 +248,7 @@ static int cmd_imitate(int argc, char **argv)
             json_number(stdout, g_tgt.max_px);
             printf(",\"rms_mrcp_px\":");
             json_number(stdout, g_tgt.rms_mrcp_px);
+            printf(",\"far_points\":%d", far_n);
             printf(",\"end\":");
             json_string(stdout, ctl_end_str(g_tgt.end));
             printf(",\"png\":");

@@ -4,6 +4,7 @@
 #include "mv_test.h"
 
 #include <math.h>
+#include <string.h>
 
 #include "eval/eval_follow.h"
 #include "eval/eval_goals.h"
@@ -51,6 +52,89 @@ static void test_that_a_goal_needs_the_image_and_a_depth(void **state)
     assert_false(eval_goal_in_image(640, 480, (double[3]){320, 240, 0}, 0));
 }
 
+/* A scene as the real imitate-target's tuning seed 2 gave it: the fine
+ * stage's top K hold one particle on the hand, which reaches farthest, and
+ * a majority on the upper arm, which recognition's trim kept as the MRCP. */
+static int fill_far_scene(recog_particle *fine, recog_particle *coarse, recog_result *res)
+{
+    memset(res, 0, sizeof *res);
+    int n = 0;
+    /* the hand: one particle reaching 10.7 px, scoring 0.35 */
+    fine[n++] = (recog_particle){.u0_px = 270, .v0_px = 358, .u_px = 279, .v_px = 353, .score = 0.35,
+                                 .var_px2 = 114, .track = 0, .stage = 2};
+    /* the upper arm: nine particles within a few px, reaching 7.3 px */
+    for (int i = 0; i < 9; i++)
+        fine[n] = (recog_particle){.u0_px = 331 + i, .v0_px = 141, .u_px = 336 + i, .v_px = 134 + (i % 3),
+                                   .score = 0.26 - 0.005 * i, .var_px2 = 53, .track = n, .stage = 2}, n++;
+    /* a particle on the background, ranked last: never a point */
+    fine[n] = (recog_particle){.u_px = 281, .v_px = 352, .score = 0.34, .var_px2 = 400, .track = n, .stage = 2};
+    n++;
+    /* the coarse stage: one hand particle, one on the upper arm */
+    coarse[0] = (recog_particle){.u0_px = 269, .v0_px = 358, .u_px = 280, .v_px = 354, .score = 0.66, .var_px2 = 110,
+                                 .stage = 1};
+    coarse[1] = (recog_particle){.u0_px = 333, .v0_px = 157, .u_px = 339, .v_px = 145, .score = 0.75, .var_px2 = 68,
+                                 .track = 1, .stage = 1};
+    res->fine = fine;
+    res->particles_fine = n;
+    res->bg_rejected[1] = 1;
+    res->coarse = coarse;
+    res->particles_coarse = 2;
+    res->top_stage = 2;
+    res->motion_px = 6.0;
+    /* the MRCP's particles: the upper arm's nine */
+    for (int i = 0; i < 9; i++)
+        res->top[i] = fine[1 + i];
+    res->top_n = 9;
+    return n;
+}
+
+static void test_that_the_imitation_target_draws_with_its_farthest_reaching_group(void **state)
+{
+    (void)state;
+    recog_particle fine[16], coarse[2];
+    recog_result res;
+    fill_far_scene(fine, coarse, &res);
+    float u[RECOG_MAX_TOP_K], v[RECOG_MAX_TOP_K], u0[RECOG_MAX_TOP_K], v0[RECOG_MAX_TOP_K];
+    const double link = 3 * res.motion_px;
+    int n = eval_imitate_far_points(&res, 1, 15, 0.5, link, 2.0, 3, u, v, u0, v0);
+    /* the hand's fine and coarse particles, each with its four neighbours
+     * 2 px away (two alone are too few for a live set of 3) */
+    assert_int_equal(n, 10);
+    double mu = 0, mv = 0;
+    for (int i = 0; i < n; i++) {
+        assert_true(hypot(u[i] - 279.5, v[i] - 353.5) < 4.0);
+        mu += u[i] / n;
+        mv += v[i] / n;
+    }
+    assert_near(mu, 279.5, 1e-4);
+    assert_near(mv, 353.5, 1e-4);
+    /* frame-0 places go with them: the coarse stage's first, then the fine */
+    assert_near(u0[0], 269, 0);
+    assert_near(u0[1], 270, 0);
+    assert_near(v0[1], 358, 0);
+    /* Without the padding the two are too few: recognition's MRCP stays. */
+    assert_int_equal(eval_imitate_far_points(&res, 1, 15, 0.5, link, 0.0, 3, u, v, u0, v0), 0);
+    /* The MRCP on the hand: nothing changes. */
+    res.top[0] = fine[0];
+    res.top_n = 1;
+    assert_int_equal(eval_imitate_far_points(&res, 1, 15, 0.5, link, 2.0, 3, u, v, u0, v0), 0);
+    /* The upper arm reaching farther than the hand: the MRCP stays. */
+    fill_far_scene(fine, coarse, &res);
+    for (int i = 1; i < 10; i++)
+        fine[i].var_px2 = 150;
+    assert_int_equal(eval_imitate_far_points(&res, 1, 15, 0.5, link, 2.0, 3, u, v, u0, v0), 0);
+    /* The hand scoring under half the best (top_rel): not in the top K. */
+    fill_far_scene(fine, coarse, &res);
+    fine[0].score = 0.12;
+    fine[0].var_px2 = 114;
+    /* keep the rank order: the hand goes after the upper arm */
+    recog_particle hand = fine[0];
+    for (int i = 0; i < 9; i++)
+        fine[i] = fine[i + 1];
+    fine[9] = hand;
+    assert_int_equal(eval_imitate_far_points(&res, 1, 15, 0.5, link, 2.0, 3, u, v, u0, v0), 0);
+}
+
 static void test_that_imitation_maps_displacements_scaled_from_the_target_start(void **state)
 {
     assert_near(eval_imitate_scale(20, 30), 1.5, 1e-12);
@@ -83,6 +167,7 @@ int main(void)
         cmocka_unit_test(test_that_the_distance_from_a_path_is_to_its_nearest_segment),
         cmocka_unit_test(test_that_a_goal_needs_the_image_and_a_depth),
         cmocka_unit_test(test_that_imitation_maps_displacements_scaled_from_the_target_start),
+        cmocka_unit_test(test_that_the_imitation_target_draws_with_its_farthest_reaching_group),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
