@@ -132,7 +132,9 @@ static int cmd_imitate(int argc, char **argv)
         "The source arm recognises itself and draws the letter C with its MRCP; the target arm\n"
         "(its own scene, camera and lighting) recognises itself and follows the source MRCP's\n"
         "observed path, mapped into its view by displacements from each MRCP's start scaled by\n"
-        "the ratio of their image-space reach during exploration. Reports rms_px between the\n"
+        "the ratio of their image-space reach during exploration. When the target's MRCP\n"
+        "particles are not the group of its top K that reaches farthest over the exploration,\n"
+        "the target draws with that group instead (--far-points). Reports rms_px between the\n"
         "commanded and the achieved path (true end-effector, offset at the start removed) and\n"
         "writes imitate.png (source | target), source.csv and target.csv (each arm's samples, as\n"
         "follow.csv) in the run directory.",

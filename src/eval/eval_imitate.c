@@ -30,8 +30,8 @@ int eval_imitate_path(const double (*src)[2], int n, double spacing_px, double s
     return m;
 }
 
-/* The stage's ranked particles that are not on the background, and the
- * count of them scoring at least top_rel of the best. */
+/* The stage's ranked particles; *n: how many are not on the background
+ * (those rank last). */
 static const recog_particle *stage_list(const recog_result *res, int stage, int *n)
 {
     const recog_particle *P = stage == 2 ? res->fine : res->coarse;

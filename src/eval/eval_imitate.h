@@ -9,6 +9,8 @@
 #ifndef MV_EVAL_EVAL_IMITATE_H
 #define MV_EVAL_EVAL_IMITATE_H
 
+#include "recog/recog.h"
+
 /* The scale from the two reaches (ctl_task_explore_reach_px); 1 when either
  * is unknown or the source's is not positive. */
 double eval_imitate_scale(double reach_source_px, double reach_target_px);
@@ -20,27 +22,24 @@ double eval_imitate_scale(double reach_source_px, double reach_target_px);
 int eval_imitate_path(const double (*src)[2], int n, double spacing_px, double scale, const double T0[2],
                       double (*out)[2]);
 
-#include "recog/recog.h"
-
 /* The target arm's points, when its self-recognition's MRCP is not on the
- * part that moves the most (real cell, imitate-target, tuning seeds 2, 6,
- * 8: the top K hold one particle or a few on the hand and a majority on the
- * upper arm, whose fine grid survives the exploration densely, and the trim
- * keeps the majority). The top K of the MRCP's stage (recognition's
- * top_k, the particles ranked on the background left out, each scoring at
- * least top_rel of the best) are grouped by single linkage at link_px
+ * part that moves the most (real cell, imitate-target, tuning seeds 2 and
+ * 6: the top K hold one particle or a few on the hand and a majority on the
+ * upper arm, and recognition's trim keeps the majority). The top K of the
+ * MRCP's stage (stages 1; of both stages with stages 2), each stage's
+ * particles ranked on the background left out and each scoring at least
+ * top_rel of its stage's best, are grouped by single linkage at link_px
  * (their last-frame places); each group's reach is the median over its
  * particles of the square root of their position variance over the
  * exploration. When the group that reaches farthest is not the one that
  * holds the most of the MRCP's particles (res->top), its points are every
- * particle of either stage within link_px of the group's particles (each
- * stage's background ones left out, each scoring at least top_rel of its
- * stage's best):
- * their last-frame places into u, v, their frame-0 places into u0, v0 (at
- * most RECOG_MAX_TOP_K). Returns their count, or 0 (keep recognition's
- * MRCP) when the MRCP's group reaches farthest, or fewer than min_points
- * would be left. The imitation's rule: the target draws with the point
- * that draws the C, the arm's far end, and among equally responsive
+ * particle of either stage within link_px of the group's members (with the
+ * same two conditions): their last-frame places into u, v, their frame-0
+ * places into u0, v0 (at most RECOG_MAX_TOP_K). Fewer than min_points:
+ * each point's four neighbours at pad_px go with it (pad_px 0: none).
+ * Returns their count, or 0 (keep recognition's MRCP) when the MRCP's
+ * group reaches farthest or fewer than min_points are left. The rule: the
+ * target must draw with the arm's far end, and among equally responsive
  * particles the far end is the one the plan moves farthest. */
 int eval_imitate_far_points(const recog_result *res, int stages, int top_k, double top_rel, double link_px,
                             double pad_px, int min_points, float *u, float *v, float *u0, float *v0);
