@@ -123,8 +123,21 @@ static int judge_walk(recog *r, const recog_result *res, int t, const float *u, 
     int why = 0;
     /* Leaked: still filling its disc at the smallest radius, or longer
      * than any part of an arm (tip_max_walk motion scales). */
-    if (info->leaked || (r->p.tip_max_walk > 0 && moved > r->p.tip_max_walk * res->motion_px))
+    if (info->leaked || (r->p.tip_max_walk > 0 && moved > r->p.tip_max_walk * r->tip_walk_scale * res->motion_px))
         why |= RECOG_TIP_LEAK;
+    if (info->at_rim && !info->leaked &&
+        (!r->tip_rim.seen || moved > hypot(r->tip_rim.tip[0] - mrcp[0], r->tip_rim.tip[1] - mrcp[1]))) {
+        r->tip_rim.seen = 1;
+        r->tip_rim.gap_px = info->gap_px;
+        r->tip_rim.holes_unknown = holes_unknown;
+        memcpy(r->tip_rim.tip, tip, sizeof r->tip_rim.tip);
+        memcpy(r->tip_rim.dir, info->dir, sizeof r->tip_rim.dir);
+        memcpy(r->tip_rim.walk_dir, dir, sizeof r->tip_rim.walk_dir);
+        r->tip_rim.ru = ru;
+        r->tip_rim.rv = rv;
+        r->tip_rim.dl = dl;
+        r->tip_rim.tip_move = tip_move;
+    }
     /* Turned back: nearer the body's centre than the mean. */
     if (*gain < 0)
         why |= RECOG_TIP_BACK;
@@ -319,7 +332,10 @@ static int walk_to_tip_hops(recog *r, const recog_result *res, int t, const doub
     walk_try h;
     r->walk.hop_frac = r->p.tip_hop_frac;
     r->walk.hops = r->p.tip_hops;
+    if (r->p.tip_hop_static && r->bg_active)
+        tip_set_background(&r->tip, r->bg.far_mm, r->bg.width, r->bg.height, r->bg_tol_mm);
     const int whyh = walk_to_tip_once(r, res, t, mrcp, h.tip, h.dir, &h.info, &h.resp, &h.gain);
+    tip_set_background(&r->tip, NULL, 0, 0, 0);
     r->walk.hop_frac = 0;
     r->walk.hops = 0;
     const int better = whyh == 0 && h.info.hopped > 0 &&
@@ -368,6 +384,58 @@ static int walk_to_tip(recog *r, const recog_result *res, int t, const double mr
                        hypot(f.tip[0] - mrcp[0], f.tip[1] - mrcp[1]) >
                            hypot(tip[0] - mrcp[0], tip[1] - mrcp[1]) + RECOG_FAR_TURN_BANDS * r->walk.band_px;
     return take_better(r, better, &f, kept, why, tip, dir_out, info, resp, gain);
+}
+
+/* walk_to_tip, and on past its disc's rim (tip_rim_grow). The disc (160
+ * px at the reference motion scale: 22.9 scales) and the longest walk
+ * (tip_max_walk, 22 scales) are nearly one length, so a walk whose surface
+ * runs on past the rim is rejected as too long, or kept partway along the
+ * part: on the real pencil (tuning seeds 2, 8, 9: the top K on the wrist,
+ * the pencil's point 1.3-1.5 radii from their mean) the walks across holes
+ * ran to the rim (tip_info.at_rim) and were rejected as too long by 1-2 px
+ * (8, 9: the mean kept, 13.10 cm; another walk, 10.35 cm) or kept there
+ * (2, 8.14 cm). The farthest walk that ended on its rim (judge_walk keeps
+ * it, with its gap, direction and centre) is walked on from its end: the
+ * same walk seeded at that end alone, in a disc of the same radius around
+ * it, along the direction its extreme was taken. It is judged as that walk
+ * (its centre, its holes) with the longest walk twice as long (the two
+ * discs end to end) and kept when it passes every test, its own extreme is
+ * off its rim (it saw the part's end), and it ends more than the tip band
+ * farther from the top K's mean than the walk kept so far (or that one
+ * failed). A larger disc around the mean instead leaked on seeds 2 and 9
+ * (the table, 130-260 px from the mean) and was halved back. No new
+ * length: the disc and the band, already scaled. */
+static int walk_to_tip_rim(recog *r, const recog_result *res, int t, const double mrcp[3], double tip[3],
+                           double dir_out[2], tip_info *info, double *resp, double *gain)
+{
+    r->tip_rim.seen = 0;
+    r->tip_walk_scale = 1;
+    const int why = walk_to_tip(r, res, t, mrcp, tip, dir_out, info, resp, gain);
+    if (!r->p.tip_rim_grow || !r->tip_rim.seen)
+        return why;
+    const double kept[3] = {r->tip_move, r->top_move, r->tip_trend};
+    const int first = t == 0;
+    float u[RECOG_MAX_TOP_K], v[RECOG_MAX_TOP_K];
+    for (int i = 0; i < res->top_n; i++) {
+        u[i] = first ? res->top[i].u0_px : res->top[i].u_px;
+        v[i] = first ? res->top[i].v0_px : res->top[i].v_px;
+    }
+    mv_image_u16 d = frame_store_depth(&r->frames, t);
+    const float su[1] = {(float)r->tip_rim.tip[0]}, sv[1] = {(float)r->tip_rim.tip[1]};
+    tip_params w = r->walk;
+    w.gap_px = r->tip_rim.gap_px;
+    walk_try e;
+    int whye = RECOG_TIP_NO_WALK;
+    if (tip_find_info(&r->tip, &d, su, sv, 1, r->tip_rim.dir, &w, e.tip, &e.info) == MV_OK) {
+        r->tip_walk_scale = 2;
+        whye = judge_walk(r, res, t, u, v, mrcp, e.tip, &e.info, r->tip_rim.ru, r->tip_rim.rv, r->tip_rim.walk_dir,
+                          r->tip_rim.dl, r->tip_rim.holes_unknown, e.dir, &e.resp, &e.gain);
+        r->tip_walk_scale = 1;
+    }
+    const int better = whye == 0 && !e.info.at_rim &&
+                       (why != 0 || hypot(e.tip[0] - mrcp[0], e.tip[1] - mrcp[1]) >
+                                        hypot(tip[0] - mrcp[0], tip[1] - mrcp[1]) + r->walk.band_px);
+    return take_better(r, better, &e, kept, why, tip, dir_out, info, resp, gain);
 }
 
 /* The walk's parameters for this scene: its pixel lengths (radius, the
@@ -421,8 +489,8 @@ void recog_extend_to_tip(recog *r, recog_result *out, int frames)
     set_walk(r, out, frames);
     double tip0[3], tip1[3], dir0[2], dir1[2], resp0, gain0;
     tip_info info0;
-    int why0 = walk_to_tip(r, out, 0, out->mean0, tip0, dir0, &info0, &resp0, &gain0);
-    out->tip_reject = walk_to_tip(r, out, frames - 1, out->mean, tip1, dir1, &out->tip_walk, &out->tip_resp,
+    int why0 = walk_to_tip_rim(r, out, 0, out->mean0, tip0, dir0, &info0, &resp0, &gain0);
+    out->tip_reject = walk_to_tip_rim(r, out, frames - 1, out->mean, tip1, dir1, &out->tip_walk, &out->tip_resp,
                                   &out->tip_gain);
     out->tip_move = r->tip_move;
     out->top_move = r->top_move;

@@ -230,6 +230,17 @@ typedef struct {
                                       kept when it passes the tests and ends farther from the body's
                                       centre than the walk along that direction by more than the tip
                                       band (1; 0: off) */
+    /* tip walk (walk11): past the disc's rim, and a hop onto what is not the static scene */
+    int tip_rim_grow;              /* 1: the farthest walk whose extreme lies on its disc's rim (the
+                                      surface goes on: tip_info.at_rim) is walked on from its end, in a
+                                      disc of the same radius around it, judged with tip_max_walk twice as
+                                      long, and kept when it passes the tests, ends off its own rim and
+                                      more than the tip band farther from the top K's mean than the walk
+                                      kept (mrcp_tip.c walk_to_tip_rim; 1; 0: off) */
+    int tip_hop_static;            /* 1: a hop (tip_hop_frac) also lands beyond its bound on a pixel off
+                                      the static scene there (recog/background.h) whose depth is nearer
+                                      the surface it leaves than the static scene behind it
+                                      (tip_set_background; 1; 0: off) */
 } recog_params;
 
 recog_params recog_params_default(void);

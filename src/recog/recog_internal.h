@@ -53,6 +53,12 @@ struct recog {
     tip_finder tip;        /* tip_extend's surface walk (mrcp_tip.c) */
     double tip_move, top_move; /* the last walk_to_tip's (mrcp_tip.c; recog_result) */
     double tip_trend;          /* the last judged walk's motion trend (recog_result) */
+    struct {                   /* the farthest walk judged since walk_to_tip_rim's start that ended on
+                                  its disc's rim (seen), for the walk on from there (mrcp_tip.c) */
+        int seen, gap_px, holes_unknown;
+        double tip[3], dir[2], walk_dir[2], ru, rv, dl, tip_move;
+    } tip_rim;
+    double tip_walk_scale;     /* tip_max_walk's factor for the walks being judged (1; 2 past the rim) */
     recog_background bg;   /* the static scene's depth (bg_margin) */
     int bg_active;         /* the on-background test is on for this run */
     double bg_tol_mm;      /* this run's on-background tolerance, mm (0 with noise-free depth) */

@@ -60,6 +60,25 @@ void tip_destroy(tip_finder *tf)
     memset(tf, 0, sizeof *tf);
 }
 
+void tip_set_background(tip_finder *tf, const uint16_t *far_mm, int width, int height, double tol_mm)
+{
+    tf->bg_far_mm = far_mm;
+    tf->bg_width = width;
+    tf->bg_height = height;
+    tf->bg_tol_mm = tol_mm;
+}
+
+/* A hop's landing beyond hop_limit (tip_set_background): the reading D at
+ * (x, y), dd from the surface left, lies off the static scene there and
+ * nearer that surface than the static scene behind it. */
+static int hop_off_static(const tip_finder *tf, int x, int y, int D, int dd)
+{
+    if (!tf->bg_far_mm || x >= tf->bg_width || y >= tf->bg_height)
+        return 0;
+    const int far = tf->bg_far_mm[(size_t)y * tf->bg_width + x];
+    return far > 0 && D < far - tf->bg_tol_mm && dd < far - D;
+}
+
 static const int NX8[8] = {1, -1, 0, 0, 1, 1, -1, -1}, NY8[8] = {0, 0, 1, -1, 1, -1, 1, -1};
 
 /* The pixel a particle at (u, v) seeds the walk from: its own, or with
@@ -202,7 +221,7 @@ static int grow(tip_finder *tf, const tip_params *P, const mv_image_u16 *depth, 
             break;
         if (info->hop_mm == 0)
             info->hop_mm = hop_limit(tf, P, depth, cu, cv, r, dmed);
-        if (!(info->hop_mm > step))
+        if (!(info->hop_mm > step) && !tf->bg_far_mm)
             break;
         double best = -INFINITY;
         for (int i = 0; i < tail; i++) {
@@ -218,8 +237,8 @@ static int grow(tip_finder *tf, const tip_params *P, const mv_image_u16 *depth, 
                 const int X = x + NX8[k], Y = y + NY8[k];
                 if (NX8[k] * g[0] + NY8[k] * g[1] <= 0 || !INSIDE(X, Y) || tf->seen[(size_t)Y * w + X])
                     continue;
-                const int dd = abs((int)DEPTH(X, Y) - d);
-                if (DEPTH(X, Y) == 0 || dd <= step || dd > info->hop_mm)
+                const int D = DEPTH(X, Y), dd = abs(D - d);
+                if (D == 0 || dd <= step || (dd > info->hop_mm && !hop_off_static(tf, X, Y, D, dd)))
                     continue;
                 tf->seen[(size_t)Y * w + X] = 1;
                 tf->queue[tail++] = Y * w + X;

@@ -86,10 +86,22 @@ typedef struct {
     uint8_t *seen;   /* owned: max_width * max_height, all zero between calls */
     int32_t *queue;  /* owned: the region's pixels, (2 radius + 1)^2 at most */
     int queue_cap;
+    /* The static scene's farthest reading per pixel (recog/background.h) and the tolerance of lying
+     * on it, for hops (tip_set_background): NULL (the default, and the servo's live walk) for none. */
+    const uint16_t *bg_far_mm;
+    int bg_width, bg_height;
+    double bg_tol_mm;
 } tip_finder;
 
 mv_status tip_init(tip_finder *tf, const tip_params *p, int max_width, int max_height);
 void tip_destroy(tip_finder *tf); /* accepts NULL and a zeroed finder */
+
+/* The static scene behind the walk's hops (far_mm: width x height, row-major, 0 where never a
+ * reading; NULL: none). With it a hop (tip_params.hop_frac) also lands on a pixel off the static
+ * scene there (nearer than its farthest reading by more than tol_mm) whose depth is nearer the
+ * surface the hop leaves than the static scene behind it: a held tool 9-10 cm behind the hand,
+ * with the table 15-30 cm behind both. Not owned: it must outlive the walks. */
+void tip_set_background(tip_finder *tf, const uint16_t *far_mm, int width, int height, double tol_mm);
 
 /* tip[0..2] = u px, v px, depth mm of the region's extreme along dir (any
  * length but zero), walking at most radius_px from the particles' mean

@@ -474,6 +474,64 @@ static void test_a_hop_crosses_from_the_hand_to_the_tool_it_holds(void **state)
     tip_destroy(&tf);
 }
 
+/* A hop onto what is not the static scene (tip_set_background): the tool
+ * 70 mm behind the hand is beyond the hop's bound (a quarter of the 200 mm
+ * step to the table, 50 mm; as tuning draw 69's wrench, 96 mm behind the
+ * hand against a 62 mm bound), but the static scene behind it is the
+ * table, 130 mm farther: the hop lands when the walk knows that, and never
+ * on the table itself or on a surface nearer the table than the hand. */
+static void test_a_hop_lands_on_what_is_not_the_static_scene(void **state)
+{
+    tip_finder tf;
+    tip_params p = tip_params_default();
+    p.band_px = 2;
+    p.hop_frac = 0.25;
+    p.hops = 2;
+    assert_int_equal(tip_init(&tf, &p, W, H), MV_OK);
+    static uint16_t far[W * H];
+    for (int i = 0; i < W * H; i++)
+        far[i] = 1000; /* the table, seen wherever the arm moved away */
+    held_tool(70);
+    float u[15], v[15];
+    for (int i = 0; i < 15; i++) {
+        u[i] = (float)(40 + 3 * i);
+        v[i] = (float)(87 + i % 7);
+    }
+    mv_image_u16 d = mv_image_u16_view(depth, W, H, W);
+    const double dir[2] = {1, 0.1};
+    double tip[3];
+    tip_info info;
+    assert_int_equal(tip_find_info(&tf, &d, u, v, 15, dir, NULL, tip, &info), MV_OK);
+    assert_true(tip[0] < 100);
+    assert_int_equal(info.hopped, 0);
+    tip_set_background(&tf, far, W, H, 10.0);
+    unsigned long before = alloc_count();
+    assert_int_equal(tip_find_info(&tf, &d, u, v, 15, dir, NULL, tip, &info), MV_OK);
+    assert_int_equal(alloc_count(), before);
+    if (!(fabs(tip[0] - 200) <= 2.5 && fabs(tip[1] - 90) <= 2.5))
+        fail_msg("hop onto the tool off the static scene: tip at (%.1f, %.1f), the tool ends at (200, 90)", tip[0], tip[1]);
+    assert_near(tip[2], 870, 1);
+    assert_int_equal(info.hopped, 1);
+    /* The tool 150 mm behind the hand, 50 mm before the table: nearer the
+     * static scene behind it than the hand, no hop. */
+    held_tool(150);
+    assert_int_equal(tip_find_info(&tf, &d, u, v, 15, dir, NULL, tip, &info), MV_OK);
+    assert_true(tip[0] < 100);
+    assert_int_equal(info.hopped, 0);
+    /* Where the static scene is the tool itself (it never moved off its
+     * pixels), it is the static scene: no hop. */
+    held_tool(70);
+    for (int i = 0; i < W * H; i++)
+        far[i] = depth[i] == 870 ? 870 : 1000;
+    assert_int_equal(tip_find_info(&tf, &d, u, v, 15, dir, NULL, tip, &info), MV_OK);
+    assert_true(tip[0] < 100);
+    /* Without the background again, the bound alone. */
+    tip_set_background(&tf, NULL, 0, 0, 0);
+    assert_int_equal(tip_find_info(&tf, &d, u, v, 15, dir, NULL, tip, &info), MV_OK);
+    assert_true(tip[0] < 100);
+    tip_destroy(&tf);
+}
+
 /* A hand (a 40 px square at 800 mm) holding a rod 5 px thick that leaves
  * its top edge upwards, 50 px long, on the same surface; the table at
  * 1000 mm. */
@@ -537,6 +595,7 @@ int main(void)
         cmocka_unit_test(test_the_walk_with_a_gap_crosses_a_dark_rods_holes),
         cmocka_unit_test(test_no_depth_or_no_direction_is_no_tip),
         cmocka_unit_test(test_a_hop_crosses_from_the_hand_to_the_tool_it_holds),
+        cmocka_unit_test(test_a_hop_lands_on_what_is_not_the_static_scene),
         cmocka_unit_test(test_the_turned_walk_finds_a_tool_at_an_angle_to_its_direction),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
