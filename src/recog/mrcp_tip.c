@@ -403,8 +403,16 @@ static int walk_to_tip(recog *r, const recog_result *res, int t, const double mr
  * off its rim (it saw the part's end), and it ends more than the tip band
  * farther from the top K's mean than the walk kept so far (or that one
  * failed). A larger disc around the mean instead leaked on seeds 2 and 9
- * (the table, 130-260 px from the mean) and was halved back. No new
- * length: the disc and the band, already scaled. */
+ * (the table, 130-260 px from the mean) and was halved back. Past the
+ * longest walk only the responsiveness map vouches for the part: the
+ * walked-on end's particles must score at least RECOG_RIM_RESP of the way
+ * from the static scene's level to the top K's (tip_still_keep's level,
+ * the end moves). Without it tuning draw 63 (no tool, 1280x720, a walk
+ * that had run over the wall to its rim) walked on to the image's edge,
+ * where the particles score -0.03 (7.67 -> 165.16 cm); the pencil's
+ * walked-on ends score 0.76-1.39. No new length: the disc and the band,
+ * already scaled. */
+#define RECOG_RIM_RESP 0.5
 static int walk_to_tip_rim(recog *r, const recog_result *res, int t, const double mrcp[3], double tip[3],
                            double dir_out[2], tip_info *info, double *resp, double *gain)
 {
@@ -432,7 +440,7 @@ static int walk_to_tip_rim(recog *r, const recog_result *res, int t, const doubl
                           r->tip_rim.dl, r->tip_rim.holes_unknown, e.dir, &e.resp, &e.gain);
         r->tip_walk_scale = 1;
     }
-    const int better = whye == 0 && !e.info.at_rim &&
+    const int better = whye == 0 && !e.info.at_rim && e.resp >= RECOG_RIM_RESP &&
                        (why != 0 || hypot(e.tip[0] - mrcp[0], e.tip[1] - mrcp[1]) >
                                         hypot(tip[0] - mrcp[0], tip[1] - mrcp[1]) + r->walk.band_px);
     return take_better(r, better, &e, kept, why, tip, dir_out, info, resp, gain);
