@@ -332,6 +332,11 @@ static int walk_to_tip_hops(recog *r, const recog_result *res, int t, const doub
     walk_try h;
     r->walk.hop_frac = r->p.tip_hop_frac;
     r->walk.hops = r->p.tip_hops;
+    /* tip_hop_static: a hop may also land on what is not the static scene
+     * and lies nearer the hand than the scene behind it (tuning draw 69, a
+     * wrench 96 mm behind the hand against a 62 mm bound, the table 165 mm
+     * behind the wrench: 14.63 -> 1.27 cm). Only this walk: the servo's live
+     * walk and the plain walks see no background. */
     if (r->p.tip_hop_static && r->bg_active)
         tip_set_background(&r->tip, r->bg.far_mm, r->bg.width, r->bg.height, r->bg_tol_mm);
     const int whyh = walk_to_tip_once(r, res, t, mrcp, h.tip, h.dir, &h.info, &h.resp, &h.gain);
