@@ -475,6 +475,15 @@ void ctl_live_set_scene(ctl_live *lm, const recog_params *rp, const recog_result
     w.hops = tip && res->tip_walk.hopped > 0 && res->tip_walk.hopped <= TIP_MAX_HOPS ? res->tip_walk.hopped : 0;
     w.hop_frac = w.hops ? rp->tip_hop_frac : 0.0;
     ctl_tip_set_walk(&lm->tip, &w, k);
+    /* The tip gate in depth, what a servo step moves a part by at most
+     * (DEPTH_JUMP_MM, as for the points' own readings; ctl_tip.h). Set with
+     * the scene, so for 3-D reaching alone: drawing keeps its former live
+     * walk (docs/results, real-cell.md). Not keep_length: the carried tip's
+     * distance from the points it compares with moves by more than the gate
+     * from frame to frame (make run's goal 4: 4.9-13.0 px over five frames,
+     * the walks 4.8 px), so it kept out a take-over that was right there
+     * (docs/results/random-scenes.md, twelfth session). */
+    lm->tip.gate_mm = DEPTH_JUMP_MM;
 }
 
 void ctl_live_lose_point(ctl_live *lm, int i)

@@ -172,7 +172,8 @@ void ctl_live_set_tip_gap(ctl_live *lm, int gap_px);
 /* The live walk's lengths for the scene recognition measured (res, found
  * with rp): recognition's walk scaled as it scales its own (the motion
  * scale, the depth noise; docs/scale.md), its holes and its hops onto a
- * held tool's surface. From the next seed on. */
+ * held tool's surface; and the tip gate in depth (DEPTH_JUMP_MM,
+ * ctl_tip.gate_mm). From the next seed on. */
 void ctl_live_set_scene(ctl_live *lm, const recog_params *rp, const recog_result *res);
 
 /* The next ctl_live_seed's S* (only it): S (u px, v px, depth mm), the

@@ -29,6 +29,12 @@ struct ctl_servo {
     int rec_n0, rec_n1;
     float rec_u0[RECOG_MAX_TOP_K], rec_v0[RECOG_MAX_TOP_K], rec_u1[RECOG_MAX_TOP_K], rec_v1[RECOG_MAX_TOP_K];
     double rec_S0[3], rec_S1[3];
+    /* The first recognition's top K at its frame 0 and its MRCP there: the
+     * start pose's frame, which every goal after a reset seeds on again
+     * (ctl_task_restart_at_first_frame) also after later recognitions. */
+    int scenes, first_n;
+    float first_u[RECOG_MAX_TOP_K], first_v[RECOG_MAX_TOP_K];
+    double first_S[3];
 };
 
 ctl_servo_params ctl_servo_params_default(void)
@@ -151,7 +157,8 @@ mv_status ctl_servo_seed(ctl_servo *sr, const ctl_cell *cell, const float *u, co
      * points may end elsewhere: tuning draw 6, 18 px from it at 1280x720). */
     const double *anchor = same_points(u, v, n, sr->rec_u0, sr->rec_v0, sr->rec_n0)   ? sr->rec_S0
                            : same_points(u, v, n, sr->rec_u1, sr->rec_v1, sr->rec_n1) ? sr->rec_S1
-                                                                                        : NULL;
+                           : same_points(u, v, n, sr->first_u, sr->first_v, sr->first_n) ? sr->first_S
+                                                                                          : NULL;
     ctl_live_anchor_next_seed(sr->live, tip_dir ? anchor : NULL);
     mv_status s = ctl_live_seed(sr->live, cell->grey, cell->depth_mm, u, v, n, tip_dir);
     if (s != MV_OK)
@@ -335,6 +342,17 @@ void ctl_servo_set_scene(ctl_servo *sr, const recog_params *rp, const recog_resu
         sr->rec_n1 = mrcp_top_k(res, NULL, NULL, sr->rec_u1, sr->rec_v1, NULL);
         memcpy(sr->rec_S0, res->mrcp0, sizeof sr->rec_S0);
         memcpy(sr->rec_S1, res->mrcp, sizeof sr->rec_S1);
+    }
+    /* A goal after a reset seeds on the first recognition's frame-0 points
+     * again: without its anchor the walk there took the latest
+     * recognition's lengths and ended elsewhere at each goal (tuning draw
+     * 25: 8 recognitions, the walks on the same frame and points ended up
+     * to 30 px apart). */
+    if (sr->scenes++ == 0) {
+        sr->first_n = sr->rec_n0;
+        memcpy(sr->first_u, sr->rec_u0, sizeof sr->first_u);
+        memcpy(sr->first_v, sr->rec_v0, sizeof sr->first_v);
+        memcpy(sr->first_S, sr->rec_S0, sizeof sr->first_S);
     }
     /* 3-D reaching: the convergence ball is tol_px in the image and
      * tol_px / weight[2] mm in depth on the cell the weights were set on;

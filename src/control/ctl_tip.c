@@ -65,8 +65,14 @@ void ctl_tip_anchor(ctl_tip *t, const double anchor[3], const double S_points[3]
 {
     if (!t->on || !anchor || !(anchor[2] > 0))
         return;
+    /* A seed walk that ended at another depth than the anchor ran onto
+     * another surface (the table behind a thin tool; tuning draw 39, after a
+     * recognition again: 600 mm behind it, and every later walk was moved
+     * 600 mm forward by the difference): no difference is carried from it,
+     * and the gate (ctl_tip_place_gated, t->gate_mm) keeps such walks out. */
+    const int same_surface = !(t->gate_mm > 0) || !(S[2] > 0) || fabs(S[2] - anchor[2]) <= t->gate_mm;
     for (int k = 0; k < 3; k++) {
-        t->bias[k] = anchor[k] - S[k];
+        t->bias[k] = same_surface ? anchor[k] - S[k] : 0.0;
         t->offset[k] = t->hist[0][k] = t->walked[k] = t->walked_hist[0][k] = anchor[k] - S_points[k];
         S[k] = anchor[k];
     }
@@ -118,15 +124,31 @@ static void push_median(double hist[][3], int *n, int *next, const double tip[3]
 }
 
 /* 1 when the last CTL_TIP_HISTORY walks (offsets) all end within gate_px
- * of their median (t->walked) in the image. */
+ * of their median (t->walked) in the image, and within t->gate_mm of it in
+ * depth (when set and read). */
 static int walks_agree(const ctl_tip *t, double gate_px)
 {
     if (t->n_walked < CTL_TIP_HISTORY)
         return 0;
-    for (int j = 0; j < CTL_TIP_HISTORY; j++)
+    for (int j = 0; j < CTL_TIP_HISTORY; j++) {
         if (hypot(t->walked_hist[j][0] - t->walked[0], t->walked_hist[j][1] - t->walked[1]) > gate_px)
             return 0;
+        if (t->gate_mm > 0 && fabs(t->walked_hist[j][2] - t->walked[2]) > t->gate_mm)
+            return 0;
+    }
     return 1;
+}
+
+/* 1 when the walk's end (tip) is off the carried tip (pred) by more than
+ * gate_px in the image or, with t->gate_mm set and both depths read, by
+ * more than that in depth: a walk that ran onto the table behind, or
+ * stopped on the hand before a held tool, ends at another depth even where
+ * the image puts it near the carried tip (tuning draws 29 and 39). */
+static int off_pred(const ctl_tip *t, const double tip[3], const double pred[3], double gate_px)
+{
+    if (hypot(tip[0] - pred[0], tip[1] - pred[1]) > gate_px)
+        return 1;
+    return t->gate_mm > 0 && tip[2] > 0 && pred[2] > 0 && fabs(tip[2] - pred[2]) > t->gate_mm;
 }
 
 /* The walk on this frame's depth along the offset in use: its tip less
@@ -143,9 +165,25 @@ static void walk_offset(ctl_tip *t, const mv_image_u16 *depth, const float *u, c
         memcpy(tip, pred, sizeof tip);
     } else {
         push_median(t->walked_hist, &t->n_walked, &t->next_walked, tip, S_points, t->walked);
-        if (pred && hypot(tip[0] - pred[0], tip[1] - pred[1]) > gate_px) {
+        if (pred && off_pred(t, tip, pred, gate_px)) {
             t->rejected++;
-            if (++t->run_rejected >= CTL_TIP_HISTORY && walks_agree(t, gate_px)) {
+            /* The walks' median as a tip, against the carried one in depth:
+             * a turn the carry misses moves the tip across the image, while
+             * the carried depth follows the points' own readings; walks that
+             * agree at another depth have all stopped on, or run onto,
+             * another surface (tuning draw 29: five walks in a row on the
+             * hand, 110 mm before the held wrench's end). */
+            const int same_depth = !(t->gate_mm > 0) || !(pred[2] > 0) ||
+                                   fabs(S_points[2] + t->walked[2] - pred[2]) <= t->gate_mm;
+            /* ... and as far from the points as the carried tip, within the
+             * gate: a turn moves the tip about the points, not away from
+             * them; walks that agree on a longer or shorter offset ran on
+             * past the tip or stopped short of it (tuning draw 17: an offset
+             * of 2.5 px at the seed grew to 17 px by four take-overs, S* 2 cm
+             * off the gripper; draw 31: 31 -> 49 px). */
+            const double len_pred = hypot(pred[0] - S_points[0], pred[1] - S_points[1]);
+            const int same_length = !t->keep_length || fabs(hypot(t->walked[0], t->walked[1]) - len_pred) <= gate_px;
+            if (++t->run_rejected >= CTL_TIP_HISTORY && same_depth && same_length && walks_agree(t, gate_px)) {
                 /* The walks agree with each other, not with the carried tip:
                  * the carry is what went astray. The offset in use becomes
                  * theirs at once. */

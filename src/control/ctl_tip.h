@@ -21,6 +21,9 @@ typedef struct {
     tip_params walk;         /* the walk's parameters (the init's; ctl_tip_set_walk) */
     double max_radius_px;    /* the finder's: half the image's larger side, at least the init's radius */
     double margin_px;        /* the live walk's radius margin (ctl_tip.c, TIP_RADIUS_MARGIN_PX, scaled) */
+    double gate_mm;          /* ctl_tip_place_gated's gate in depth (0: the image's alone); set by the owner */
+    int keep_length;         /* 1: agreeing walks take over only at the carried tip's distance from the points
+                                (within the gate); set by the owner */
     double bias[3];          /* added to every walk's end since the seed (ctl_tip_anchor; zero otherwise) */
     int on;                  /* 1: seeded with a direction and a tip was found */
     int held;                /* 1: the offset in use is kept, not walked again */
@@ -60,7 +63,8 @@ void ctl_tip_seed(ctl_tip *t, const mv_image_u16 *depth, const float *u, const f
  * `anchor` (recognition's MRCP for that very frame and those points) rather
  * than where this walk ended, and every later walk's end is moved by the
  * same difference, so that the walks carry recognition's tip on, not their
- * own. S gets the anchor. Nothing without a tip. */
+ * own; by none when the walk ended more than t->gate_mm from the anchor in
+ * depth (on another surface). S gets the anchor. Nothing without a tip. */
 void ctl_tip_anchor(ctl_tip *t, const double anchor[3], const double S_points[3], double S[3]);
 
 /* On a new frame: S = S_points, or with a tip S_points + the offset, walked
@@ -70,8 +74,8 @@ void ctl_tip_place(ctl_tip *t, const mv_image_u16 *depth, const float *u, const 
 
 /* As ctl_tip_place, with pred: where the tip is expected on this frame (the
  * last tip carried by the points' own motion). A walk ending more than
- * gate_px from pred in the image, or no walk, puts pred's offset into the
- * history instead: on a dark part with holes in its depth the walk leaks
+ * gate_px from pred in the image or more than t->gate_mm from it in depth
+ * (when set), or no walk, puts pred's offset into the history instead: on a dark part with holes in its depth the walk leaks
  * onto another surface on many frames in a row, and the median would follow.
  * But when CTL_TIP_HISTORY walks in a row were not taken and they all end
  * within gate_px of their median (a leaking walk scatters; these agree),
@@ -79,7 +83,12 @@ void ctl_tip_place(ctl_tip *t, const mv_image_u16 *depth, const float *u, const 
  * bunched near its base, whose similarity does not see the turn: tuning
  * seed 6 of the tool change, the walk ended on the true tip for 30 frames
  * while the carried tip was 65 px off): the offset in use becomes the
- * walks' median at once. */
+ * walks' median at once; unless (t->gate_mm set) they agree in depth too
+ * and their median is within t->gate_mm of pred's depth, and (with
+ * t->keep_length) unless their median is as far from the points as pred
+ * is, within gate_px: a turn moves the tip across the image about the
+ * points, but walks that agree at another depth or another distance
+ * stopped on, ran onto or ran past another surface. */
 void ctl_tip_place_gated(ctl_tip *t, const mv_image_u16 *depth, const float *u, const float *v, int n,
                          const double S_points[3], const double pred[3], double gate_px, double S[3]);
 

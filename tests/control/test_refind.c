@@ -6,7 +6,7 @@
  * on its coarse levels): the points read the table's depth and are dropped.
  * The second search, started at the motion the servo expects, finds them on
  * the bar. Most of the bar gone at once (a tool taken off) loses the whole
- * set. */
+ * set. The tip gate's depth (ctl_tip.gate_mm) and the anchor's bias. */
 #include "mv_test.h"
 
 #include <math.h>
@@ -192,6 +192,103 @@ static void test_that_the_tip_gate_gives_way_to_agreeing_walks(void **state)
     ctl_tip_destroy(&t);
 }
 
+/* With keep_length (the live MRCP's), the same walks, 20 px longer than
+ * the carried tip's offset, do not take over: walks that agree on another
+ * distance from the points ran past the tip or stopped short of it. */
+static void test_that_agreeing_walks_of_another_length_do_not_take_over(void **state)
+{
+    init_scene();
+    render(40);
+    tip_params tp = tip_params_default();
+    ctl_tip t;
+    assert_int_equal(ctl_tip_init(&t, &tp, W, H), MV_OK);
+    t.keep_length = 1;
+    float u[3] = {42, 42, 42}, v[3] = {BAR_V0 + 5, BAR_V0 + 8, BAR_V0 + 11};
+    const double dir[2] = {0, 1};
+    const double Sp[3] = {42, BAR_V0 + 8, 700};
+    double S[3];
+    mv_image_u16 dv = mv_image_u16_view(depth, W, H, W);
+    ctl_tip_seed(&t, &dv, u, v, 3, dir, Sp, S);
+    assert_true(t.on);
+    const double pred[3] = {S[0], S[1] - 20, 700};
+    for (int k = 0; k < CTL_TIP_HISTORY; k++)
+        memcpy(t.hist[k], (double[3]){pred[0] - Sp[0], pred[1] - Sp[1], 0}, sizeof t.hist[k]);
+    memcpy(t.offset, t.hist[0], sizeof t.offset);
+    for (int k = 0; k < 3 * CTL_TIP_HISTORY; k++) {
+        ctl_tip_place_gated(&t, &dv, u, v, 3, Sp, pred, 5.0, S);
+        assert_near(S[1], pred[1], 1e-9);
+    }
+    assert_int_equal(t.recovered, 0);
+    ctl_tip_destroy(&t);
+}
+
+/* The gate in depth (ctl_tip.gate_mm): a walk that ends where the carried
+ * tip is in the image but at another depth (a hand before a held tool's
+ * end, the table behind a thin one) is not taken, and five such walks that
+ * agree with each other do not take over from the carried tip either. */
+static void test_that_the_tip_gate_keeps_walks_at_another_depth_out(void **state)
+{
+    init_scene();
+    render(40);
+    tip_params tp = tip_params_default();
+    ctl_tip t;
+    assert_int_equal(ctl_tip_init(&t, &tp, W, H), MV_OK);
+    t.gate_mm = 50.0;
+    float u[3] = {42, 42, 42}, v[3] = {BAR_V0 + 5, BAR_V0 + 8, BAR_V0 + 11};
+    const double dir[2] = {0, 1};
+    const double Sp[3] = {42, BAR_V0 + 8, 700};
+    double S[3], tip[3];
+    mv_image_u16 dv = mv_image_u16_view(depth, W, H, W);
+    ctl_tip_seed(&t, &dv, u, v, 3, dir, Sp, tip);
+    assert_true(t.on);
+    printf("walk ends at %.1f, %.1f, %.1f mm\n", tip[0], tip[1], tip[2]);
+    /* where the walk ends in the image, 20 mm off in depth: taken */
+    double pred[3] = {tip[0], tip[1], tip[2] + 20};
+    ctl_tip_place_gated(&t, &dv, u, v, 3, Sp, pred, 5.0, S);
+    assert_int_equal(t.rejected, 0);
+    /* 80 mm off: the carried tip's depth, every frame, and no take-over */
+    pred[2] = tip[2] + 80;
+    for (int k = 0; k < 3 * CTL_TIP_HISTORY; k++) {
+        ctl_tip_place_gated(&t, &dv, u, v, 3, Sp, pred, 5.0, S);
+        if (k >= CTL_TIP_HISTORY / 2) /* the median has turned to the carried tip's */
+            assert_near(S[2], pred[2], 1e-9);
+    }
+    assert_int_equal(t.rejected, 3 * CTL_TIP_HISTORY);
+    assert_int_equal(t.recovered, 0);
+    ctl_tip_destroy(&t);
+}
+
+/* ctl_tip_anchor: recognition's MRCP a few px and mm off the seed walk's
+ * end is carried on as the walks' bias; one 100 mm off it in depth (the
+ * walk ran onto another surface) starts S* there but gives no bias. */
+static void test_that_an_anchor_at_another_depth_gives_no_bias(void **state)
+{
+    init_scene();
+    render(40);
+    tip_params tp = tip_params_default();
+    float u[3] = {42, 42, 42}, v[3] = {BAR_V0 + 5, BAR_V0 + 8, BAR_V0 + 11};
+    const double dir[2] = {0, 1};
+    const double Sp[3] = {42, BAR_V0 + 8, 700};
+    mv_image_u16 dv = mv_image_u16_view(depth, W, H, W);
+    for (int far = 0; far <= 1; far++) {
+        ctl_tip t;
+        assert_int_equal(ctl_tip_init(&t, &tp, W, H), MV_OK);
+        t.gate_mm = 50.0;
+        double S[3];
+        ctl_tip_seed(&t, &dv, u, v, 3, dir, Sp, S);
+        assert_true(t.on);
+        const double anchor[3] = {S[0] + 2, S[1] - 3, S[2] + (far ? 100 : 5)};
+        ctl_tip_anchor(&t, anchor, Sp, S);
+        for (int k = 0; k < 3; k++)
+            assert_near(S[k], anchor[k], 1e-9);
+        printf("anchor %d mm off: bias %.1f %.1f %.1f\n", far ? 100 : 5, t.bias[0], t.bias[1], t.bias[2]);
+        assert_near(t.bias[0], far ? 0.0 : 2.0, 1e-9);
+        assert_near(t.bias[1], far ? 0.0 : -3.0, 1e-9);
+        assert_near(t.bias[2], far ? 0.0 : 5.0, 1e-9);
+        ctl_tip_destroy(&t);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -201,6 +298,9 @@ int main(void)
         cmocka_unit_test(test_that_losing_most_at_once_loses_the_whole_set),
         cmocka_unit_test(test_that_searching_again_allocates_nothing),
         cmocka_unit_test(test_that_the_tip_gate_gives_way_to_agreeing_walks),
+        cmocka_unit_test(test_that_agreeing_walks_of_another_length_do_not_take_over),
+        cmocka_unit_test(test_that_the_tip_gate_keeps_walks_at_another_depth_out),
+        cmocka_unit_test(test_that_an_anchor_at_another_depth_gives_no_bias),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
