@@ -478,11 +478,12 @@ void ctl_live_set_scene(ctl_live *lm, const recog_params *rp, const recog_result
     /* The tip gate in depth, what a servo step moves a part by at most
      * (DEPTH_JUMP_MM, as for the points' own readings; ctl_tip.h). Set with
      * the scene, so for 3-D reaching alone: drawing keeps its former live
-     * walk (docs/results, real-cell.md). Not keep_length: the carried tip's
-     * distance from the points it compares with moves by more than the gate
-     * from frame to frame (make run's goal 4: 4.9-13.0 px over five frames,
-     * the walks 4.8 px), so it kept out a take-over that was right there
-     * (docs/results/random-scenes.md, twelfth session). */
+     * walk (docs/results, real-cell.md). The take-over is not also held to
+     * the carried tip's distance from the points: that distance moves by
+     * more than the gate from frame to frame (make run's goal 4: 4.9-13.0 px
+     * over five frames, the walks 4.8 px), so such a rule kept out a
+     * take-over that was right there (docs/results/random-scenes.md,
+     * twelfth session). */
     lm->tip.gate_mm = DEPTH_JUMP_MM;
 }
 

@@ -175,15 +175,7 @@ static void walk_offset(ctl_tip *t, const mv_image_u16 *depth, const float *u, c
              * hand, 110 mm before the held wrench's end). */
             const int same_depth = !(t->gate_mm > 0) || !(pred[2] > 0) ||
                                    fabs(S_points[2] + t->walked[2] - pred[2]) <= t->gate_mm;
-            /* ... and as far from the points as the carried tip, within the
-             * gate: a turn moves the tip about the points, not away from
-             * them; walks that agree on a longer or shorter offset ran on
-             * past the tip or stopped short of it (tuning draw 17: an offset
-             * of 2.5 px at the seed grew to 17 px by four take-overs, S* 2 cm
-             * off the gripper; draw 31: 31 -> 49 px). */
-            const double len_pred = hypot(pred[0] - S_points[0], pred[1] - S_points[1]);
-            const int same_length = !t->keep_length || fabs(hypot(t->walked[0], t->walked[1]) - len_pred) <= gate_px;
-            if (++t->run_rejected >= CTL_TIP_HISTORY && same_depth && same_length && walks_agree(t, gate_px)) {
+            if (++t->run_rejected >= CTL_TIP_HISTORY && same_depth && walks_agree(t, gate_px)) {
                 /* The walks agree with each other, not with the carried tip:
                  * the carry is what went astray. The offset in use becomes
                  * theirs at once. */

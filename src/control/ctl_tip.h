@@ -22,8 +22,6 @@ typedef struct {
     double max_radius_px;    /* the finder's: half the image's larger side, at least the init's radius */
     double margin_px;        /* the live walk's radius margin (ctl_tip.c, TIP_RADIUS_MARGIN_PX, scaled) */
     double gate_mm;          /* ctl_tip_place_gated's gate in depth (0: the image's alone); set by the owner */
-    int keep_length;         /* 1: agreeing walks take over only at the carried tip's distance from the points
-                                (within the gate); set by the owner */
     double bias[3];          /* added to every walk's end since the seed (ctl_tip_anchor; zero otherwise) */
     int on;                  /* 1: seeded with a direction and a tip was found */
     int held;                /* 1: the offset in use is kept, not walked again */
@@ -84,11 +82,9 @@ void ctl_tip_place(ctl_tip *t, const mv_image_u16 *depth, const float *u, const 
  * seed 6 of the tool change, the walk ended on the true tip for 30 frames
  * while the carried tip was 65 px off): the offset in use becomes the
  * walks' median at once; unless (t->gate_mm set) they agree in depth too
- * and their median is within t->gate_mm of pred's depth, and (with
- * t->keep_length) unless their median is as far from the points as pred
- * is, within gate_px: a turn moves the tip across the image about the
- * points, but walks that agree at another depth or another distance
- * stopped on, ran onto or ran past another surface. */
+ * and their median is within t->gate_mm of pred's depth: a turn moves the
+ * tip across the image about the points, but walks that agree at another
+ * depth stopped on, or ran onto, another surface. */
 void ctl_tip_place_gated(ctl_tip *t, const mv_image_u16 *depth, const float *u, const float *v, int n,
                          const double S_points[3], const double pred[3], double gate_px, double S[3]);
 

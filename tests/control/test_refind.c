@@ -192,36 +192,6 @@ static void test_that_the_tip_gate_gives_way_to_agreeing_walks(void **state)
     ctl_tip_destroy(&t);
 }
 
-/* With keep_length (the live MRCP's), the same walks, 20 px longer than
- * the carried tip's offset, do not take over: walks that agree on another
- * distance from the points ran past the tip or stopped short of it. */
-static void test_that_agreeing_walks_of_another_length_do_not_take_over(void **state)
-{
-    init_scene();
-    render(40);
-    tip_params tp = tip_params_default();
-    ctl_tip t;
-    assert_int_equal(ctl_tip_init(&t, &tp, W, H), MV_OK);
-    t.keep_length = 1;
-    float u[3] = {42, 42, 42}, v[3] = {BAR_V0 + 5, BAR_V0 + 8, BAR_V0 + 11};
-    const double dir[2] = {0, 1};
-    const double Sp[3] = {42, BAR_V0 + 8, 700};
-    double S[3];
-    mv_image_u16 dv = mv_image_u16_view(depth, W, H, W);
-    ctl_tip_seed(&t, &dv, u, v, 3, dir, Sp, S);
-    assert_true(t.on);
-    const double pred[3] = {S[0], S[1] - 20, 700};
-    for (int k = 0; k < CTL_TIP_HISTORY; k++)
-        memcpy(t.hist[k], (double[3]){pred[0] - Sp[0], pred[1] - Sp[1], 0}, sizeof t.hist[k]);
-    memcpy(t.offset, t.hist[0], sizeof t.offset);
-    for (int k = 0; k < 3 * CTL_TIP_HISTORY; k++) {
-        ctl_tip_place_gated(&t, &dv, u, v, 3, Sp, pred, 5.0, S);
-        assert_near(S[1], pred[1], 1e-9);
-    }
-    assert_int_equal(t.recovered, 0);
-    ctl_tip_destroy(&t);
-}
-
 /* The gate in depth (ctl_tip.gate_mm): a walk that ends where the carried
  * tip is in the image but at another depth (a hand before a held tool's
  * end, the table behind a thin one) is not taken, and five such walks that
@@ -298,7 +268,6 @@ int main(void)
         cmocka_unit_test(test_that_losing_most_at_once_loses_the_whole_set),
         cmocka_unit_test(test_that_searching_again_allocates_nothing),
         cmocka_unit_test(test_that_the_tip_gate_gives_way_to_agreeing_walks),
-        cmocka_unit_test(test_that_agreeing_walks_of_another_length_do_not_take_over),
         cmocka_unit_test(test_that_the_tip_gate_keeps_walks_at_another_depth_out),
         cmocka_unit_test(test_that_an_anchor_at_another_depth_gives_no_bias),
     };
