@@ -446,6 +446,17 @@ void ctl_live_set_tip_gap(ctl_live *lm, int gap_px)
         lm->tip.walk.gap_px = gap_px < 0 ? 0 : gap_px > TIP_MAX_GAP ? TIP_MAX_GAP : gap_px;
 }
 
+void ctl_live_set_tip_rim(ctl_live *lm, int on)
+{
+    if (lm)
+        lm->tip.rim_grow = on != 0;
+}
+
+int ctl_live_tip_rim_walks(const ctl_live *lm)
+{
+    return lm ? lm->tip.rim_walks : 0;
+}
+
 void ctl_live_anchor_next_seed(ctl_live *lm, const double S[3])
 {
     if (!lm)
@@ -475,6 +486,8 @@ void ctl_live_set_scene(ctl_live *lm, const recog_params *rp, const recog_result
     w.hops = tip && res->tip_walk.hopped > 0 && res->tip_walk.hopped <= TIP_MAX_HOPS ? res->tip_walk.hopped : 0;
     w.hop_frac = w.hops ? rp->tip_hop_frac : 0.0;
     ctl_tip_set_walk(&lm->tip, &w, k);
+    /* Recognition's walk on past the rim, live too, for a tip it found so. */
+    lm->tip.rim_grow = tip && rp->tip_rim_grow;
     /* The tip gate in depth, what a servo step moves a part by at most
      * (DEPTH_JUMP_MM, as for the points' own readings; ctl_tip.h). Set with
      * the scene, so for 3-D reaching alone: drawing keeps its former live

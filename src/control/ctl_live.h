@@ -169,6 +169,15 @@ int ctl_live_hold_asked(const ctl_live *lm);
  * is the one recognition found. 0 (the default) stops the walk at holes. */
 void ctl_live_set_tip_gap(ctl_live *lm, int gap_px);
 
+/* 1: the live walk walks on past its disc's rim as recognition's does
+ * (recog_params.tip_rim_grow; control/ctl_tip.c walk_tip), so that it reaches
+ * a tip recognition found past the disc around the points. 0 (the
+ * default): it stops at the rim. ctl_live_set_scene sets it from
+ * recognition's parameters. */
+void ctl_live_set_tip_rim(ctl_live *lm, int on);
+/* The live walks walked on past their rim and kept, since create. */
+int ctl_live_tip_rim_walks(const ctl_live *lm);
+
 /* The live walk's lengths for the scene recognition measured (res, found
  * with rp): recognition's walk scaled as it scales its own (the motion
  * scale, the depth noise; docs/scale.md), its holes and its hops onto a

@@ -53,6 +53,28 @@ static mv_status walk_tip(ctl_tip *t, const mv_image_u16 *depth, const float *u,
         p.radius_px = radius_px;
     tip_info info;
     mv_status s = tip_find_info(&t->finder, depth, u, v, n, dir, &p, tip, &info);
+    if (s == MV_OK && t->rim_grow && info.at_rim && !info.leaked) {
+        /* Recognition's walk on past its disc's rim (recog_params.tip_rim_grow,
+         * mrcp_tip.c walk_to_tip_rim), live: the same walk seeded at its end
+         * alone, in a disc of the same radius around it, along the direction
+         * its extreme was taken; kept when its own extreme is off its rim (it
+         * saw the part's end), it did not leak, and it ends more than the
+         * tip band farther along that direction. Without it a live walk
+         * from points 1.3-1.5 radii from recognition's MRCP (the real
+         * pencil's top K on the wrist, tuning seeds 2, 8, 9) stops on its
+         * rim every frame, and S* is that rim plus the anchor's difference,
+         * which does not turn or stretch with the pencil. */
+        const float su[1] = {(float)tip[0]}, sv[1] = {(float)tip[1]};
+        const double d0[2] = {info.dir[0], info.dir[1]};
+        double tip2[3];
+        tip_info info2;
+        if (tip_find_info(&t->finder, depth, su, sv, 1, d0, &p, tip2, &info2) == MV_OK && !info2.at_rim &&
+            !info2.leaked && (tip2[0] - tip[0]) * d0[0] + (tip2[1] - tip[1]) * d0[1] > p.band_px) {
+            memcpy(tip, tip2, sizeof tip2);
+            info = info2;
+            t->rim_walks++;
+        }
+    }
     if (s == MV_OK && info.axis_mm > 0)
         tip[2] = info.axis_mm;
     if (s == MV_OK)

@@ -24,6 +24,9 @@ typedef struct {
     double gate_mm;          /* ctl_tip_place_gated's gate in depth (0: the image's alone); set by the owner */
     int keep_length;         /* 1: agreeing walks take over only at the carried tip's distance from the points
                                 (within the gate); set by the owner */
+    int rim_grow;            /* 1: a walk that ends on its disc's rim is walked on from its end, as
+                                recognition's (recog_params.tip_rim_grow; ctl_tip.c walk_tip); set by the owner */
+    int rim_walks;           /* walks walked on past the rim and kept (rim_grow), since init */
     double bias[3];          /* added to every walk's end since the seed (ctl_tip_anchor; zero otherwise) */
     int on;                  /* 1: seeded with a direction and a tip was found */
     int held;                /* 1: the offset in use is kept, not walked again */

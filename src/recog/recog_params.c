@@ -86,7 +86,7 @@ recog_params recog_params_default(void)
         .tip_end = 1,
         .tip_still_keep = 0.5,
         .tip_far_turn = 1,
-        .tip_rim_grow = 0,
+        .tip_rim_grow = 1,
         .tip_hop_static = 1,
     };
     return p;
