@@ -236,10 +236,10 @@ typedef struct {
                                       disc of the same radius around it, judged with tip_max_walk twice as
                                       long, and kept when it passes the tests, ends off its own rim and
                                       more than the tip band farther from the top K's mean than the walk
-                                      kept (mrcp_tip.c walk_to_tip_rim; 0: off, the default: on, real
-                                      pencil tuning seeds 1-10 gain 7/10 -> 10/10 in recognition, but
-                                      reaching on seeds 2, 8, 9 loses 4.34 cm, ETR 1.00 -> 5.44 cm, 0.85:
-                                      the servo's live walk does not walk on past its rim) */
+                                      kept (mrcp_tip.c walk_to_tip_rim; 1, the default; the servo's live
+                                      walk walks on past its rim too, control/ctl_tip.c: real pencil
+                                      tuning seeds 1-10 recognition 7/10 -> 10/10, reaching 1.50 cm, ETR
+                                      0.91 -> 0.84 cm, 0.94; 0: off) */
     int tip_hop_static;            /* 1: a hop (tip_hop_frac) also lands beyond its bound on a pixel off
                                       the static scene there (recog/background.h) whose depth is nearer
                                       the surface it leaves than the static scene behind it
