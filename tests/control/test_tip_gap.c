@@ -10,7 +10,6 @@
 #include <string.h>
 
 #include "control/ctl_live.h"
-#include "../recog/synth_scene.h" /* syn_texture */
 
 #define W 160
 #define H 120
@@ -22,36 +21,18 @@
 #define HOLE_ROWS 4
 #define N_PTS 6
 
+#include "bar_scene.h"
+
 static uint8_t grey[W * H];
 static uint16_t depth[W * H];
-
-static void render(void)
-{
-    static uint8_t bar[BAR_W * BAR_LEN];
-    mv_rng r;
-    mv_rng_seed(&r, 5);
-    syn_texture(&r, grey, W, H);
-    syn_texture(&r, bar, BAR_W, BAR_LEN);
-    for (int i = 0; i < W * H; i++)
-        depth[i] = 1000;
-    for (int y = 0; y < BAR_LEN; y++)
-        for (int x = 0; x < BAR_W; x++) {
-            const int at = (BAR_V0 + y) * W + BAR_U0 + x;
-            grey[at] = bar[y * BAR_W + x];
-            depth[at] = BAR_V0 + y >= HOLE_V0 && BAR_V0 + y < HOLE_V0 + HOLE_ROWS ? 0 : 700;
-        }
-}
 
 /* S* of points seeded on the bar's top part, the tip walked down the bar,
  * with the live walk crossing holes of up to gap px. */
 static void tip_with_gap(int gap, double S[3])
 {
-    render();
+    bar_scene_render(grey, depth, 5, BAR_V0, BAR_LEN, HOLE_V0, HOLE_ROWS);
     float u[N_PTS], v[N_PTS];
-    for (int i = 0; i < N_PTS; i++) {
-        u[i] = BAR_U0 + BAR_W / 2.0f;
-        v[i] = (float)(BAR_V0 + 5 + 4 * i);
-    }
+    bar_scene_points(u, v, N_PTS, BAR_V0);
     ctl_live_params p = {.lk = lk_params_default(), .tip = tip_params_default()};
     ctl_live *lm = NULL;
     assert_int_equal(ctl_live_create(&p, W, H, &lm), MV_OK);
@@ -80,7 +61,7 @@ static void test_that_with_recognitions_gap_the_tip_reaches_the_end(void **state
     printf("gap %d: tip at v %.1f, %.1f mm\n", HOLE_ROWS + 1, S[1], S[2]);
     assert_true(S[1] > BAR_V0 + BAR_LEN - 10);
     assert_near(S[0], BAR_U0 + (BAR_W - 1) / 2.0, 1.0);
-    assert_near(S[2], 700.0, 1.0);
+    assert_near(S[2], BAR_DEPTH_MM, 1.0);
 }
 
 int main(void)

@@ -11,7 +11,6 @@
 #include <string.h>
 
 #include "control/ctl_live.h"
-#include "../recog/synth_scene.h" /* syn_texture */
 
 #define W 160
 #define H 120
@@ -22,37 +21,19 @@
 #define N_PTS 6
 #define RADIUS_PX 40.0 /* the walk's disc: the bar's end is ~1.6 radii from the points' mean */
 
+#include "bar_scene.h"
+
 static uint8_t grey[W * H];
 static uint16_t depth[W * H];
-
-static void render(void)
-{
-    static uint8_t bar[BAR_W * BAR_LEN];
-    mv_rng r;
-    mv_rng_seed(&r, 7);
-    syn_texture(&r, grey, W, H);
-    syn_texture(&r, bar, BAR_W, BAR_LEN);
-    for (int i = 0; i < W * H; i++)
-        depth[i] = 1000;
-    for (int y = 0; y < BAR_LEN; y++)
-        for (int x = 0; x < BAR_W; x++) {
-            const int at = (BAR_V0 + y) * W + BAR_U0 + x;
-            grey[at] = bar[y * BAR_W + x];
-            depth[at] = 700;
-        }
-}
 
 /* S* of points seeded on the bar's top part, the tip walked down the bar
  * in a disc of RADIUS_PX, walking on past the rim or not; *walks: the
  * walks kept past the rim. */
 static void tip_with_rim(int rim, double S[3], int *walks)
 {
-    render();
+    bar_scene_render(grey, depth, 7, BAR_V0, BAR_LEN, 0, 0);
     float u[N_PTS], v[N_PTS];
-    for (int i = 0; i < N_PTS; i++) {
-        u[i] = BAR_U0 + BAR_W / 2.0f;
-        v[i] = (float)(BAR_V0 + 5 + 4 * i);
-    }
+    bar_scene_points(u, v, N_PTS, BAR_V0);
     ctl_live_params p = {.lk = lk_params_default(), .tip = tip_params_default()};
     p.tip.radius_px = RADIUS_PX;
     p.tip.min_radius_px = RADIUS_PX / 2;
@@ -89,7 +70,7 @@ static void test_that_with_the_rule_the_tip_reaches_the_end(void **state)
     assert_int_equal(walks, 1);
     assert_true(S[1] > BAR_V0 + BAR_LEN - 10);
     assert_near(S[0], BAR_U0 + (BAR_W - 1) / 2.0, 1.0);
-    assert_near(S[2], 700.0, 1.0);
+    assert_near(S[2], BAR_DEPTH_MM, 1.0);
 }
 
 int main(void)
