@@ -108,7 +108,7 @@ static int cmd_imitate(int argc, char **argv)
     rig_options o = {0};
     const char *source = NULL, *target = NULL;
     imitate_opts io = {.step_s = 0.05, .tol_px = 2.0, .max_steps = 30, .explore_steps = -1, .hold_rigid = -1,
-                       .far_points = 1};
+                       .far_points = 0};
     double radius_px = 40.0, spacing_px = 4.0;
     int json = 0;
     const arg_spec specs[] = {
@@ -122,7 +122,7 @@ static int cmd_imitate(int argc, char **argv)
         {"--step-s", ARG_DOUBLE, &io.step_s, "S", "how long each servo action is held, s (default 0.05)", 0.005, 5, 0},
         {"--explore-steps", ARG_INT, &io.explore_steps, "N", "self-recognition actions (default: the scenarios')", 0, 1000, 0},
         {"--hold-rigid", ARG_INT, &io.hold_rigid, "0..3", "as follow --hold-rigid, on both arms (default 2)", 0, 3, 0},
-        {"--far-points", ARG_INT, &io.far_points, "0..2", "the target draws with the group of its top K that reaches farthest when its MRCP is on another: 1 the top K of the MRCP's stage, 2 of both stages (default 1); 0: with its MRCP", 0, 2, 0},
+        {"--far-points", ARG_INT, &io.far_points, "0..2", "the target draws with the group of its top K that reaches farthest when its MRCP is on another: 1 the top K of the MRCP's stage, 2 of both stages; 0 (the default): with its MRCP (1 was the default for one session: better on tuning seeds 1-10, worse on reporting seeds 11-20 and fresh seeds 21-30)", 0, 2, 0},
         {"--quiet", ARG_FLAG, &io.quiet, 0, "no progress lines", 0, 0, 0},
         {"--json", ARG_FLAG, &json, 0, "print one JSON object with the results as the last line", 0, 0, 0},
         {0},
@@ -134,7 +134,7 @@ static int cmd_imitate(int argc, char **argv)
         "observed path, mapped into its view by displacements from each MRCP's start scaled by\n"
         "the ratio of their image-space reach during exploration. When the target's MRCP\n"
         "particles are not the group of its top K that reaches farthest over the exploration,\n"
-        "the target draws with that group instead (--far-points). Reports rms_px between the\n"
+        "with --far-points 1 the target draws with that group instead. Reports rms_px between the\n"
         "commanded and the achieved path (true end-effector, offset at the start removed) and\n"
         "writes imitate.png (source | target), source.csv and target.csv (each arm's samples, as\n"
         "follow.csv) in the run directory.",
