@@ -24,7 +24,8 @@ ctl_change_params ctl_change_params_default(void)
                                .stay = 3,
                                .holdoff = 0,
                                .leap = 7.0,
-                               .collapse_abs = 1};
+                               .collapse_abs = 1,
+                               .slide = 1};
 }
 
 void ctl_change_init(ctl_change *c, const ctl_change_params *p)
@@ -54,6 +55,8 @@ void ctl_change_reset(ctl_change *c)
     c->n = c->next = c->n_off = c->next_off = 0;
     c->since_reset = c->latched = 0;
     c->ref_len = -1.0;
+    c->resid[0] = c->resid[1] = 0.0;
+    c->unknown = 0;
     if (c->record)
         fprintf(c->record, "reset,%.6g\n", c->scale_px);
 }
@@ -64,15 +67,34 @@ void ctl_change_set_scale(ctl_change *c, double motion_px)
         c->scale_px = motion_px;
 }
 
-int ctl_change_frame(ctl_change *c, double moved_px) { return ctl_change_frame_points(c, moved_px, NAN); }
+int ctl_change_frame(ctl_change *c, double moved_px) { return ctl_change_frame_motion(c, moved_px, NAN, NULL, NULL); }
 
 int ctl_change_frame_points(ctl_change *c, double moved_px, double points_px)
 {
+    return ctl_change_frame_motion(c, moved_px, points_px, NULL, NULL);
+}
+
+int ctl_change_frame_motion(ctl_change *c, double moved_px, double points_px, const double points_d[2],
+                            const double pred_d[2])
+{
+    const int known = points_d && pred_d && isfinite(points_d[0]) && isfinite(points_d[1]) && isfinite(pred_d[0]) &&
+                      isfinite(pred_d[1]);
+    if (known) {
+        c->resid[0] += points_d[0] - pred_d[0];
+        c->resid[1] += points_d[1] - pred_d[1];
+    } else {
+        c->unknown++;
+    }
     const double bound = c->p.leap * c->scale_px;
     const int leap = c->p.leap > 0 && isfinite(moved_px) && moved_px > bound && !(points_px <= bound);
     const int quiet = c->latched || c->since_reset < c->p.holdoff;
-    if (c->record)
-        fprintf(c->record, "frame,%.6g,%d,%.6g\n", moved_px, leap && !quiet ? CTL_CHANGE_LEAP : 0, points_px);
+    if (c->record) {
+        /* frame,moved,reported,points[,points_du,points_dv,pred_du,pred_dv when known] */
+        fprintf(c->record, "frame,%.6g,%d,%.6g", moved_px, leap && !quiet ? CTL_CHANGE_LEAP : 0, points_px);
+        if (known)
+            fprintf(c->record, ",%.6g,%.6g,%.6g,%.6g", points_d[0], points_d[1], pred_d[0], pred_d[1]);
+        fputc('\n', c->record);
+    }
     if (quiet || !leap)
         return CTL_CHANGE_NONE;
     c->latched = 1;
@@ -102,11 +124,14 @@ int ctl_change_same_tip(const ctl_change *c, const double S_then[3], const doubl
     return !(gate_mm > 0 && S_now[2] > 0 && S_then[2] > 0 && fabs(S_now[2] - S_then[2]) > gate_mm);
 }
 
-/* The offset k steps back (0: the newest). */
-static const double *off_back(const ctl_change *c, int k)
+/* The ring index of the offset k steps back (0: the newest). */
+static int off_index(const ctl_change *c, int k)
 {
-    return c->off[(c->next_off - 1 - k + 2 * CTL_CHANGE_MAX_WINDOW) % CTL_CHANGE_MAX_WINDOW];
+    return (c->next_off - 1 - k + 2 * CTL_CHANGE_MAX_WINDOW) % CTL_CHANGE_MAX_WINDOW;
 }
+
+/* The offset k steps back (0: the newest). */
+static const double *off_back(const ctl_change *c, int k) { return c->off[off_index(c, k)]; }
 
 static int judge(ctl_change *c, double pred_px, double obs_px, int tip_on, const double off[2]);
 static const double *off_back(const ctl_change *c, int k);
@@ -157,6 +182,9 @@ static int judge(ctl_change *c, double pred_px, double obs_px, int tip_on, const
         c->ref_len = hypot(off[0], off[1]);
     c->off[c->next_off][0] = off[0];
     c->off[c->next_off][1] = off[1];
+    c->off_resid[c->next_off][0] = c->resid[0];
+    c->off_resid[c->next_off][1] = c->resid[1];
+    c->off_unknown[c->next_off] = c->unknown;
     c->next_off = (c->next_off + 1) % CTL_CHANGE_MAX_WINDOW;
     if (c->n_off < CTL_CHANGE_MAX_WINDOW)
         c->n_off++;
@@ -179,6 +207,24 @@ static int judge(ctl_change *c, double pred_px, double obs_px, int tip_on, const
     for (int k = 0; k < S; k++) {
         const double *o = off_back(c, k);
         if (hypot(o[0] - before[0], o[1] - before[1]) <= bound || hypot(o[0] - now[0], o[1] - now[1]) > bound)
+            return CTL_CHANGE_NONE;
+    }
+    /* The slide sign: from `before` to `now` the points' S* left the arm's
+     * predicted motion by r_p (u, v px, summed over every frame between,
+     * probes too), and the walked tip (S* plus the offset) by r_p plus the
+     * offset's jump. A new tool leaves the points moving with the arm and
+     * puts its tip elsewhere: |r_tip| > |r_p|. Points that slid back along
+     * the tool leave the tip the walk finds moving with the arm: |r_tip| <=
+     * |r_p|, and the jump is theirs, not the tool's. Both residuals carry the
+     * same error of the Jacobian, so the comparison needs no bound of its
+     * own (a ratio of two lengths in the same image). Judged only when every
+     * frame between was known. */
+    const int kb = off_index(c, S), kn = off_index(c, 0);
+    if (c->p.slide && c->off_unknown[kb] == c->off_unknown[kn]) {
+        const double rp_u = c->off_resid[kn][0] - c->off_resid[kb][0];
+        const double rp_v = c->off_resid[kn][1] - c->off_resid[kb][1];
+        const double rt_u = rp_u + now[0] - before[0], rt_v = rp_v + now[1] - before[1];
+        if (hypot(rt_u, rt_v) <= hypot(rp_u, rp_v))
             return CTL_CHANGE_NONE;
     }
     return CTL_CHANGE_TIP_JUMP;

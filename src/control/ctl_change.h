@@ -64,6 +64,9 @@ typedef struct {
     double leap;        /* S* moved farther than this in one frame: a jump, motion scales (7; 0: off) */
     int collapse_abs;   /* 1: a collapse also needs the points to have moved less than `collapse` motion
                            scales a move over the window (ctl_change.c; 0: the ratio alone) */
+    int slide;          /* 1: a tip jump also needs the walked tip to have left the arm's predicted motion
+                           by more than the points' S* did over the same frames (ctl_change_frame_motion;
+                           0: the offset alone) */
 } ctl_change_params;
 
 ctl_change_params ctl_change_params_default(void);
@@ -80,6 +83,11 @@ typedef struct {
     int latched;        /* a change was reported since the last reset */
     double scale_px;    /* the motion scale, px (ctl_change_set_scale; 1 until set) */
     double ref_len;     /* the first tip offset's length since the reset, px (-1: none yet) */
+    double resid[2];    /* since the reset: the sum over frames of the points' S* motion minus the motion
+                           the Jacobian predicted for the action (u, v px; ctl_change_frame_motion) */
+    int unknown;        /* frames since the reset whose motion or prediction was not known */
+    double off_resid[CTL_CHANGE_MAX_WINDOW][2]; /* resid when each offset of off[] was taken */
+    int off_unknown[CTL_CHANGE_MAX_WINDOW];     /* unknown then */
     FILE *record;       /* MV_CHANGE_RECORD=FILE at init: every move's inputs and answer, one CSV line
                            (pred, obs, tip_on, off_u, off_v, reported), every frame's "frame,moved,reported,points" (points: the
                            live points' own motion, nan when not known),
@@ -108,6 +116,20 @@ int ctl_change_frame(ctl_change *c, double moved_px);
  * recognition again; judged with the points, none of them stopped the arm
  * (re-recognitions on those seeds 4, 3, 3 -> 3, 2, 2). */
 int ctl_change_frame_points(ctl_change *c, double moved_px, double points_px);
+/* The same, knowing also the frame's motion as vectors: points_d, how far
+ * the live points' S* moved (u, v px; the live tracker's S* before the tip,
+ * which its carry keeps continuous when members are lost or join), and
+ * pred_d, what the Jacobian predicted the action moves S* by (J A, u, v
+ * px); either NULL or not finite: not known (ctl_change_frame_points).
+ * They tell a tool change from the points sliding along the tool (the
+ * slide sign, ctl_change.c): the tip's offset from the points jumps either
+ * way, but when the tool changed the points still move as the arm moves
+ * them and the walked tip leaves that motion, while when the points slid
+ * (the top K bunched at a thin tool's end slide back along it together,
+ * and the group's similarity takes the slide for motion) the walked tip
+ * still moves as the arm moves it and the points left that motion. */
+int ctl_change_frame_motion(ctl_change *c, double moved_px, double points_px, const double points_d[2],
+                            const double pred_d[2]);
 
 /* One control move: pred_px = |J A| (u, v) predicted for the action sent,
  * obs_px = |dS| (u, v) seen; tip_on: off (u, v px) is the tip's offset in

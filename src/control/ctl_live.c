@@ -416,6 +416,16 @@ int ctl_live_tip_walked(const ctl_live *lm, double off[3])
     return 1;
 }
 
+int ctl_live_points_S(const ctl_live *lm, double S[3])
+{
+    if (!lm || !lm->seeded)
+        return 0;
+    memcpy(S, lm->S_points, sizeof lm->S_points);
+    return 1;
+}
+
+int ctl_live_tip_recovered(const ctl_live *lm) { return lm && lm->tip.on ? lm->tip.recovered : 0; }
+
 void ctl_live_hint_motion(ctl_live *lm, int mode, double du, double dv)
 {
     if (!lm)

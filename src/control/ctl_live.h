@@ -131,6 +131,13 @@ int ctl_live_points(const ctl_live *lm, float *u, float *v, int max, double dir[
  * stays, where the offset in use holds on to the old tip. Returns 0 (and
  * leaves off alone) when S* is the points' mean, without a tip. */
 int ctl_live_tip_walked(const ctl_live *lm, double off[3]);
+/* The points' S* (u px, v px, depth mm), before the tip's offset: the mean
+ * over the members plus the carry that keeps it continuous when members
+ * are lost or join. Returns 0 (S left alone) when not seeded. */
+int ctl_live_points_S(const ctl_live *lm, double S[3]);
+/* How many times since the seed the tip's gate gave way to agreeing walks
+ * and the offset in use was replaced at once (ctl_tip.h, recovered). */
+int ctl_live_tip_recovered(const ctl_live *lm);
 
 /* CTL_LIVE_HOLD_IMAGE (1): the tip's offset is held as it is in the image
  * until 0 or the next seed. CTL_LIVE_HOLD_RIGID (2): it is not walked

@@ -24,6 +24,8 @@ struct ctl_servo {
     double S_held[3];     /* S* before the last action (the frame a loss's points are held from) */
     double pts_mean[2];   /* the live points' mean on the last frame watched, and their number (watch_change) */
     int pts_n;            /* 0: none known */
+    double pts_S[3];      /* the live points' S* (ctl_live_points_S) on the last frame watched (watch_change) */
+    int pts_S_ok;         /* 0: not known */
     /* The last recognition (ctl_servo_set_scene): its top K at frame 0 and
      * at its last frame, and its MRCP on each, for ctl_servo_seed's anchor. */
     int rec_n0, rec_n1;
@@ -68,6 +70,7 @@ ctl_servo_params ctl_servo_params_default(void)
      * marker 2.68 -> 2.73 cm, pliers 3.85 -> 4.12 cm. */
     p.vel_cap_rad_s = 0.3;
     p.scene_tol = 1;
+    p.rebase_recovery = 1;
     p.change = ctl_change_params_default();
     return p;
 }
@@ -150,7 +153,7 @@ mv_status ctl_servo_seed(ctl_servo *sr, const ctl_cell *cell, const float *u, co
         return MV_FAIL(MV_ERR_ARG, "need a servo loop and a cell");
     sr->fn = NULL;
     sr->offset[0] = sr->offset[1] = sr->offset[2] = 0.0;
-    sr->pts_n = 0;
+    sr->pts_n = sr->pts_S_ok = 0;
     ctl_change_reset(&sr->change);
     /* The points of the last recognition on its frame 0 or its last frame:
      * S* starts on the MRCP it found there (the live walk from the same
@@ -172,7 +175,7 @@ mv_status ctl_servo_seed(ctl_servo *sr, const ctl_cell *cell, const float *u, co
 static void restart_on_new_points(ctl_servo *sr)
 {
     sr->offset[0] = sr->offset[1] = sr->offset[2] = 0.0;
-    sr->pts_n = 0;
+    sr->pts_n = sr->pts_S_ok = 0;
     ctl_change_reset(&sr->change);
     servo_restart(&sr->core);
 }
@@ -468,11 +471,28 @@ static int watch_change(ctl_servo *sr, servo_verdict v, const double *action, co
     const double pts = n > 0 && n == sr->pts_n ? hypot(m[0] - sr->pts_mean[0], m[1] - sr->pts_mean[1]) : NAN;
     memcpy(sr->pts_mean, m, sizeof m);
     sr->pts_n = n;
-    const int leap = ctl_change_frame_points(&sr->change, moved, pts);
+    /* The frame's motion as vectors, for the slide sign: the points' S*
+     * (its carry keeps it continuous when members change) and J A */
+    double pu, pv, Sp[3] = {NAN, NAN, NAN}, dp[2] = {NAN, NAN};
+    const int have_pred = predicted_motion(&sr->core, action, &pu, &pv);
+    const double pred[2] = {pu, pv};
+    const int have_sp = ctl_live_points_S(sr->live, Sp);
+    if (have_sp && sr->pts_S_ok) {
+        dp[0] = Sp[0] - sr->pts_S[0];
+        dp[1] = Sp[1] - sr->pts_S[1];
+    }
+    if (have_sp)
+        memcpy(sr->pts_S, Sp, sizeof Sp);
+    sr->pts_S_ok = have_sp;
+    const int leap = ctl_change_frame_motion(&sr->change, moved, pts, dp, have_pred ? pred : NULL);
+    if (sr->trace) {
+        double w[3] = {0, 0, 0};
+        const int tp = ctl_live_tip_walked(sr->live, w);
+        fprintf(stderr, "chg-trace v%d S %.1f %.1f P %.1f %.1f n %d W %d %.1f %.1f %.0f pred %.1f %.1f\n", (int)v, S[0],
+                S[1], Sp[0], Sp[1], n, tp, w[0], w[1], w[2], pu, pv);
+    }
     if (leap != CTL_CHANGE_NONE || v != SERVO_MOVE)
         return leap;
-    double pu, pv;
-    predicted_motion(&sr->core, action, &pu, &pv);
     double off[3];
     const int tip = ctl_live_tip_walked(sr->live, off);
     return ctl_change_step(&sr->change, hypot(pu, pv), moved, tip, off);
@@ -502,6 +522,28 @@ static void hint_motion(ctl_servo *sr, servo_verdict v, const double *action)
         ctl_live_expect_motion(sr->live, pu, pv);
 }
 
+/* The tip's gate gave way on this frame (ctl_tip.h: the walks agreed with
+ * each other and not with the carried tip, and the offset in use became
+ * theirs at once): S* moved by the points' motion plus the offset's jump.
+ * The jump is the tip coming back onto the tool, not motion the action
+ * caused, and a Broyden update that learns it predicts it again on the next
+ * moves. Tool change, tuning seeds 2 and 10 of scenarios/tool-change.ini:
+ * S* came back 22-26 px in one frame, the Jacobian then predicted 2-4 px a
+ * move where the tip moved under 1 (a false collapse, seed 2) or +12-15 px
+ * in v where it moved -11 to +4 (seed 10). The next update learns from
+ * the last S shifted by the jump (servo_shift_prev): what S*'s points
+ * moved, with the offset that held before and after. */
+static void rebase_on_recovery(ctl_servo *sr, int rec0, const double Sp0[3], const double S_prev[3],
+                               const double S[3])
+{
+    double Sp1[3], d[3];
+    if (!sr->p.rebase_recovery || ctl_live_tip_recovered(sr->live) == rec0 || !ctl_live_points_S(sr->live, Sp1))
+        return;
+    for (int k = 0; k < 3; k++)
+        d[k] = (S[k] - Sp1[k]) - (S_prev[k] - Sp0[k]);
+    servo_shift_prev(&sr->core, d);
+}
+
 static void finish(ctl_cell *cell, ctl_servo *sr, ctl_end end, int steps, ctl_goal_result *out)
 {
     robot_stop(cell->robot);
@@ -523,6 +565,7 @@ mv_status ctl_servo_goal(ctl_servo *sr, ctl_cell *cell, const double *G, int goa
     double S[3], S_prev[3], action[MV_MAX_DOF] = {0};
     ctl_servo_last(sr, S, NULL);
     sr->pts_n = sr->p.detect_change && !sr->fn ? points_mean(sr, sr->pts_mean) : 0; /* the goal's first frame */
+    sr->pts_S_ok = sr->p.detect_change && !sr->fn && ctl_live_points_S(sr->live, sr->pts_S);
     int steps = 0, have_prev = 0;
     for (;;) {
         servo_verdict v;
@@ -547,7 +590,11 @@ mv_status ctl_servo_goal(ctl_servo *sr, ctl_cell *cell, const double *G, int goa
         memcpy(sr->S_held, S, sizeof S);
         have_prev = 1;
         hint_motion(sr, v, action);
+        double Sp0[3];
+        const int rec0 = ctl_live_tip_recovered(sr->live), have_sp0 = !sr->fn && ctl_live_points_S(sr->live, Sp0);
         mv_status s = ctl_servo_measure(sr, cell, S, NULL);
+        if (s == MV_OK && have_sp0)
+            rebase_on_recovery(sr, rec0, Sp0, S_prev, S);
         if (step_fn)
             step_fn(step_ctx, cell, steps, S);
         if (s != MV_OK) {

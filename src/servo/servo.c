@@ -166,6 +166,14 @@ static void set_zero(double *a, int n)
         a[i] = 0.0;
 }
 
+void servo_shift_prev(servo *s, const double *d)
+{
+    if (!s || !d || !s->has_prev || !mv_all_finite(d, s->m))
+        return;
+    for (int i = 0; i < s->m; i++)
+        s->s_prev[i] += d[i];
+}
+
 mv_status servo_step(servo *s, const double *S, const double *G, double *action,
                      servo_verdict *verdict)
 {

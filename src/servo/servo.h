@@ -96,6 +96,13 @@ mv_status servo_init(servo *s, const servo_params *p, int m, int d);
 /* Start over from probing at the next step (keeps params, zeroes counters). */
 void servo_restart(servo *s);
 
+/* Move the measurement the next step learns from (the last step's S) by
+ * d (m values): S's definition changed between the two frames by d (its
+ * tip's offset was replaced at once), so the next update sees the motion
+ * the action caused, not the change of definition. Nothing when no step
+ * is pending. */
+void servo_shift_prev(servo *s, const double *d);
+
 /* Use J (row-major m x d) instead of probing, e.g. from exploration. */
 mv_status servo_set_jacobian(servo *s, const double *J);
 

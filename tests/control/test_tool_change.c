@@ -92,6 +92,57 @@ static void test_that_a_tip_offset_that_jumps_and_stays_is_seen_and_a_turning_on
     assert_int_equal(k, p.stay);
 }
 
+/* The slide sign (ctl_change_frame_motion): the same jump of the offset
+ * from 40 to 65 px along it, once with the points' S* moving as the
+ * Jacobian predicts (a longer tool: the walked tip left the arm's motion),
+ * once with the points falling 25 px back along the tool on the frame of
+ * the jump while the arm moves 10 px a frame across, the walked tip moving
+ * as predicted (the points slid: no change). Not known motion judges on
+ * the offset alone, as before. */
+static void run_offset_jump(ctl_change *c, int slide, int known, int *why_out, int *k_out)
+{
+    const double arm[2] = {10.0, 0.0}, base[2] = {0.0, 40.0}, longer[2] = {0.0, 65.0};
+    ctl_change_reset(c);
+    for (int i = 0; i < 8; i++) {
+        assert_int_equal(ctl_change_frame_motion(c, 10.0, 10.0, arm, arm), CTL_CHANGE_NONE);
+        assert_int_equal(ctl_change_step(c, 10, 10, 1, base), CTL_CHANGE_NONE);
+    }
+    int k = 0, why = CTL_CHANGE_NONE;
+    while (why == CTL_CHANGE_NONE && k < 10) {
+        /* sliding: on the first frame the points' S* falls 25 px back along
+         * the offset (the walk from them still ends on the tip), then moves
+         * with the arm again */
+        const double pts[2] = {arm[0], slide && k == 0 ? arm[1] - 25.0 : arm[1]};
+        ctl_change_frame_motion(c, 10.0, 10.0, known ? pts : NULL, known ? arm : NULL);
+        why = ctl_change_step(c, 10, 10, 1, longer);
+        k++;
+    }
+    *why_out = why;
+    *k_out = k;
+}
+
+static void test_that_a_tip_jump_of_points_sliding_along_the_tool_is_no_change(void **state)
+{
+    ctl_change_params p = ctl_change_params_default();
+    assert_int_equal(p.slide, 1);
+    ctl_change c;
+    ctl_change_init(&c, &p);
+    ctl_change_set_scale(&c, 8.0);
+    int why, k;
+    run_offset_jump(&c, 0, 1, &why, &k); /* a longer tool, the points with the arm */
+    assert_int_equal(why, CTL_CHANGE_TIP_JUMP);
+    assert_int_equal(k, p.stay);
+    run_offset_jump(&c, 1, 1, &why, &k); /* the points slid: never */
+    assert_int_equal(why, CTL_CHANGE_NONE);
+    run_offset_jump(&c, 1, 0, &why, &k); /* the same without the motion: the offset alone */
+    assert_int_equal(why, CTL_CHANGE_TIP_JUMP);
+    p.slide = 0; /* the sign off: the slide is a jump */
+    ctl_change_init(&c, &p);
+    ctl_change_set_scale(&c, 8.0);
+    run_offset_jump(&c, 1, 1, &why, &k);
+    assert_int_equal(why, CTL_CHANGE_TIP_JUMP);
+}
+
 static void test_that_one_change_is_reported_once_and_a_glitch_coming_back_is_not_a_change(void **state)
 {
     ctl_change_params p = ctl_change_params_default();
@@ -318,6 +369,7 @@ int main(void)
         cmocka_unit_test(test_that_a_collapse_of_responsiveness_is_seen_and_normal_moves_are_not),
         cmocka_unit_test(test_that_an_over_predicting_jacobian_is_no_collapse_and_still_points_are),
         cmocka_unit_test(test_that_a_tip_offset_that_jumps_and_stays_is_seen_and_a_turning_one_is_not),
+        cmocka_unit_test(test_that_a_tip_jump_of_points_sliding_along_the_tool_is_no_change),
         cmocka_unit_test(test_that_one_change_is_reported_once_and_a_glitch_coming_back_is_not_a_change),
         cmocka_unit_test(test_that_a_leap_of_s_star_is_seen_in_motion_scales_and_ordinary_frames_are_not),
         cmocka_unit_test(test_that_a_leap_of_s_star_alone_is_the_tip_and_a_leap_of_the_points_is_a_change),

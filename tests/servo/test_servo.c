@@ -380,6 +380,41 @@ static void test_that_the_weights_turn_depth_into_pixels_for_convergence(void **
     assert_near(s.err_px, 20.0, 1e-12);
 }
 
+/* servo_shift_prev: S's definition moved by d between two frames (a tip's
+ * offset replaced at once); the probe's column learns the action's own
+ * response, not the jump; unshifted it learns the jump too. */
+static void test_that_a_shifted_measurement_is_learnt_without_the_shift(void **state)
+{
+    const double Jt[4] = {120.0, -40.0, 30.0, 90.0}; /* row-major 2 x 2, px/rad */
+    for (int shifted = 0; shifted < 2; shifted++) {
+        servo s;
+        servo_params sp = servo_params_default();
+        assert_int_equal(servo_init(&s, &sp, 2, 2), MV_OK);
+        double q[2] = {0, 0}, S[2], a[2];
+        const double G[2] = {500, 500}, jump[2] = {25.0, -10.0};
+        servo_verdict v;
+        S[0] = Jt[0] * q[0] + Jt[1] * q[1];
+        S[1] = Jt[2] * q[0] + Jt[3] * q[1];
+        assert_int_equal(servo_step(&s, S, G, a, &v), MV_OK);
+        assert_int_equal(v, SERVO_PROBE);
+        q[0] += a[0];
+        q[1] += a[1];
+        S[0] = Jt[0] * q[0] + Jt[1] * q[1] + jump[0];
+        S[1] = Jt[2] * q[0] + Jt[3] * q[1] + jump[1];
+        if (shifted)
+            servo_shift_prev(&s, jump);
+        assert_int_equal(servo_step(&s, S, G, a, &v), MV_OK);
+        const double col0[2] = {s.jac.J[0], s.jac.J[2]};
+        if (shifted) {
+            assert_near(col0[0], Jt[0], 1e-6);
+            assert_near(col0[1], Jt[2], 1e-6);
+        } else {
+            assert_near(col0[0], Jt[0] + jump[0] / sp.probe_eps, 1e-6);
+            assert_near(col0[1], Jt[2] + jump[1] / sp.probe_eps, 1e-6);
+        }
+    }
+}
+
 /* ---- arguments and allocation ----------------------------------------------- */
 
 static void test_that_bad_arguments_are_refused_and_logged(void **state)
@@ -439,6 +474,7 @@ int main(void)
         cmocka_unit_test(test_that_singular_jacobians_give_finite_bounded_actions),
         cmocka_unit_test(test_that_clamping_scales_the_whole_action_and_keeps_its_direction),
         cmocka_unit_test(test_that_the_weights_turn_depth_into_pixels_for_convergence),
+        cmocka_unit_test(test_that_a_shifted_measurement_is_learnt_without_the_shift),
         cmocka_unit_test(test_that_bad_arguments_are_refused_and_logged),
         cmocka_unit_test(test_that_servo_steps_never_allocate),
     };
