@@ -311,7 +311,7 @@ static int cmd_reach(int argc, char **argv)
     const char *method = "mavric", *goal = NULL, *between = NULL, *point = "mrcp";
     int goals = 9, max_steps = 150, explore_steps = -1, json = 0, quiet = 0, tip = 1, rerecog = -1;
     int goals_given = 0, radius_given = 0, accept = 0, detect_change = 0, pose = 0, position_only = 0;
-    int reacquire = -1, reseed_lost = -1, refind = -1, return_search = -1, lost_return = 1;
+    int reacquire = -1, reseed_lost = -1, refind = -1, return_search = -1, lost_return = 1, rebase_recovery = 0;
     double pose_tol = -1, pose_depth2 = -1;
     const char *goal_url = NULL;
     double goal_wait_s = 60;
@@ -332,6 +332,7 @@ static int cmd_reach(int argc, char **argv)
         {"--pose-tol", ARG_DOUBLE, &pose_tol, "PX", "with --pose: converged when the 6-D error is at most PX (default 7.07: 5 px for each point in the rms)", 0, 100, 0},
         {"--pose-depth-weight", ARG_DOUBLE, &pose_depth2, "W", "with --pose: the second point's depth error weighs W times the tip's (default 1)", 0.01, 10, 0},
         {"--detect-tool-change", ARG_FLAG, &detect_change, 0, "stop, recognise again and carry on when the servo sees the end-effector change: the live points stop responding to the actions, the tip's offset jumps and stays, or S* leaps (off by default)", 0, 0, 0},
+        {"--rebase-recovery", ARG_FLAG, &rebase_recovery, 0, "when the live tip's gate gives way (the offset in use replaced at once), the Jacobian's next update learns the motion without the offset's jump (control/ctl_servo.h; off by default: docs/results/any-point.md, thirteenth session)", 0, 0, 0},
         {"--reseed-lost", ARG_INT, &reseed_lost, "N", "live points lost toward a goal: up to N times per goal undo the last action and seed those of them that look as they did before self-recognition runs again (control/ctl_task.h; default 2 with --detect-tool-change, else 0)", 0, 10, 0},
         {"--tip", ARG_INT, &tip, "0|1", "1: the MRCP is the tip of the top-K particles' surface, found again on every frame (default 1); 0: their mean (the paper's)", 0, 1, 0},
         {"--reacquire", ARG_INT, &reacquire, "0|1", "1: live points lost while servoing are replaced by corners found near the tracked ones (control/ctl_live.h), and a probe's frame is searched without the last motion as a guess; default 1 with --between return or sequence, 0 with reset (the ideal cell's tables)", 0, 1, 0},
@@ -511,6 +512,7 @@ static int cmd_reach(int argc, char **argv)
         tp.max_rerecog = rerecog;
     tp.point = pspec;
     tp.servo.detect_change = detect_change;
+    tp.servo.rebase_recovery = rebase_recovery;
     tp.reseed_lost = reseed_lost >= 0 ? reseed_lost : detect_change ? 2 : 0;
     if (return_search >= 0)
         tp.return_search = return_search;

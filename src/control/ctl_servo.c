@@ -70,7 +70,7 @@ ctl_servo_params ctl_servo_params_default(void)
      * marker 2.68 -> 2.73 cm, pliers 3.85 -> 4.12 cm. */
     p.vel_cap_rad_s = 0.3;
     p.scene_tol = 1;
-    p.rebase_recovery = 1;
+    p.rebase_recovery = 0;
     p.change = ctl_change_params_default();
     return p;
 }

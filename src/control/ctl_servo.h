@@ -37,9 +37,10 @@ typedef struct {
                             0 (the zeroed default): in the image (CTL_LIVE_HOLD_IMAGE) */
     int scene_tol;       /* 1 (the default): with m = 3, ctl_servo_set_scene scales tol_px and weight[2] by the
                             motion scale recognition measured over its reference (ctl_servo.c says why) */
-    int rebase_recovery; /* 1 (the default): when the tip's gate gives way (ctl_tip.h, the offset in use
-                            replaced at once), the Jacobian's next update learns the motion without the
-                            offset's jump (servo_shift_prev; ctl_servo.c says why); 0: with it */
+    int rebase_recovery; /* 1: when the tip's gate gives way (ctl_tip.h, the offset in use replaced at
+                            once), the Jacobian's next update learns the motion without the offset's jump
+                            (servo_shift_prev; ctl_servo.c says why); 0 (the default): with it (reach
+                            --rebase-recovery; docs/results/any-point.md, thirteenth session) */
     int probe_no_guess;  /* 1: a probe's frame is searched without the last pair's motion as the guess
                             (ctl_servo.c says why); 0 (the default, the ideal cell's tables): with it */
 } ctl_servo_params;
