@@ -15,7 +15,11 @@
  *    before them, and within that bound of its newest
  *    value; and that value before had stayed as long (the `stay` steps
  *    before agree with it: hysteresis, so that a walk coming back from a
- *    glitch of fewer than `stay` steps is not a jump);
+ *    glitch of fewer than `stay` steps is not a jump); and (slide, with
+ *    the frames' motion known: ctl_change_frame_motion) the walked tip
+ *    left the arm's predicted motion by more than the points' S* did over
+ *    the same frames: points that slid back along a thin tool make the
+ *    offset jump while the tip still moves with the arm;
  *  - S* jumps: on one frame, after any action (a probe too: a goal's first
  *    actions are probes, and a change falls among them as often as not),
  *    S* moved farther in the image than `leap` motion scales. Nothing the
