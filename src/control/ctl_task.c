@@ -174,27 +174,37 @@ static mv_status recognise_and_seed(ctl_task *t, ctl_cell *cell)
      * the new one may sit elsewhere on the part (the forearm, the wrist:
      * 50-100 px from the old S* on real/default with the turn hold, tuning
      * seeds 4 and 6), and the path would then be drawn with another point.
-     * The exploration began on the frame S* was last measured on, and the
-     * new MRCP's frame-0 place (mrcp0) is on that frame too: their
-     * difference is carried to the new MRCP's place on the last frame, and
-     * the hold is taken up again from there. */
+     * S* is the last one measured within the goal's reach (t->S_kept,
+     * ctl_task_goal: not the loss frame's, which can leap as the last
+     * points die), a step or a few before the frame the exploration began
+     * on; it is carried from there to the last frame by the motion of the
+     * new top K's mean (mean0 -> mean: the same particles, tracked through the
+     * exploration), and the hold is taken up again from there. Not by the
+     * MRCP's (mrcp0 -> mrcp): on the real cell those are two tip walks, one
+     * per frame, and they can end on different things (real/default C
+     * following, seeds 22 and 29: the walks 215 and 108 px apart while the
+     * top K's mean moved 5 and 9 px), so S* jumped off the arm. */
     const int drawing = ctl_servo_tip_hold_asked(t->sr);
     double S_last[3];
     ctl_servo_last(t->sr, S_last, NULL);
+    if (drawing && t->recognitions >= 2)
+        memcpy(S_last, t->S_kept, sizeof S_last);
     s = ctl_servo_seed(t->sr, cell, u, v, n, t->res.tip_dir);
     if (s != MV_OK || !drawing || t->recognitions < 2)
         return s;
     double S_new[3], off[3];
     ctl_servo_last(t->sr, S_new, NULL);
     for (int k = 0; k < 3; k++)
-        off[k] = S_last[k] - t->res.mrcp0[k] + t->res.mrcp[k] - S_new[k];
-    if (!(t->res.mrcp0[2] > 0 && t->res.mrcp[2] > 0))
+        off[k] = S_last[k] - t->res.mean0[k] + t->res.mean[k] - S_new[k];
+    if (!(t->res.mean0[2] > 0 && t->res.mean[2] > 0))
         off[2] = 0.0; /* no depth to carry */
     ctl_servo_set_offset(t->sr, off);
     ctl_servo_hold_tip(t->sr, 1);
     if (t->trace)
-        fprintf(stderr, "recog-trace drawing: S* %.1f %.1f carried by %.1f %.1f px to the new MRCP's place\n",
-                S_last[0], S_last[1], off[0], off[1]);
+        fprintf(stderr, "recog-trace drawing: S* %.1f %.1f carried by %.1f %.1f px to the new MRCP's place "
+                "(top-K mean %.1f %.1f -> %.1f %.1f, MRCP %.1f %.1f -> %.1f %.1f)\n", S_last[0], S_last[1], off[0],
+                off[1], t->res.mean0[0], t->res.mean0[1], t->res.mean[0], t->res.mean[1], t->res.mrcp0[0],
+                t->res.mrcp0[1], t->res.mrcp[0], t->res.mrcp[1]);
     return s;
 }
 
@@ -497,12 +507,39 @@ static int reseed(ctl_task *t, ctl_cell *cell, const ctl_goal_result *out, int *
     return 1;
 }
 
+/* The servo's steps toward one goal, seen by ctl_task_goal: S* kept
+ * (t->S_kept) while it lies within the goal's reach, then the caller's
+ * step function. The servo moves S* toward the goal: a step that leaves it
+ * more than twice as far as it began (plus the tolerance it converges
+ * within) is not the arm's motion but the measurement leaping (real/default
+ * C following, seeds 22 and 29: 55-75 px in one frame while the last
+ * points died, the goal 5 px away). A ratio of the goal's own distance. */
+typedef struct {
+    ctl_task *t;
+    ctl_step_fn fn;
+    void *ctx;
+    const double *G;
+    double reach_px;
+} kept_step;
+
+static void keep_step(void *ctx, const ctl_cell *cell, int step, const double S[3])
+{
+    kept_step *k = ctx;
+    if (hypot(S[0] - k->G[0], S[1] - k->G[1]) <= k->reach_px)
+        memcpy(k->t->S_kept, S, sizeof k->t->S_kept);
+    if (k->fn)
+        k->fn(k->ctx, cell, step, S);
+}
+
 mv_status ctl_task_goal(ctl_task *t, ctl_cell *cell, const double *G, int goal_index, ctl_step_fn fn, void *ctx,
                         ctl_goal_result *out)
 {
     int steps = 0, rerecog = 0, changed = 0, reseeds = 0, returns = 0;
+    kept_step ks = {.t = t, .fn = fn, .ctx = ctx, .G = G};
     for (;;) {
-        mv_status s = ctl_servo_goal(t->sr, cell, G, goal_index, fn, ctx, out);
+        ctl_servo_last(t->sr, t->S_kept, NULL);
+        ks.reach_px = 2.0 * hypot(t->S_kept[0] - G[0], t->S_kept[1] - G[1]) + t->p.servo.servo.tol_px;
+        mv_status s = ctl_servo_goal(t->sr, cell, G, goal_index, keep_step, &ks, out);
         if (s != MV_OK)
             return s;
         if (mv_stop_signal())

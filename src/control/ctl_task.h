@@ -97,6 +97,12 @@ typedef struct ctl_task {
     ctl_task_ref ref[2];
     int ref_gap, first_line;
     int return_found;             /* returns whose points came from frame 0 (return_search) */
+    /* The last S* measured toward the current goal that lay within the
+     * goal's reach (ctl_task_goal: twice S*'s distance from the goal when
+     * the servo started on it, plus the servo's tolerance); a drawing's
+     * self-recognition carries its point from there, not from the frame the
+     * points were lost on (their S* can leap as the set dies). */
+    double S_kept[3];
 } ctl_task;
 
 mv_status ctl_task_create(const ctl_task_params *p, const ctl_cell *cell, ctl_task **out);
