@@ -194,10 +194,7 @@ static mv_status recognise_and_seed(ctl_task *t, ctl_cell *cell)
         return s;
     double S_new[3], off[3];
     ctl_servo_last(t->sr, S_new, NULL);
-    for (int k = 0; k < 3; k++)
-        off[k] = S_last[k] - t->res.mean0[k] + t->res.mean[k] - S_new[k];
-    if (!(t->res.mean0[2] > 0 && t->res.mean[2] > 0))
-        off[2] = 0.0; /* no depth to carry */
+    ctl_task_drawing_offset(S_last, &t->res, S_new, off);
     ctl_servo_set_offset(t->sr, off);
     ctl_servo_hold_tip(t->sr, 1);
     if (t->trace)
@@ -206,6 +203,19 @@ static mv_status recognise_and_seed(ctl_task *t, ctl_cell *cell)
                 off[1], t->res.mean0[0], t->res.mean0[1], t->res.mean[0], t->res.mean[1], t->res.mrcp0[0],
                 t->res.mrcp0[1], t->res.mrcp[0], t->res.mrcp[1]);
     return s;
+}
+
+void ctl_task_drawing_offset(const double S_kept[3], const recog_result *res, const double S_new[3], double off[3])
+{
+    for (int k = 0; k < 3; k++)
+        off[k] = S_kept[k] - res->mean0[k] + res->mean[k] - S_new[k];
+    if (!(res->mean0[2] > 0 && res->mean[2] > 0))
+        off[2] = 0.0; /* no depth to carry */
+}
+
+double ctl_task_goal_reach_px(const double S0[2], const double G[2], double tol_px)
+{
+    return 2.0 * hypot(S0[0] - G[0], S0[1] - G[1]) + tol_px;
 }
 
 /* recognise_and_seed, then the caller's hook (t->on_recognised) on success. */
@@ -538,7 +548,7 @@ mv_status ctl_task_goal(ctl_task *t, ctl_cell *cell, const double *G, int goal_i
     kept_step ks = {.t = t, .fn = fn, .ctx = ctx, .G = G};
     for (;;) {
         ctl_servo_last(t->sr, t->S_kept, NULL);
-        ks.reach_px = 2.0 * hypot(t->S_kept[0] - G[0], t->S_kept[1] - G[1]) + t->p.servo.servo.tol_px;
+        ks.reach_px = ctl_task_goal_reach_px(t->S_kept, G, t->p.servo.servo.tol_px);
         mv_status s = ctl_servo_goal(t->sr, cell, G, goal_index, keep_step, &ks, out);
         if (s != MV_OK)
             return s;

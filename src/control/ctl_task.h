@@ -106,6 +106,20 @@ typedef struct ctl_task {
 } ctl_task;
 
 mv_status ctl_task_create(const ctl_task_params *p, const ctl_cell *cell, ctl_task **out);
+
+/* A self-recognition in the middle of a drawing (the tip held since pen
+ * down): the offset to add to the new live S* (S_new, on the exploration's
+ * last frame) so that S* is S_kept (the last S* within the goal's reach,
+ * on about the exploration's first frame) carried by the new top K's
+ * motion over the exploration (res->mean0 -> res->mean: tracked particles,
+ * not the two frames' tip walks, res->mrcp0 and res->mrcp, which can end
+ * on different things). Depth is carried when both means have one, else
+ * the new live S*'s is kept (off[2] = 0). */
+void ctl_task_drawing_offset(const double S_kept[3], const recog_result *res, const double S_new[3], double off[3]);
+
+/* A goal's reach for t->S_kept: twice the distance from S* at the servo's
+ * start (S0) to the goal G, plus the servo's tolerance tol_px (px). */
+double ctl_task_goal_reach_px(const double S0[2], const double G[2], double tol_px);
 void ctl_task_destroy(ctl_task *t); /* accepts NULL */
 
 /* MAVRIC: explore from the current pose, recog_run, seed the live MRCP at
