@@ -177,13 +177,14 @@ static mv_status recognise_and_seed(ctl_task *t, ctl_cell *cell)
      * S* is the last one measured within the goal's reach (t->S_kept,
      * ctl_task_goal: not the loss frame's, which can leap as the last
      * points die), a step or a few before the frame the exploration began
-     * on; it is carried from there to the last frame by the motion of the
-     * new top K's mean (mean0 -> mean: the same particles, tracked through the
-     * exploration), and the hold is taken up again from there. Not by the
-     * MRCP's (mrcp0 -> mrcp): on the real cell those are two tip walks, one
-     * per frame, and they can end on different things (real/default C
-     * following, seeds 22 and 29: the walks 215 and 108 px apart while the
-     * top K's mean moved 5 and 9 px), so S* jumped off the arm. */
+     * on; it is carried from there to the last frame by the new MRCP's
+     * motion (mrcp0 -> mrcp), and the hold is taken up again from there.
+     * On the real cell those are two tip walks, one per frame, and they can
+     * end on different things (real/default C following, seeds 22 and 29:
+     * the walks 215 and 108 px apart while the top K's mean moved 5 and
+     * 9 px, and S* jumped off the arm): then by the motion of the new top
+     * K's mean (mean0 -> mean: the same particles, tracked through the
+     * exploration). ctl_task_drawing_offset. */
     const int drawing = ctl_servo_tip_hold_asked(t->sr);
     double S_last[3];
     ctl_servo_last(t->sr, S_last, NULL);
@@ -205,11 +206,27 @@ static mv_status recognise_and_seed(ctl_task *t, ctl_cell *cell)
     return s;
 }
 
+/* The two frames' tip walks are taken as one point when their motion
+ * differs from the top K's by at most what a turn of the part by
+ * DRAW_CARRY_MAX_TURN (radians, 15 deg) between the exploration's first and
+ * last frames would give at the tip's distance from the top K: the
+ * exploration ends near where it began (the top K's mean moved 1.5-9 px on
+ * real/default, following seeds 4, 22 and 29). Seed 4: the walks' motion
+ * 0.08 of their distance from the top K, which sits 150 px from S* (the
+ * walk 60 px: its motion is S*'s); seeds 22 and 29: 1.03 and 1.93 (the
+ * walks on different things). An angle: scale-free. */
+#define DRAW_CARRY_MAX_TURN 0.26
+
 void ctl_task_drawing_offset(const double S_kept[3], const recog_result *res, const double S_new[3], double off[3])
 {
+    const double dmu = res->mean[0] - res->mean0[0], dmv = res->mean[1] - res->mean0[1];
+    const double dtu = res->mrcp[0] - res->mrcp0[0], dtv = res->mrcp[1] - res->mrcp0[1];
+    const double arm = hypot(res->mrcp0[0] - res->mean0[0], res->mrcp0[1] - res->mean0[1]);
+    const int walks_agree = hypot(dtu - dmu, dtv - dmv) <= DRAW_CARRY_MAX_TURN * arm;
+    const double *a0 = walks_agree ? res->mrcp0 : res->mean0, *a1 = walks_agree ? res->mrcp : res->mean;
     for (int k = 0; k < 3; k++)
-        off[k] = S_kept[k] - res->mean0[k] + res->mean[k] - S_new[k];
-    if (!(res->mean0[2] > 0 && res->mean[2] > 0))
+        off[k] = S_kept[k] - a0[k] + a1[k] - S_new[k];
+    if (!(a0[2] > 0 && a1[2] > 0))
         off[2] = 0.0; /* no depth to carry */
 }
 

@@ -110,11 +110,13 @@ mv_status ctl_task_create(const ctl_task_params *p, const ctl_cell *cell, ctl_ta
 /* A self-recognition in the middle of a drawing (the tip held since pen
  * down): the offset to add to the new live S* (S_new, on the exploration's
  * last frame) so that S* is S_kept (the last S* within the goal's reach,
- * on about the exploration's first frame) carried by the new top K's
- * motion over the exploration (res->mean0 -> res->mean: tracked particles,
- * not the two frames' tip walks, res->mrcp0 and res->mrcp, which can end
- * on different things). Depth is carried when both means have one, else
- * the new live S*'s is kept (off[2] = 0). */
+ * on about the exploration's first frame) carried by the new MRCP's motion
+ * over the exploration (res->mrcp0 -> res->mrcp), or, when those two
+ * frames' tip walks moved unlike the top K by more than a 15 deg turn at
+ * their distance from it would (they ended on different things), by the
+ * top K's mean's (res->mean0 -> res->mean: tracked particles). Depth is
+ * carried when both ends have one, else the new live S*'s is kept
+ * (off[2] = 0). */
 void ctl_task_drawing_offset(const double S_kept[3], const recog_result *res, const double S_new[3], double off[3]);
 
 /* A goal's reach for t->S_kept: twice the distance from S* at the servo's

@@ -1,7 +1,8 @@
 /* A self-recognition in the middle of a drawing (control/ctl_task.h):
  * the drawing's point is carried from the last S* within the goal's reach
- * by the new top K's tracked motion over the exploration, not by the two
- * frames' tip walks, and a leap of the measurement is not kept. */
+ * by the new MRCP's motion over the exploration, or by the top K's tracked
+ * motion where the two frames' tip walks ended on different things, and a
+ * leap of the measurement is not kept. */
 #include "mv_test.h"
 
 #include <math.h>
@@ -35,6 +36,33 @@ static void test_that_the_drawing_point_moves_with_the_top_k_not_the_tip_walks(v
     assert_true(hypot(S_new[0] + off[0] - S_kept[0], S_new[1] + off[1] - S_kept[1]) < 5.0);
 }
 
+/* Seed 4, waypoint 26: the walks moved (-8.3, -4.7) px, the top K 150 px
+ * from S* (-1.5, -4.3): the walk, 60 px from S*, is taken. */
+static void test_that_walks_that_agree_with_the_top_k_carry_the_drawing_point(void **state)
+{
+    (void)state;
+    recog_result res;
+    memset(&res, 0, sizeof res);
+    const double mrcp0[3] = {94.0, 342.1, 600}, mrcp[3] = {85.7, 337.4, 605};
+    const double mean0[3] = {83.0, 253.0, 640}, mean[3] = {81.5, 248.7, 641};
+    memcpy(res.mrcp0, mrcp0, sizeof mrcp0);
+    memcpy(res.mrcp, mrcp, sizeof mrcp);
+    memcpy(res.mean0, mean0, sizeof mean0);
+    memcpy(res.mean, mean, sizeof mean);
+    const double S_kept[3] = {152.8, 380.3, 590}, S_new[3] = {141.8, 388.4, 595};
+    double off[3];
+    ctl_task_drawing_offset(S_kept, &res, S_new, off);
+    assert_near(S_new[0] + off[0], 152.8 - 8.3, 1e-9);
+    assert_near(S_new[1] + off[1], 380.3 - 4.7, 1e-9);
+    assert_near(S_new[2] + off[2], 590 + 5, 1e-9);
+    /* Recognition's MRCP the top K's mean (no walk): the same motion. */
+    memcpy(res.mrcp0, mean0, sizeof mean0);
+    memcpy(res.mrcp, mean, sizeof mean);
+    ctl_task_drawing_offset(S_kept, &res, S_new, off);
+    assert_near(S_new[0] + off[0], 152.8 - 1.5, 1e-9);
+    assert_near(S_new[1] + off[1], 380.3 - 4.3, 1e-9);
+}
+
 static void test_that_no_depth_on_a_mean_keeps_the_new_depth(void **state)
 {
     (void)state;
@@ -43,6 +71,8 @@ static void test_that_no_depth_on_a_mean_keeps_the_new_depth(void **state)
     const double mean0[3] = {100, 200, 0}, mean[3] = {110, 190, 650};
     memcpy(res.mean0, mean0, sizeof mean0);
     memcpy(res.mean, mean, sizeof mean);
+    memcpy(res.mrcp0, mean0, sizeof mean0); /* no walk: the MRCP is the top K's mean */
+    memcpy(res.mrcp, mean, sizeof mean);
     const double S_kept[3] = {120, 260, 700}, S_new[3] = {90, 240, 640};
     double off[3];
     ctl_task_drawing_offset(S_kept, &res, S_new, off);
@@ -71,6 +101,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_that_the_drawing_point_moves_with_the_top_k_not_the_tip_walks),
+        cmocka_unit_test(test_that_walks_that_agree_with_the_top_k_carry_the_drawing_point),
         cmocka_unit_test(test_that_no_depth_on_a_mean_keeps_the_new_depth),
         cmocka_unit_test(test_that_a_goal_reach_keeps_the_servo_motion_and_drops_a_leap),
     };
