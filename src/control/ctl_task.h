@@ -97,9 +97,31 @@ typedef struct ctl_task {
     ctl_task_ref ref[2];
     int ref_gap, first_line;
     int return_found;             /* returns whose points came from frame 0 (return_search) */
+    /* The last S* measured toward the current goal that lay within the
+     * goal's reach (ctl_task_goal: twice S*'s distance from the goal when
+     * the servo started on it, plus the servo's tolerance); a drawing's
+     * self-recognition carries its point from there, not from the frame the
+     * points were lost on (their S* can leap as the set dies). */
+    double S_kept[3];
 } ctl_task;
 
 mv_status ctl_task_create(const ctl_task_params *p, const ctl_cell *cell, ctl_task **out);
+
+/* A self-recognition in the middle of a drawing (the tip held since pen
+ * down): the offset to add to the new live S* (S_new, on the exploration's
+ * last frame) so that S* is S_kept (the last S* within the goal's reach,
+ * on about the exploration's first frame) carried by the new MRCP's motion
+ * over the exploration (res->mrcp0 -> res->mrcp), or, when those two
+ * frames' tip walks moved unlike the top K by more than a 15 deg turn at
+ * their distance from it would (they ended on different things), by the
+ * top K's mean's (res->mean0 -> res->mean: tracked particles). Depth is
+ * carried when both ends have one, else the new live S*'s is kept
+ * (off[2] = 0). */
+void ctl_task_drawing_offset(const double S_kept[3], const recog_result *res, const double S_new[3], double off[3]);
+
+/* A goal's reach for t->S_kept: twice the distance from S* at the servo's
+ * start (S0) to the goal G, plus the servo's tolerance tol_px (px). */
+double ctl_task_goal_reach_px(const double S0[2], const double G[2], double tol_px);
 void ctl_task_destroy(ctl_task *t); /* accepts NULL */
 
 /* MAVRIC: explore from the current pose, recog_run, seed the live MRCP at
