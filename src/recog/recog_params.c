@@ -88,6 +88,7 @@ recog_params recog_params_default(void)
         .tip_far_turn = 1,
         .tip_rim_grow = 1,
         .tip_hop_static = 1,
+        .tip_noise_spatial = 1,
     };
     return p;
 }
@@ -136,9 +137,10 @@ mv_status recog_check_knobs(const recog_params *p)
         return MV_FAIL(MV_ERR_ARG, "tip_still_keep must be in [0, 1], got %g", p->tip_still_keep);
     if (p->tip_far_turn != 0 && p->tip_far_turn != 1)
         return MV_FAIL(MV_ERR_ARG, "tip_far_turn must be 0 or 1, got %d", p->tip_far_turn);
-    if ((p->tip_rim_grow != 0 && p->tip_rim_grow != 1) || (p->tip_hop_static != 0 && p->tip_hop_static != 1))
-        return MV_FAIL(MV_ERR_ARG, "tip_rim_grow and tip_hop_static must be 0 or 1, got %d and %d", p->tip_rim_grow,
-                       p->tip_hop_static);
+    if ((p->tip_rim_grow != 0 && p->tip_rim_grow != 1) || (p->tip_hop_static != 0 && p->tip_hop_static != 1) ||
+        (p->tip_noise_spatial != 0 && p->tip_noise_spatial != 1))
+        return MV_FAIL(MV_ERR_ARG, "tip_rim_grow, tip_hop_static and tip_noise_spatial must be 0 or 1, got %d, %d and %d",
+                       p->tip_rim_grow, p->tip_hop_static, p->tip_noise_spatial);
     if (p->max_action_lag < 0 || p->max_action_lag > 4)
         return MV_FAIL(MV_ERR_ARG, "max_action_lag must be in 0..4, got %d", p->max_action_lag);
     if (!(p->bg_margin >= 0 && p->bg_margin < 100) || !(p->bg_reject > 0 && p->bg_reject <= 1))
