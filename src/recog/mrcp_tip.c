@@ -104,10 +104,9 @@ static int judge_walk(recog *r, const recog_result *res, int t, const float *u, 
     *resp = resp_at(res, first, tip[0], tip[1], tip[2], 2.0 * r->walk.seed_tol_mm);
     *gain = (hypot(tip[0] - ru, tip[1] - rv) - dl) / dl;
     /* How often the tip's pixels and the particles' own are left by their
-     * surface over the exploration (moving_frac), with the walk's noise-scaled
-     * notion of another surface: 20 mm at the reference noise, the
-     * tracker's depth gate. */
-    const double change_mm = 20.0 * r->walk.step_mm / r->p.tip.step_mm;
+     * surface over the exploration (moving_frac), with the noise-scaled
+     * notion of another surface (set_walk). */
+    const double change_mm = r->walk_change_mm;
     double mean_move = 0;
     for (int i = 0; i < res->top_n; i++)
         mean_move += moving_frac(r, t, u[i], v[i], change_mm, holes_unknown);
@@ -486,12 +485,11 @@ tip_params recog_scene_walk(const recog_params *p, double motion_px, double dept
  * noise, and cancels the surface's depth and slope; edges and the far tail
  * are left out by taking its median absolute value (the integer readings'
  * histogram read with each value spread over its unit, less the readings'
- * quantisation, 1/12 mm^2 a pixel). recog_depth_noise_mm's difference of
- * frames 0 and 1 measures the camera's motion as well: on the tuning draws
- * with a shaking camera it read 2-12 times the drawn noise, and the walk's
- * step (4 noises), its seed tolerance and its notion of a moved surface grew
- * with it (draw 87: 5.84 mm read for 0.79 drawn, a step of 23 mm). The
- * histogram is on the stack; no allocation. */
+ * quantisation, 1/12 mm^2 a pixel). Unlike recog_depth_noise_mm's
+ * difference of frames 0 and 1 it does not grow with a shaking camera's
+ * motion (tuning draws 87, 8, 2: 0.81, 3.47, 0.74 mm read for 0.79, 3.39,
+ * 0.72 drawn; the frames' difference 5.84, 3.57, 8.66). Every other row;
+ * the histogram is on the stack, no allocation. */
 #define WALK_NOISE_BINS 512
 static double walk_noise_mm(const mv_image_u16 *d)
 {
@@ -530,13 +528,26 @@ static double walk_noise_mm(const mv_image_u16 *d)
 
 static void set_walk(recog *r, recog_result *out, int frames)
 {
+    out->depth_noise_mm = recog_depth_noise_mm(r, frames);
+    tip_params w = recog_scene_walk(&r->p, out->motion_px, out->depth_noise_mm, NULL);
+    /* moving_frac's notion of a moved surface: the tracker's depth gate, 20
+     * mm at the reference noise (13 of its deviations), grown with the
+     * sensor's own noise (walk_noise_mm) when tip_noise_spatial, else with
+     * the walk's step. The frames 0-1 difference the step is scaled by also
+     * measures a shaking camera's motion (tuning draws 1-47: 1.0-12 times
+     * the drawn noise, about 1 only where the shake is under 0.06 deg), and
+     * the moved-surface threshold grew with it to 40-80 mm: more than a
+     * thin tool's motion between frames, so a walk that reached a pencil's
+     * point was judged still (draw 87: 0.43 cm rejected, the mean 13.98 cm).
+     * The end's and the top K's pixels are compared under the same shake,
+     * so the shake needs no allowance of its own; the sensor's noise does. */
+    double step_change = w.step_mm;
     if (r->p.tip_noise_spatial) {
         mv_image_u16 d0 = frame_store_depth(&r->frames, 0);
-        out->depth_noise_mm = frames > 0 ? walk_noise_mm(&d0) : 0;
-    } else {
-        out->depth_noise_mm = recog_depth_noise_mm(r, frames);
+        const double sensor = frames > 0 ? walk_noise_mm(&d0) : 0;
+        step_change = recog_scene_walk(&r->p, out->motion_px, sensor, NULL).step_mm;
     }
-    tip_params w = recog_scene_walk(&r->p, out->motion_px, out->depth_noise_mm, NULL);
+    r->walk_change_mm = 20.0 * step_change / r->p.tip.step_mm;
     if (w.radius_px > r->tip.p.radius_px)
         w.radius_px = r->tip.p.radius_px;
     w.slope_steps = r->p.tip_slope_steps;

@@ -64,6 +64,7 @@ struct recog {
     double bg_tol_mm;      /* this run's on-background tolerance, mm (0 with noise-free depth) */
     int bg_rejected[2];    /* per stage, the last run's */
     tip_params walk;       /* this run's walk: p.tip scaled to the scene (set_walk) */
+    double walk_change_mm; /* this run's moving_frac threshold: a surface moved, mm (set_walk) */
     double seed_noise_mm;  /* the static scene's depth noise, for the fine seeds (fine_behind_noise) */
 };
 
