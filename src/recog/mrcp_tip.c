@@ -479,60 +479,13 @@ tip_params recog_scene_walk(const recog_params *p, double motion_px, double dept
     return w;
 }
 
-/* The depth sensor's own noise, mm, from one image: the second difference
- * along each row, d(x-1) - 2 d(x) + d(x+1), over the triples with three
- * readings, has a standard deviation of sqrt 6 times a pixel's independent
- * noise, and cancels the surface's depth and slope; edges and the far tail
- * are left out by taking its median absolute value (the integer readings'
- * histogram read with each value spread over its unit, less the readings'
- * quantisation, 1/12 mm^2 a pixel). Unlike recog_depth_noise_mm's
- * difference of frames 0 and 1 it does not grow with a shaking camera's
- * motion (tuning draws 87, 8, 2: 0.81, 3.47, 0.74 mm read for 0.79, 3.39,
- * 0.72 drawn; the frames' difference 5.84, 3.57, 8.66). Every other row;
- * the histogram is on the stack, no allocation. */
-#define WALK_NOISE_BINS 512
-static double walk_noise_mm(const mv_image_u16 *d)
-{
-    if (!d->data || d->width < 3)
-        return 0;
-    uint32_t hist[WALK_NOISE_BINS];
-    memset(hist, 0, sizeof hist);
-    uint64_t n = 0;
-    for (int y = 0; y < d->height; y += 2) {
-        const uint16_t *row = d->data + (size_t)y * d->stride;
-        for (int x = 1; x + 1 < d->width; x++) {
-            const int a = row[x - 1], b = row[x], c = row[x + 1];
-            if (a == 0 || b == 0 || c == 0)
-                continue;
-            const int e = abs(a - 2 * b + c);
-            hist[e < WALK_NOISE_BINS ? e : WALK_NOISE_BINS - 1]++;
-            n++;
-        }
-    }
-    if (n < 100)
-        return 0;
-    /* The median of |e|, value k spread over [k - 1/2, k + 1/2) (0 over [0, 1/2)). */
-    const double half = 0.5 * (double)n;
-    double below = 0, med = 0;
-    for (int k = 0; k < WALK_NOISE_BINS; k++) {
-        if (below + hist[k] >= half) {
-            const double lo = k ? k - 0.5 : 0, wd = k ? 1.0 : 0.5;
-            med = lo + wd * (half - below) / hist[k];
-            break;
-        }
-        below += hist[k];
-    }
-    const double se = med / 0.6745, var = se * se / 6.0 - 1.0 / 12.0;
-    return var > 0 ? sqrt(var) : 0;
-}
-
 static void set_walk(recog *r, recog_result *out, int frames)
 {
     out->depth_noise_mm = recog_depth_noise_mm(r, frames);
     tip_params w = recog_scene_walk(&r->p, out->motion_px, out->depth_noise_mm, NULL);
     /* moving_frac's notion of a moved surface: the tracker's depth gate, 20
      * mm at the reference noise (13 of its deviations), grown with the
-     * sensor's own noise (walk_noise_mm) when tip_noise_spatial, else with
+     * sensor's own noise (recog_sensor_noise_mm) when tip_noise_spatial, else with
      * the walk's step. The frames 0-1 difference the step is scaled by also
      * measures a shaking camera's motion (tuning draws 1-47: 1.0-12 times
      * the drawn noise, about 1 only where the shake is under 0.06 deg), and
@@ -544,7 +497,7 @@ static void set_walk(recog *r, recog_result *out, int frames)
     double step_change = w.step_mm;
     if (r->p.tip_noise_spatial) {
         mv_image_u16 d0 = frame_store_depth(&r->frames, 0);
-        const double sensor = frames > 0 ? walk_noise_mm(&d0) : 0;
+        const double sensor = frames > 0 ? recog_sensor_noise_mm(&d0) : 0;
         step_change = recog_scene_walk(&r->p, out->motion_px, sensor, NULL).step_mm;
     }
     r->walk_change_mm = 20.0 * step_change / r->p.tip.step_mm;

@@ -246,7 +246,7 @@ typedef struct {
                                       (tip_set_background; 1; 0: off) */
     int tip_noise_spatial;         /* 1: the walk's test of a moved surface (moving_frac, the "still"
                                       tests) scales with the sensor's own noise, read off frame 0's row
-                                      second differences (mrcp_tip.c, walk_noise_mm); 0: with the
+                                      second differences (recog_sensor_noise_mm); 0: with the
                                       walk's step, i.e. the difference of frames 0 and 1
                                       (recog_depth_noise_mm), which grows with a shaking camera's
                                       motion (1) */

@@ -141,6 +141,9 @@ mv_status recog_check_sizes(const recog_params *p);
  * arm, edges), divided by sqrt 2 (two readings). 0 with fewer than 2
  * frames or no depth. */
 double recog_depth_noise_mm(const recog *r, int frames);
+/* The depth sensor's own noise in one depth image, mm, from its rows' second differences (walk_rules.c;
+ * 0 with under 100 triples of readings): no frame pair, so a moving camera does not add to it. */
+double recog_sensor_noise_mm(const mv_image_u16 *d);
 
 /* The top K (mrcp_mean.c). recog_responsive_count: how many of the n best
  * particles best[] (score order) score at least rel times the best (n when

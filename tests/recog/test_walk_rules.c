@@ -6,6 +6,7 @@
 #include <math.h>
 #include <string.h>
 
+#include "common/mv_rng.h"
 #include "recog/recog_internal.h"
 #include "recog/tip.h"
 
@@ -266,10 +267,49 @@ static void test_a_walk_turned_back_along_the_part_falls_and_the_reverse_reaches
     tip_destroy(&tf);
 }
 
+/* The sensor's noise from one depth image (recog_sensor_noise_mm): a plane
+ * sloping 3 mm a pixel across and 1 down, a box 80 mm nearer on a quarter
+ * of it (edges) and a tenth of the readings lost, with Gaussian noise of
+ * 0.7, 1.5 and 4 mm rounded to whole mm as a camera gives them: read within
+ * 6% each time (without the rounding's 1/12 mm^2 taken off, 0.7 reads 0.76).
+ * One image, so a camera's motion between frames cannot add to it. No
+ * noise reads 0, and so do too few readings. */
+static void test_the_sensor_noise_is_read_off_one_image(void **state)
+{
+    (void)state;
+    static uint16_t img[W2 * H2];
+    const double sig[3] = {0.7, 1.5, 4.0};
+    for (int k = 0; k < 3; k++) {
+        mv_rng rng;
+        mv_rng_seed(&rng, 11 + k);
+        for (int y = 0; y < H2; y++)
+            for (int x = 0; x < W2; x++) {
+                double z = 600 + 3.0 * x + 1.0 * y;
+                if (x > W2 / 2 && y > H2 / 2)
+                    z -= 80;
+                z += sig[k] * mv_rng_gauss(&rng);
+                img[y * W2 + x] = (uint16_t)lround(z);
+                if (mv_rng_gauss(&rng) > 1.2816) /* 10% */
+                    img[y * W2 + x] = 0;
+            }
+        mv_image_u16 d = mv_image_u16_view(img, W2, H2, W2);
+        const double got = recog_sensor_noise_mm(&d);
+        assert_true(fabs(got - sig[k]) <= 0.06 * sig[k]);
+    }
+    for (int y = 0; y < H2; y++)
+        for (int x = 0; x < W2; x++)
+            img[y * W2 + x] = (uint16_t)(600 + 3 * x + y);
+    mv_image_u16 d = mv_image_u16_view(img, W2, H2, W2);
+    assert_true(recog_sensor_noise_mm(&d) == 0);
+    mv_image_u16 tiny = mv_image_u16_view(img, 4, 4, W2);
+    assert_true(recog_sensor_noise_mm(&tiny) == 0);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_the_gap_follows_the_holes_around_a_point),
+        cmocka_unit_test(test_the_sensor_noise_is_read_off_one_image),
         cmocka_unit_test(test_the_responsive_centre_leaves_out_the_static_scene),
         cmocka_unit_test(test_a_lost_grid_gives_the_coarse_particles_near_the_best),
         cmocka_unit_test(test_the_motion_trend_says_which_way_the_part_ends),
