@@ -64,6 +64,7 @@ struct recog {
     double bg_tol_mm;      /* this run's on-background tolerance, mm (0 with noise-free depth) */
     int bg_rejected[2];    /* per stage, the last run's */
     tip_params walk;       /* this run's walk: p.tip scaled to the scene (set_walk) */
+    double walk_change_mm; /* this run's moving_frac threshold: a surface moved, mm (set_walk) */
     double seed_noise_mm;  /* the static scene's depth noise, for the fine seeds (fine_behind_noise) */
 };
 
@@ -140,6 +141,9 @@ mv_status recog_check_sizes(const recog_params *p);
  * arm, edges), divided by sqrt 2 (two readings). 0 with fewer than 2
  * frames or no depth. */
 double recog_depth_noise_mm(const recog *r, int frames);
+/* The depth sensor's own noise in one depth image, mm, from its rows' second differences (walk_rules.c;
+ * 0 with under 100 triples of readings): no frame pair, so a moving camera does not add to it. */
+double recog_sensor_noise_mm(const mv_image_u16 *d);
 
 /* The top K (mrcp_mean.c). recog_responsive_count: how many of the n best
  * particles best[] (score order) score at least rel times the best (n when
