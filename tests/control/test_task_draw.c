@@ -10,6 +10,19 @@
 
 #include "control/ctl_task.h"
 
+/* A recognition's result with only the four positions the carry reads. */
+static recog_result result_of(const double mrcp0[3], const double mrcp[3],
+                              const double mean0[3], const double mean[3])
+{
+    recog_result res;
+    memset(&res, 0, sizeof res);
+    memcpy(res.mrcp0, mrcp0, sizeof res.mrcp0);
+    memcpy(res.mrcp, mrcp, sizeof res.mrcp);
+    memcpy(res.mean0, mean0, sizeof res.mean0);
+    memcpy(res.mean, mean, sizeof res.mean);
+    return res;
+}
+
 /* Real/default C following, seed 22, waypoint 35 (docs/results/real-cell.md,
  * thirteenth session): the first frame's tip walk ended at the image's left
  * edge, the last frame's 215 px from it, while the top K's mean moved
@@ -17,14 +30,9 @@
 static void test_that_the_drawing_point_moves_with_the_top_k_not_the_tip_walks(void **state)
 {
     (void)state;
-    recog_result res;
-    memset(&res, 0, sizeof res);
     const double mrcp0[3] = {2.6, 470.1, 710}, mrcp[3] = {216.9, 479.6, 654};
     const double mean0[3] = {175.1, 355.2, 700}, mean[3] = {176.7, 350.7, 690};
-    memcpy(res.mrcp0, mrcp0, sizeof mrcp0);
-    memcpy(res.mrcp, mrcp, sizeof mrcp);
-    memcpy(res.mean0, mean0, sizeof mean0);
-    memcpy(res.mean, mean, sizeof mean);
+    recog_result res = result_of(mrcp0, mrcp, mean0, mean);
     const double S_kept[3] = {163.3, 401.0, 694}, S_new[3] = {216.6, 476.0, 650};
     double off[3];
     ctl_task_drawing_offset(S_kept, &res, S_new, off);
@@ -41,14 +49,9 @@ static void test_that_the_drawing_point_moves_with_the_top_k_not_the_tip_walks(v
 static void test_that_walks_that_agree_with_the_top_k_carry_the_drawing_point(void **state)
 {
     (void)state;
-    recog_result res;
-    memset(&res, 0, sizeof res);
     const double mrcp0[3] = {94.0, 342.1, 600}, mrcp[3] = {85.7, 337.4, 605};
     const double mean0[3] = {83.0, 253.0, 640}, mean[3] = {81.5, 248.7, 641};
-    memcpy(res.mrcp0, mrcp0, sizeof mrcp0);
-    memcpy(res.mrcp, mrcp, sizeof mrcp);
-    memcpy(res.mean0, mean0, sizeof mean0);
-    memcpy(res.mean, mean, sizeof mean);
+    recog_result res = result_of(mrcp0, mrcp, mean0, mean);
     const double S_kept[3] = {152.8, 380.3, 590}, S_new[3] = {141.8, 388.4, 595};
     double off[3];
     ctl_task_drawing_offset(S_kept, &res, S_new, off);
@@ -66,13 +69,9 @@ static void test_that_walks_that_agree_with_the_top_k_carry_the_drawing_point(vo
 static void test_that_no_depth_on_a_mean_keeps_the_new_depth(void **state)
 {
     (void)state;
-    recog_result res;
-    memset(&res, 0, sizeof res);
     const double mean0[3] = {100, 200, 0}, mean[3] = {110, 190, 650};
-    memcpy(res.mean0, mean0, sizeof mean0);
-    memcpy(res.mean, mean, sizeof mean);
-    memcpy(res.mrcp0, mean0, sizeof mean0); /* no walk: the MRCP is the top K's mean */
-    memcpy(res.mrcp, mean, sizeof mean);
+    /* No walk: the MRCP is the top K's mean. */
+    recog_result res = result_of(mean0, mean, mean0, mean);
     const double S_kept[3] = {120, 260, 700}, S_new[3] = {90, 240, 640};
     double off[3];
     ctl_task_drawing_offset(S_kept, &res, S_new, off);
