@@ -322,6 +322,77 @@ done:
     return s;
 }
 
+/* The moving body at frame 0, into r->grid_mask (the fine stage clears it
+ * before its own use): the pixels whose nearest reading in their 3 x 3 is
+ * nearer than the static scene's depth there by more than the
+ * on-background tolerance (recog/background.h), i.e. something that left
+ * that pixel during the exploration stood there at frame 0. The static
+ * scene, shadows and textures on it included, is outside. Returns the
+ * count of such pixels. */
+static int body_mask(recog *r)
+{
+    const int w = r->frames.width, h = r->frames.height;
+    mv_image_u16 d0 = frame_store_depth(&r->frames, 0);
+    int n = 0;
+    for (int y = 0; y < h; y++)
+        for (int x = 0; x < w; x++) {
+            int near = 0;
+            for (int yy = y - 1; yy <= y + 1; yy++)
+                for (int xx = x - 1; xx <= x + 1; xx++) {
+                    if (xx < 0 || yy < 0 || xx >= w || yy >= h)
+                        continue;
+                    const int z = d0.data[(size_t)yy * d0.stride + xx];
+                    if (z > 0 && (near == 0 || z < near))
+                        near = z;
+                }
+            const int on = near ? bg_on_at(&r->bg, x, y, near, r->bg_tol_mm) : -1;
+            r->grid_mask[(size_t)y * w + x] = on == 0;
+            n += on == 0;
+        }
+    return n;
+}
+
+/* recog_params.body_corners: a second corner pass inside the moving body
+ * at frame 0, its quality level relative to the body's own strongest
+ * corner. The first pass's level is relative to the image's strongest: in
+ * the real cell (matte black brackets beside white labels and textured
+ * clutter) the arm's end keeps no corner above it (amputated tuning seed 8:
+ * no coarse particle on the forearm). The second pass's corners farther
+ * than the minimum distance from every first-pass corner are appended, up
+ * to max_corners. No new constant: the same quality fraction and distance. */
+static mv_status add_body_corners(recog *r, const mv_image_u8 *g0, int *nc)
+{
+    if (!r->p.body_corners || !r->bg_active || *nc >= r->p.max_corners)
+        return MV_OK;
+    if (body_mask(r) == 0)
+        return MV_OK;
+    const int w = r->frames.width, h = r->frames.height;
+    mv_image_u8 mask = {w, h, w, r->grid_mask};
+    int nb = 0;
+    float *bu = r->seed_u + *nc, *bv = r->seed_v + *nc;
+    mv_status s = corners_detect(&r->corners, g0, &mask, bu, bv, NULL, r->p.max_corners - *nc, &nb);
+    if (s != MV_OK)
+        return s;
+    const double md2 = r->p.corner_min_distance_px * r->p.corner_min_distance_px;
+    const int first = *nc;
+    int m = first;
+    for (int i = 0; i < nb; i++) {
+        const float u = bu[i], v = bv[i];
+        int clear = 1;
+        for (int j = 0; j < first && clear; j++) {
+            const double du = r->seed_u[j] - u, dv = r->seed_v[j] - v;
+            clear = du * du + dv * dv >= md2;
+        }
+        if (clear) {
+            r->seed_u[m] = u;
+            r->seed_v[m] = v;
+            m++;
+        }
+    }
+    *nc = m;
+    return MV_OK;
+}
+
 /* Half the side of a fine grid, px: how far the fine stage looks around a
  * candidate. */
 static double grid_reach_px(const recog *r) { return (r->p.grid_side / 2) * r->p.grid_spacing_px; }
@@ -370,6 +441,8 @@ mv_status recog_run(recog *r, recog_result *out)
     int nc = 0;
     mv_status s = corners_detect(&r->corners, &g0, NULL, r->seed_u, r->seed_v, NULL, r->p.max_corners, &nc);
     if (s != MV_OK)
+        return s;
+    if ((s = add_body_corners(r, &g0, &nc)) != MV_OK)
         return s;
     out->corners = nc;
     if (nc == 0)
@@ -425,7 +498,14 @@ mv_status recog_run(recog *r, recog_result *out)
     if (n_resp >= 1 && n_resp < n_last)
         n_last = n_resp;
     /* MRCP: the mean of the top K (paper, "Handling tracking failures"). */
-    if (r->p.method == RECOG_MAVRIC && last == r->fine && recog_best_grid_lost(r->fine_parent, r->fine, out->particles_fine, r->coarse[0].track)) {
+    /* The grid's survivors counted are the fine particles off the static
+     * scene only: those demoted as lying on it (or seeded behind their
+     * candidate, fine.c) rank last, and a thin tool's grid keeps the table
+     * beside it (real pencil tuning seed 4: its best grid's survivors were
+     * the table's, and the top K two scattered points on the arm). */
+    const int fine_kept = out->particles_fine - r->bg_rejected[1];
+    if (r->p.method == RECOG_MAVRIC && last == r->fine &&
+        recog_best_grid_lost(r->fine_parent, r->fine, fine_kept, r->coarse[0].track)) {
         /* The most responsive coarse particle's own grid was lost: on a
          * dark, nearly featureless end link (the real look's black
          * brackets) no 2 px grid point there lasts the exploration, and

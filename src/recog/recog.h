@@ -150,6 +150,13 @@ typedef struct {
     /* tracking */
     double corner_quality;     /* Shi-Tomasi quality level (0.01) */
     double corner_min_distance_px; /* (6) */
+    int body_corners;          /* 1: a second corner pass on frame 0 inside the moving body (the pixels
+                                  nearer than the static scene's depth, bg_margin's test), its quality
+                                  level relative to the body's strongest corner, the corners farther
+                                  than corner_min_distance_px from the first pass's added (a dark,
+                                  nearly featureless arm beside bright labels and clutter keeps no
+                                  corner above 1% of the image's strongest); needs bg_margin > 0 (1);
+                                  0: one pass */
     lk_params lk;              /* tracker: 15 px window, levels 0..2, 10 iterations, 0.03 px */
     int fine_win_px;           /* the fine stage's LK window side, odd, 3..LK_MAX_WIN: its grids sit on
                                   the end-effector, often a thin part, where a smaller window holds

@@ -73,6 +73,7 @@ recog_params recog_params_default(void)
         .candidate_sep_px = 20.0,
         .corner_quality = 0.01,
         .corner_min_distance_px = 6.0,
+        .body_corners = 1,
         .lk = lk,
         .fine_win_px = 7,
         .fine_guess = 1,
@@ -144,6 +145,8 @@ mv_status recog_check_knobs(const recog_params *p)
     if (!(p->bg_margin >= 0 && p->bg_margin < 100) || !(p->bg_reject > 0 && p->bg_reject <= 1))
         return MV_FAIL(MV_ERR_ARG, "need 0 <= bg_margin < 100 and 0 < bg_reject <= 1 (%g, %g)", p->bg_margin,
                        p->bg_reject);
+    if (p->body_corners != 0 && p->body_corners != 1)
+        return MV_FAIL(MV_ERR_ARG, "body_corners must be 0 or 1, got %d", p->body_corners);
     if (p->compensate_camera != 0 && p->compensate_camera != 1)
         return MV_FAIL(MV_ERR_ARG, "compensate_camera must be 0 or 1, got %d", p->compensate_camera);
     if (!(p->pyr_ref_side_px >= 0) || !(p->fine_behind_noise >= 0))

@@ -199,12 +199,77 @@ static void test_rejection_allocates_nothing_and_repeats(void **state)
     recog_destroy(r);
 }
 
+/* recog_params.body_corners: a dark, faint body (its texture at 1/8 of
+ * the contrast) beside a bright textured plane and a full-contrast patch
+ * keeps no corner inside it above 1% of the image's strongest; the second
+ * pass inside what moved in front of the plane finds corners there, and
+ * they are tracked and scored like the rest. The shadow patch is still. */
+static int coarse_inside_body(const recog_result *res, const syn_scene *s, double inset)
+{
+    int n = 0;
+    for (int i = 0; i < res->particles_coarse; i++) {
+        const double u = res->coarse[i].u0_px - s->pos[0][0], v = res->coarse[i].v0_px - s->pos[0][1];
+        n += u >= inset && v >= inset && u <= SYN_PATCH - 1 - inset && v <= SYN_PATCH - 1 - inset;
+    }
+    return n;
+}
+
+static void run_dark_body(int body_corners, recog_result *res, shadow_scene *sc, int *corners)
+{
+    recog *r = NULL;
+    recog_params p = small_params();
+    p.body_corners = body_corners;
+    p.max_corners = 800; /* room for both passes: the plane alone gives about 290 */
+    assert_int_equal(recog_init(&p, &r), MV_OK);
+    shadow_init(sc, 7);
+    for (int i = 0; i < SYN_PATCH * SYN_PATCH; i++) {
+        sc->s.tex[0][i] = (uint8_t)(24 + sc->s.tex[0][i] / 8); /* dark and faint */
+        sc->s.tex[1][i] = (uint8_t)(sc->s.tex[1][i] < 128 ? 0 : 255); /* the strongest corners */
+    }
+    double a[SYN_DOF];
+    recog_reset(r);
+    shadow_render(sc);
+    assert_int_equal(recog_add_frame(r, grey, depth, SYN_W, SYN_H, 0.0), MV_OK);
+    for (int t = 0; t < 30; t++) {
+        explore_action(&sc->s.ep, t, SYN_DOF, a);
+        assert_int_equal(recog_add_action(r, a, SYN_DOF), MV_OK);
+        double d[2];
+        syn_arm_response(a, d);
+        sc->s.pos[0][0] += d[0];
+        sc->s.pos[0][1] += d[1];
+        sc->s.t++;
+        shadow_render(sc);
+        assert_int_equal(recog_add_frame(r, grey, depth, SYN_W, SYN_H, 0.2 * (t + 1)), MV_OK);
+    }
+    assert_int_equal(recog_run(r, res), MV_OK);
+    *corners = res->corners;
+    recog_destroy(r);
+}
+
+static void test_body_corners_find_a_dark_moving_body(void **state)
+{
+    recog_result res;
+    shadow_scene sc;
+    int c0 = 0, c1 = 0;
+    run_dark_body(0, &res, &sc, &c0);
+    shadow_init(&sc, 7); /* the body's frame-0 position again */
+    const int in0 = coarse_inside_body(&res, &sc.s, 3.0);
+    run_dark_body(1, &res, &sc, &c1);
+    shadow_init(&sc, 7);
+    const int in1 = coarse_inside_body(&res, &sc.s, 3.0);
+    print_message("corners %d -> %d; coarse particles inside the body %d -> %d\n", c0, c1, in0, in1);
+    assert_true(c1 > c0);
+    if (!(in0 == 0 && in1 >= 3))
+        fail_msg("inside the dark body: %d coarse particles with one pass, %d with the body's", in0, in1);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_on_fraction_separates_plane_and_body),
         cmocka_unit_test(test_the_body_point_wins_over_a_sliding_shadow),
         cmocka_unit_test(test_rejection_allocates_nothing_and_repeats),
+        cmocka_unit_test(test_body_corners_find_a_dark_moving_body),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
