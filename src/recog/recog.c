@@ -333,6 +333,8 @@ static int body_mask(recog *r)
 {
     const int w = r->frames.width, h = r->frames.height;
     mv_image_u16 d0 = frame_store_depth(&r->frames, 0);
+    if (!d0.data)
+        return 0;
     int n = 0;
     for (int y = 0; y < h; y++)
         for (int x = 0; x < w; x++) {
