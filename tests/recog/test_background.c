@@ -214,9 +214,13 @@ static int coarse_inside_body(const recog_result *res, const syn_scene *s, doubl
     return n;
 }
 
-static void run_dark_body(int body_corners, recog_result *res, shadow_scene *sc, int *corners)
+/* The corners found, and the coarse particles inside the body at frame 0,
+ * read before recog_destroy frees the particles res points into. */
+static void run_dark_body(int body_corners, int *corners, int *inside)
 {
     recog *r = NULL;
+    recog_result result, *res = &result;
+    shadow_scene scene, *sc = &scene;
     recog_params p = small_params();
     p.body_corners = body_corners;
     p.max_corners = 800; /* room for both passes: the plane alone gives about 290 */
@@ -243,20 +247,17 @@ static void run_dark_body(int body_corners, recog_result *res, shadow_scene *sc,
     }
     assert_int_equal(recog_run(r, res), MV_OK);
     *corners = res->corners;
+    shadow_init(sc, 7); /* the body's frame-0 position again */
+    *inside = coarse_inside_body(res, &sc->s, 3.0);
     recog_destroy(r);
 }
 
 static void test_body_corners_find_a_dark_moving_body(void **state)
 {
-    recog_result res;
-    shadow_scene sc;
-    int c0 = 0, c1 = 0;
-    run_dark_body(0, &res, &sc, &c0);
-    shadow_init(&sc, 7); /* the body's frame-0 position again */
-    const int in0 = coarse_inside_body(&res, &sc.s, 3.0);
-    run_dark_body(1, &res, &sc, &c1);
-    shadow_init(&sc, 7);
-    const int in1 = coarse_inside_body(&res, &sc.s, 3.0);
+    (void)state;
+    int c0 = 0, c1 = 0, in0 = 0, in1 = 0;
+    run_dark_body(0, &c0, &in0);
+    run_dark_body(1, &c1, &in1);
     print_message("corners %d -> %d; coarse particles inside the body %d -> %d\n", c0, c1, in0, in1);
     assert_true(c1 > c0);
     if (!(in0 == 0 && in1 >= 3))
