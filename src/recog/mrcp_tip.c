@@ -450,6 +450,14 @@ static int walk_to_tip_rim(recog *r, const recog_result *res, int t, const doubl
     return take_better(r, better, &e, kept, why, tip, dir_out, info, resp, gain);
 }
 
+/* How much the walk's depth tolerances grow with the measured depth noise:
+ * its ratio to the noise they were set for, when above it; else 1. */
+static double walk_noise_scale(const recog_params *p, double depth_noise_mm)
+{
+    return p->tip_noise_ref_mm > 0 && depth_noise_mm > p->tip_noise_ref_mm ? depth_noise_mm / p->tip_noise_ref_mm
+                                                                           : 1.0;
+}
+
 /* The walk's parameters for this scene: its pixel lengths (radius, the
  * smallest radius, the band) scaled by the exploration's motion scale
  * against the cell they were set in, its depth tolerances (step, seed
@@ -469,11 +477,9 @@ tip_params recog_scene_walk(const recog_params *p, double motion_px, double dept
         if (w.radius_px < w.min_radius_px)
             w.radius_px = w.min_radius_px;
     }
-    if (p->tip_noise_ref_mm > 0 && depth_noise_mm > p->tip_noise_ref_mm) {
-        const double kn = depth_noise_mm / p->tip_noise_ref_mm;
-        w.step_mm *= kn;
-        w.seed_tol_mm *= kn;
-    }
+    const double kn = walk_noise_scale(p, depth_noise_mm);
+    w.step_mm *= kn;
+    w.seed_tol_mm *= kn;
     if (scale)
         *scale = k;
     return w;
@@ -484,9 +490,9 @@ static void set_walk(recog *r, recog_result *out, int frames)
     out->depth_noise_mm = recog_depth_noise_mm(r, frames);
     tip_params w = recog_scene_walk(&r->p, out->motion_px, out->depth_noise_mm, NULL);
     /* moving_frac's notion of a moved surface: the tracker's depth gate, 20
-     * mm at the reference noise (13 of its deviations), grown with the
-     * sensor's own noise (recog_sensor_noise_mm) when tip_noise_spatial, else with
-     * the walk's step. The frames 0-1 difference the step is scaled by also
+     * mm at the reference noise (13 of its deviations), grown as the walk's
+     * depth tolerances are (walk_noise_scale), with the sensor's own noise
+     * (recog_sensor_noise_mm) when tip_noise_spatial, else with the frames'. The frames 0-1 difference the step is scaled by also
      * measures a shaking camera's motion (tuning draws 1-47: 1.0-12 times
      * the drawn noise, about 1 only where the shake is under 0.06 deg), and
      * the moved-surface threshold grew with it to 40-80 mm: more than a
@@ -494,13 +500,12 @@ static void set_walk(recog *r, recog_result *out, int frames)
      * point was judged still (draw 87: 0.43 cm rejected, the mean 13.98 cm).
      * The end's and the top K's pixels are compared under the same shake,
      * so the shake needs no allowance of its own; the sensor's noise does. */
-    double step_change = w.step_mm;
+    double change_noise_mm = out->depth_noise_mm;
     if (r->p.tip_noise_spatial) {
         mv_image_u16 d0 = frame_store_depth(&r->frames, 0);
-        const double sensor = frames > 0 ? recog_sensor_noise_mm(&d0) : 0;
-        step_change = recog_scene_walk(&r->p, out->motion_px, sensor, NULL).step_mm;
+        change_noise_mm = frames > 0 ? recog_sensor_noise_mm(&d0) : 0;
     }
-    r->walk_change_mm = 20.0 * step_change / r->p.tip.step_mm;
+    r->walk_change_mm = 20.0 * walk_noise_scale(&r->p, change_noise_mm);
     if (w.radius_px > r->tip.p.radius_px)
         w.radius_px = r->tip.p.radius_px;
     w.slope_steps = r->p.tip_slope_steps;
