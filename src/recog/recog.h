@@ -257,6 +257,14 @@ typedef struct {
                                       walk's step, i.e. the difference of frames 0 and 1
                                       (recog_depth_noise_mm), which grows with a shaking camera's
                                       motion (1) */
+    /* tip walk (walk13): the extreme along the end link's own axis */
+    double tip_axis_ratio;         /* > 0: each recognition walk takes its extreme along its region's
+                                      principal axis (signed to agree with the direction from the
+                                      body's centre) when the region's second moment along that axis
+                                      is at least this many times the one across it (tip_params.
+                                      axis_ratio: 4, a part at least twice as long as it is wide, the
+                                      factor TIP_FACE_RATIO calls a face's band; a ratio, no length);
+                                      the servo's live walk keeps its direction (0: off) */
 } recog_params;
 
 recog_params recog_params_default(void);

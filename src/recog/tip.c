@@ -18,7 +18,7 @@
 tip_params tip_params_default(void)
 {
     return (tip_params){.step_mm = 6.0, .radius_px = 160.0, .band_px = 8.0, .seed_tol_mm = 15.0, .leak_frac = 0.5, .min_radius_px = 40.0,
-                        .slope_steps = 0.0, .gap_px = 0, .hop_frac = 0.0, .hops = 0, .far_turn = 0};
+                        .slope_steps = 0.0, .gap_px = 0, .hop_frac = 0.0, .hops = 0, .far_turn = 0, .axis_ratio = 0.0};
 }
 
 mv_status tip_init(tip_finder *tf, const tip_params *p, int max_width, int max_height)
@@ -29,10 +29,10 @@ mv_status tip_init(tip_finder *tf, const tip_params *p, int max_width, int max_h
     if (!(p->step_mm > 0) || !(p->radius_px >= 1 && p->radius_px <= 1000) || !(p->band_px >= 0) || !(p->seed_tol_mm >= 0) ||
         !(p->leak_frac > 0 && p->leak_frac <= 1) || !(p->min_radius_px >= 1) || !(p->slope_steps >= 0) ||
         p->gap_px < 0 || p->gap_px > TIP_MAX_GAP || !(p->hop_frac >= 0 && p->hop_frac < 1) || p->hops < 0 ||
-        p->hops > TIP_MAX_HOPS)
+        p->hops > TIP_MAX_HOPS || !(p->axis_ratio >= 0))
         return MV_FAIL(MV_ERR_ARG, "tip: need step_mm > 0, radius_px in 1..1000, band_px >= 0, seed_tol_mm >= 0, "
                                    "leak_frac in (0, 1], min_radius_px >= 1, slope_steps >= 0, gap_px in 0..%d, "
-                                   "hop_frac in [0, 1), hops in 0..%d (%g, %g, %g, %g, %g, %g, %g, %d, %g, %d)",
+                                   "hop_frac in [0, 1), hops in 0..%d, axis_ratio >= 0 (%g, %g, %g, %g, %g, %g, %g, %d, %g, %d)",
                        TIP_MAX_GAP, TIP_MAX_HOPS, p->step_mm, p->radius_px, p->band_px, p->seed_tol_mm, p->leak_frac,
                        p->min_radius_px, p->slope_steps, p->gap_px, p->hop_frac, p->hops);
     if (max_width < 1 || max_height < 1)
@@ -312,6 +312,48 @@ static mv_status walk(tip_finder *tf, const tip_params *P, const mv_image_u16 *d
     return *count > 0 ? MV_OK : MV_ERR_STATE;
 }
 
+/* axis_ratio: the principal axis of the region's pixels (queue[0..n)),
+ * signed to agree with (*gx, *gy), replaces that direction when the
+ * region's second moment along it is at least `ratio` times the one
+ * across it. A blunt end's extreme along a direction oblique to its part
+ * is a corner of its face; along the part's own axis, the face's middle.
+ * The sums are over the region already grown: no allocation. */
+static void region_axis(const tip_finder *tf, int w, int n, double ratio, double *gx, double *gy)
+{
+    if (n < 3 || !(ratio > 0))
+        return;
+    double mx = 0, my = 0;
+    for (int i = 0; i < n; i++) {
+        mx += tf->queue[i] % w;
+        my += tf->queue[i] / w;
+    }
+    mx /= n;
+    my /= n;
+    double sxx = 0, syy = 0, sxy = 0;
+    for (int i = 0; i < n; i++) {
+        const double dx = tf->queue[i] % w - mx, dy = tf->queue[i] / w - my;
+        sxx += dx * dx;
+        syy += dy * dy;
+        sxy += dx * dy;
+    }
+    const double tr = sxx + syy, det = sxx * syy - sxy * sxy, disc = sqrt(fmax(tr * tr / 4 - det, 0));
+    const double l1 = tr / 2 + disc, l2 = tr / 2 - disc;
+    if (!(l1 > 0) || l1 < ratio * (l2 > 0 ? l2 : 0))
+        return;
+    /* The eigenvector of l1: (l1 - syy, sxy), or (sxy, l1 - sxx) when that vanishes. */
+    double ex = l1 - syy, ey = sxy;
+    if (fabs(ex) + fabs(ey) < 1e-12 * l1) {
+        ex = sxy;
+        ey = l1 - sxx;
+    }
+    const double el = hypot(ex, ey);
+    if (!(el > 0))
+        return;
+    const double sgn = ex * *gx + ey * *gy < 0 ? -1.0 : 1.0;
+    *gx = sgn * ex / el;
+    *gy = sgn * ey / el;
+}
+
 mv_status tip_find(tip_finder *tf, const mv_image_u16 *depth, const float *u, const float *v, int n,
                    const double dir[2], double radius_px, double tip[3], int *region_px)
 {
@@ -338,7 +380,7 @@ mv_status tip_find_info(tip_finder *tf, const mv_image_u16 *depth, const float *
     if (tf && p && !(p->radius_px >= 1 && p->radius_px <= tf->p.radius_px && p->step_mm > 0 && p->band_px >= 0 &&
                      p->leak_frac > 0 && p->leak_frac <= 1 && p->min_radius_px >= 1 && p->slope_steps >= 0 &&
                      p->gap_px >= 0 && p->gap_px <= TIP_MAX_GAP && p->hop_frac >= 0 && p->hop_frac < 1 &&
-                     p->hops >= 0 && p->hops <= TIP_MAX_HOPS))
+                     p->hops >= 0 && p->hops <= TIP_MAX_HOPS && p->axis_ratio >= 0))
         return MV_FAIL(MV_ERR_ARG, "tip: a walk's radius must be in 1..%g px (the finder's) and its other "
                                    "parameters as tip_init's (radius %g)", tf->p.radius_px, p->radius_px);
     if (!tf || !tf->seen || !depth || !depth->data || !u || !v || !dir || !tip || depth->width > tf->max_width ||
@@ -369,6 +411,8 @@ mv_status tip_find_info(tip_finder *tf, const mv_image_u16 *depth, const float *
             }
         }
     }
+    if (s == MV_OK && p->axis_ratio > 0 && !p->far_turn)
+        region_axis(tf, w, tail, p->axis_ratio, &gx, &gy);
     info->dir[0] = gx;
     info->dir[1] = gy;
     if (s == MV_OK) {

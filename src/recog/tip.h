@@ -73,6 +73,12 @@ typedef struct {
                            `dir`: a held tool leaves the hand at an angle to the direction from
                            the body's centre, and the plain extreme is then the hand's side (0:
                            off, the extreme along `dir`; recognition tries both, mrcp_tip.c) */
+    double axis_ratio;  /* > 0: the extreme is taken along the region's own long axis (the principal
+                           axis of its pixels' positions, signed to agree with `dir`) when the
+                           region's second moments along and across that axis differ by at least
+                           this ratio (a bar at least sqrt(axis_ratio) times as long as it is
+                           wide); a ratio of two areas, no length. Not with far_turn (0: off, the
+                           extreme along `dir`; the recogniser sets it, recog_params.tip_axis_ratio) */
 } tip_params;
 
 #define TIP_MAX_GAP 8
