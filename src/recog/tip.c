@@ -32,9 +32,9 @@ mv_status tip_init(tip_finder *tf, const tip_params *p, int max_width, int max_h
         p->hops > TIP_MAX_HOPS || !(p->axis_ratio >= 0))
         return MV_FAIL(MV_ERR_ARG, "tip: need step_mm > 0, radius_px in 1..1000, band_px >= 0, seed_tol_mm >= 0, "
                                    "leak_frac in (0, 1], min_radius_px >= 1, slope_steps >= 0, gap_px in 0..%d, "
-                                   "hop_frac in [0, 1), hops in 0..%d, axis_ratio >= 0 (%g, %g, %g, %g, %g, %g, %g, %d, %g, %d)",
+                                   "hop_frac in [0, 1), hops in 0..%d, axis_ratio >= 0 (%g, %g, %g, %g, %g, %g, %g, %d, %g, %d, %g)",
                        TIP_MAX_GAP, TIP_MAX_HOPS, p->step_mm, p->radius_px, p->band_px, p->seed_tol_mm, p->leak_frac,
-                       p->min_radius_px, p->slope_steps, p->gap_px, p->hop_frac, p->hops);
+                       p->min_radius_px, p->slope_steps, p->gap_px, p->hop_frac, p->hops, p->axis_ratio);
     if (max_width < 1 || max_height < 1)
         return MV_FAIL(MV_ERR_ARG, "tip: image size %dx%d", max_width, max_height);
     int side = 2 * (int)ceil(p->radius_px) + 1;

@@ -582,6 +582,74 @@ static void test_the_turned_walk_finds_a_tool_at_an_angle_to_its_direction(void 
     tip_destroy(&tf);
 }
 
+/* A thick bar with a blunt end, 28 px wide and 110 px long at 30 degrees in
+ * the image, above the table (an amputated arm's forearm). */
+static void bar_scene(double x0, double y0, double len, double wid, double a)
+{
+    const double ux = cos(a), uy = sin(a);
+    for (int y = 0; y < H; y++)
+        for (int x = 0; x < W; x++) {
+            const double along = (x - x0) * ux + (y - y0) * uy, across = -(x - x0) * uy + (y - y0) * ux;
+            const int on = along >= 0 && along <= len && fabs(across) <= wid / 2;
+            depth[y * W + x] = (uint16_t)(on ? 700 : 1000 + 0.5 * y);
+        }
+}
+
+/* tip_params.axis_ratio: walked along a direction 40 degrees off the bar,
+ * the extreme is a corner of its end face and the band's mean sits by it,
+ * off the bar's axis; along the region's own long axis the band is the
+ * whole face, centred on the axis. A region about as wide as long (a
+ * square) keeps the given direction. */
+static void test_the_walk_along_the_regions_axis_ends_mid_face(void **state)
+{
+    tip_finder tf;
+    tip_params p = tip_params_default();
+    assert_int_equal(tip_init(&tf, &p, W, H), MV_OK);
+    const double x0 = 40, y0 = 40, len = 110, wid = 28, a = 30 * M_PI / 180, ux = cos(a), uy = sin(a);
+    bar_scene(x0, y0, len, wid, a);
+    mv_image_u16 d = mv_image_u16_view(depth, W, H, W);
+    float u[5], v[5];
+    for (int i = 0; i < 5; i++) { /* on the bar's middle, a little to one side */
+        u[i] = (float)(x0 + (40 + 5 * i) * ux + 6 * uy);
+        v[i] = (float)(y0 + (40 + 5 * i) * uy - 6 * ux);
+    }
+    const double b = a + 40 * M_PI / 180, dir[2] = {cos(b), sin(b)};
+    const double ex = x0 + len * ux, ey = y0 + len * uy; /* the end face's middle */
+    double tip[3];
+    tip_info info;
+    tip_params q = p;
+    assert_int_equal(tip_find_info(&tf, &d, u, v, 5, dir, &q, tip, &info), MV_OK);
+    const double off0 = fabs(-(tip[0] - ex) * uy + (tip[1] - ey) * ux);
+    if (!(off0 > 6.0))
+        fail_msg("without the axis the band's mean is %.1f px off the bar's axis (a corner's: > 6)", off0);
+    q.axis_ratio = 4.0;
+    unsigned long before = alloc_count();
+    assert_int_equal(tip_find_info(&tf, &d, u, v, 5, dir, &q, tip, &info), MV_OK);
+    assert_int_equal(alloc_count(), before);
+    const double off1 = fabs(-(tip[0] - ex) * uy + (tip[1] - ey) * ux);
+    const double back = (ex - tip[0]) * ux + (ey - tip[1]) * uy;
+    if (!(off1 <= 2.0 && back >= 0 && back <= p.band_px))
+        fail_msg("along the axis the band's mean is %.1f px off the axis, %.1f px back from the face", off1, back);
+    assert_near(info.dir[0] * ux + info.dir[1] * uy, 1.0, 0.01);
+    /* Against the bar's direction the axis is signed the other way: the near end. */
+    const double rev[2] = {-dir[0], -dir[1]};
+    assert_int_equal(tip_find_info(&tf, &d, u, v, 5, rev, &q, tip, &info), MV_OK);
+    assert_true(hypot(tip[0] - x0, tip[1] - y0) <= wid / 2 + 1);
+    /* A square block: no long axis, the walk keeps its direction. */
+    bar_scene(x0, y0, 60, 60, a);
+    for (int i = 0; i < 5; i++) {
+        u[i] = (float)(x0 + (20 + 5 * i) * ux + 10 * uy);
+        v[i] = (float)(y0 + (20 + 5 * i) * uy - 10 * ux);
+    }
+    assert_int_equal(tip_find_info(&tf, &d, u, v, 5, dir, &q, tip, &info), MV_OK);
+    assert_near(info.dir[0], dir[0], 1e-9);
+    assert_near(info.dir[1], dir[1], 1e-9);
+    /* A negative ratio is refused. */
+    q.axis_ratio = -1;
+    assert_int_equal(tip_find_info(&tf, &d, u, v, 5, dir, &q, tip, &info), MV_ERR_ARG);
+    tip_destroy(&tf);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -597,6 +665,7 @@ int main(void)
         cmocka_unit_test(test_a_hop_crosses_from_the_hand_to_the_tool_it_holds),
         cmocka_unit_test(test_a_hop_lands_on_what_is_not_the_static_scene),
         cmocka_unit_test(test_the_turned_walk_finds_a_tool_at_an_angle_to_its_direction),
+        cmocka_unit_test(test_the_walk_along_the_regions_axis_ends_mid_face),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
