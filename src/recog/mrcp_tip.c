@@ -450,6 +450,28 @@ static int walk_to_tip_rim(recog *r, const recog_result *res, int t, const doubl
     return take_better(r, better, &e, kept, why, tip, dir_out, info, resp, gain);
 }
 
+/* walk_to_tip_rim with the extreme along each region's long axis
+ * (tip_axis_ratio), and when that fails its tests, again along the
+ * directions as given: the axis of a hand and the tool it holds is neither
+ * the hand's nor the tool's, and walked on along it past its rim the walk
+ * can leak (real pencil, tuning seed 7: 0.60 cm, rejected as a leak with
+ * the axis alone, the mean 14.30 cm). The walk along the axis is kept
+ * whenever it passes them. */
+static int walk_to_tip_axis(recog *r, const recog_result *res, int t, const double mrcp[3], double tip[3],
+                            double dir_out[2], tip_info *info, double *resp, double *gain)
+{
+    const int why = walk_to_tip_rim(r, res, t, mrcp, tip, dir_out, info, resp, gain);
+    const double ratio = r->walk.axis_ratio;
+    if (why == 0 || !(ratio > 0))
+        return why;
+    const double kept[3] = {r->tip_move, r->top_move, r->tip_trend};
+    walk_try a;
+    r->walk.axis_ratio = 0;
+    const int whya = walk_to_tip_rim(r, res, t, mrcp, a.tip, a.dir, &a.info, &a.resp, &a.gain);
+    r->walk.axis_ratio = ratio;
+    return take_better(r, whya == 0, &a, kept, why, tip, dir_out, info, resp, gain);
+}
+
 /* How much the walk's depth tolerances grow with the measured depth noise:
  * its ratio to the noise they were set for, when above it; else 1. */
 static double walk_noise_scale(const recog_params *p, double depth_noise_mm)
@@ -525,8 +547,8 @@ void recog_extend_to_tip(recog *r, recog_result *out, int frames)
     set_walk(r, out, frames);
     double tip0[3], tip1[3], dir0[2], dir1[2], resp0, gain0;
     tip_info info0;
-    int why0 = walk_to_tip_rim(r, out, 0, out->mean0, tip0, dir0, &info0, &resp0, &gain0);
-    out->tip_reject = walk_to_tip_rim(r, out, frames - 1, out->mean, tip1, dir1, &out->tip_walk, &out->tip_resp,
+    int why0 = walk_to_tip_axis(r, out, 0, out->mean0, tip0, dir0, &info0, &resp0, &gain0);
+    out->tip_reject = walk_to_tip_axis(r, out, frames - 1, out->mean, tip1, dir1, &out->tip_walk, &out->tip_resp,
                                   &out->tip_gain);
     out->tip_move = r->tip_move;
     out->top_move = r->top_move;
