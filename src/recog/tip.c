@@ -318,7 +318,7 @@ static mv_status walk(tip_finder *tf, const tip_params *P, const mv_image_u16 *d
  * across it. A blunt end's extreme along a direction oblique to its part
  * is a corner of its face; along the part's own axis, the face's middle.
  * The sums are over the region already grown: no allocation. */
-static void region_axis(const tip_finder *tf, int w, int n, double ratio, double *gx, double *gy)
+static void region_axis(const tip_finder *tf, int w, int n, double ratio, double band_px, double *gx, double *gy)
 {
     if (n < 3 || !(ratio > 0))
         return;
@@ -349,9 +349,19 @@ static void region_axis(const tip_finder *tf, int w, int n, double ratio, double
     const double el = hypot(ex, ey);
     if (!(el > 0))
         return;
+    ex /= el;
+    ey /= el;
+    /* Only where it matters: the face's corner nearest along (gx, gy) lies
+     * half the region's width (a uniform strip's, sqrt(12 l2 / n)) times
+     * the sine of the angle between the two directions ahead of the face's
+     * middle; within the band the band's mean is the face's middle anyway,
+     * and the walk keeps its direction (both lengths in the image's pixels,
+     * compared: no constant). */
+    if (band_px > 0 && !(0.5 * sqrt(12.0 * (l2 > 0 ? l2 : 0) / n) * fabs(ex * *gy - ey * *gx) > band_px))
+        return;
     const double sgn = ex * *gx + ey * *gy < 0 ? -1.0 : 1.0;
-    *gx = sgn * ex / el;
-    *gy = sgn * ey / el;
+    *gx = sgn * ex;
+    *gy = sgn * ey;
 }
 
 mv_status tip_find(tip_finder *tf, const mv_image_u16 *depth, const float *u, const float *v, int n,
@@ -412,7 +422,7 @@ mv_status tip_find_info(tip_finder *tf, const mv_image_u16 *depth, const float *
         }
     }
     if (s == MV_OK && p->axis_ratio > 0 && !p->far_turn)
-        region_axis(tf, w, tail, p->axis_ratio, &gx, &gy);
+        region_axis(tf, w, tail, p->axis_ratio, p->band_px, &gx, &gy);
     info->dir[0] = gx;
     info->dir[1] = gy;
     if (s == MV_OK) {
