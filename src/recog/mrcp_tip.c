@@ -535,6 +535,7 @@ static void set_walk(recog *r, recog_result *out, int frames)
     w.hops = 0;
     w.far_turn = 0; /* walk_to_tip adds the turned walk (tip_far_turn) */
     w.axis_ratio = r->p.tip_axis_ratio; /* recognition's walks only: recog_scene_walk (the live walk's) keeps 0 */
+    w.axis_any = r->p.tip_axis_any;
     r->walk = w;
 }
 

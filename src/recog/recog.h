@@ -264,7 +264,13 @@ typedef struct {
                                       is at least this many times the one across it (tip_params.
                                       axis_ratio: 4, a part at least twice as long as it is wide, the
                                       factor TIP_FACE_RATIO calls a face's band; a ratio, no length);
-                                      the servo's live walk keeps its direction (0: off) */
+                                      only where the face's corner along the walk's direction lies
+                                      more than the tip band ahead of the face's middle (tip.c
+                                      region_axis); the servo's live walk keeps its direction (0: off) */
+    int tip_axis_any;              /* 1: along the axis whenever the region is elongated, without the
+                                      corner test (ideal tuning draws better, but scenarios/default.ini's
+                                      MRCP moves 0.04 px and `make run` goes 0.66 -> 0.88 cm; 0, the
+                                      default) */
 } recog_params;
 
 recog_params recog_params_default(void);

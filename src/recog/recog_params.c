@@ -137,8 +137,9 @@ mv_status recog_check_knobs(const recog_params *p)
         return MV_FAIL(MV_ERR_ARG, "tip_end must be 0 or 1, got %d", p->tip_end);
     if (!(p->tip_still_keep >= 0 && p->tip_still_keep <= 1))
         return MV_FAIL(MV_ERR_ARG, "tip_still_keep must be in [0, 1], got %g", p->tip_still_keep);
-    if (!(p->tip_axis_ratio >= 0))
-        return MV_FAIL(MV_ERR_ARG, "tip_axis_ratio must be >= 0, got %g", p->tip_axis_ratio);
+    if (!(p->tip_axis_ratio >= 0) || (p->tip_axis_any != 0 && p->tip_axis_any != 1))
+        return MV_FAIL(MV_ERR_ARG, "tip_axis_ratio must be >= 0 and tip_axis_any 0 or 1, got %g and %d",
+                       p->tip_axis_ratio, p->tip_axis_any);
     if (p->tip_far_turn != 0 && p->tip_far_turn != 1)
         return MV_FAIL(MV_ERR_ARG, "tip_far_turn must be 0 or 1, got %d", p->tip_far_turn);
     if ((p->tip_rim_grow != 0 && p->tip_rim_grow != 1) || (p->tip_hop_static != 0 && p->tip_hop_static != 1) ||

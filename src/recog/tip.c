@@ -18,7 +18,7 @@
 tip_params tip_params_default(void)
 {
     return (tip_params){.step_mm = 6.0, .radius_px = 160.0, .band_px = 8.0, .seed_tol_mm = 15.0, .leak_frac = 0.5, .min_radius_px = 40.0,
-                        .slope_steps = 0.0, .gap_px = 0, .hop_frac = 0.0, .hops = 0, .far_turn = 0, .axis_ratio = 0.0};
+                        .slope_steps = 0.0, .gap_px = 0, .hop_frac = 0.0, .hops = 0, .far_turn = 0, .axis_ratio = 0.0, .axis_any = 0};
 }
 
 mv_status tip_init(tip_finder *tf, const tip_params *p, int max_width, int max_height)
@@ -318,7 +318,8 @@ static mv_status walk(tip_finder *tf, const tip_params *P, const mv_image_u16 *d
  * across it. A blunt end's extreme along a direction oblique to its part
  * is a corner of its face; along the part's own axis, the face's middle.
  * The sums are over the region already grown: no allocation. */
-static void region_axis(const tip_finder *tf, int w, int n, double ratio, double band_px, double *gx, double *gy)
+static void region_axis(const tip_finder *tf, int w, int n, double ratio, double band_px, int any, double *gx,
+                        double *gy)
 {
     if (n < 3 || !(ratio > 0))
         return;
@@ -357,7 +358,7 @@ static void region_axis(const tip_finder *tf, int w, int n, double ratio, double
      * middle; within the band the band's mean is the face's middle anyway,
      * and the walk keeps its direction (both lengths in the image's pixels,
      * compared: no constant). */
-    if (band_px > 0 && !(0.5 * sqrt(12.0 * (l2 > 0 ? l2 : 0) / n) * fabs(ex * *gy - ey * *gx) > band_px))
+    if (!any && band_px > 0 && !(0.5 * sqrt(12.0 * (l2 > 0 ? l2 : 0) / n) * fabs(ex * *gy - ey * *gx) > band_px))
         return;
     const double sgn = ex * *gx + ey * *gy < 0 ? -1.0 : 1.0;
     *gx = sgn * ex;
@@ -422,7 +423,7 @@ mv_status tip_find_info(tip_finder *tf, const mv_image_u16 *depth, const float *
         }
     }
     if (s == MV_OK && p->axis_ratio > 0 && !p->far_turn)
-        region_axis(tf, w, tail, p->axis_ratio, p->band_px, &gx, &gy);
+        region_axis(tf, w, tail, p->axis_ratio, p->band_px, p->axis_any, &gx, &gy);
     info->dir[0] = gx;
     info->dir[1] = gy;
     if (s == MV_OK) {

@@ -78,7 +78,11 @@ typedef struct {
                            region's second moments along and across that axis differ by at least
                            this ratio (a bar at least sqrt(axis_ratio) times as long as it is
                            wide); a ratio of two areas, no length. Not with far_turn (0: off, the
-                           extreme along `dir`; the recogniser sets it, recog_params.tip_axis_ratio) */
+                           extreme along `dir`; the recogniser sets it, recog_params.tip_axis_ratio),
+                           and only where the face's corner along `dir` lies more than band_px ahead
+                           of its middle (half the region's width times the sine of the angle
+                           between the axis and `dir`) */
+    int axis_any;       /* 1: along the axis whenever the region is elongated, without that test */
 } tip_params;
 
 #define TIP_MAX_GAP 8

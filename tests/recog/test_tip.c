@@ -599,7 +599,7 @@ static void bar_scene(double x0, double y0, double len, double wid, double a)
  * the extreme is a corner of its end face and the band's mean sits by it,
  * off the bar's axis; along the region's own long axis the band is the
  * whole face, centred on the axis. A region about as wide as long (a
- * square) keeps the given direction. */
+ * square) keeps the given direction, even with axis_any. */
 static void test_the_walk_along_the_regions_axis_ends_mid_face(void **state)
 {
     tip_finder tf;
@@ -631,6 +631,17 @@ static void test_the_walk_along_the_regions_axis_ends_mid_face(void **state)
     if (!(off1 <= 2.0 && back >= 0 && back <= p.band_px))
         fail_msg("along the axis the band's mean is %.1f px off the axis, %.1f px back from the face", off1, back);
     assert_near(info.dir[0] * ux + info.dir[1] * uy, 1.0, 0.01);
+    /* 10 degrees off the bar, the face's corner lies 14 sin 10 = 2.4 px ahead
+     * of its middle, within the band: the walk keeps its direction, but for
+     * axis_any. */
+    const double c = a + 10 * M_PI / 180, near[2] = {cos(c), sin(c)};
+    assert_int_equal(tip_find_info(&tf, &d, u, v, 5, near, &q, tip, &info), MV_OK);
+    assert_near(info.dir[0], near[0], 1e-9);
+    assert_near(info.dir[1], near[1], 1e-9);
+    q.axis_any = 1;
+    assert_int_equal(tip_find_info(&tf, &d, u, v, 5, near, &q, tip, &info), MV_OK);
+    assert_near(info.dir[0] * ux + info.dir[1] * uy, 1.0, 0.01);
+    q.axis_any = 0;
     /* Against the bar's direction the axis is signed the other way: the near end. */
     const double rev[2] = {-dir[0], -dir[1]};
     assert_int_equal(tip_find_info(&tf, &d, u, v, 5, rev, &q, tip, &info), MV_OK);
@@ -641,6 +652,7 @@ static void test_the_walk_along_the_regions_axis_ends_mid_face(void **state)
         u[i] = (float)(x0 + (20 + 5 * i) * ux + 10 * uy);
         v[i] = (float)(y0 + (20 + 5 * i) * uy - 10 * ux);
     }
+    q.axis_any = 1;
     assert_int_equal(tip_find_info(&tf, &d, u, v, 5, dir, &q, tip, &info), MV_OK);
     assert_near(info.dir[0], dir[0], 1e-9);
     assert_near(info.dir[1], dir[1], 1e-9);
