@@ -22,14 +22,22 @@
  * The ideal camera is still, so after its first two frames it draws the
  * static scene no more and only the arms (sim_cache.c: the same bytes);
  * handheld_* are the same scene through a handheld camera, whose pose
- * changes every frame, so that every frame is the full render. */
+ * changes every frame, so that every frame is the full render.
+ *
+ * With the argument `real` only the sim_render_real line is measured (its
+ * moving frames get the same joint-velocity commands as after the whole
+ * run): to repeat that line alone on a shared machine. */
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 #include <time.h>
 
 #include "common/mv_clock.h"
 #include "common/mv_rng.h"
 #include "sim_ode/sim.h"
+
+/* The exploration steps of the sim_render line. */
+#define EXPLORE_STEPS 150
 
 static double cpu_s(void)
 {
@@ -58,21 +66,16 @@ static span still_frames(sim_world *w, sim_frame *f, int n)
     return span_end(s);
 }
 
-int main(void)
+/* The sim_render line: the ideal camera's frames, steps and handheld
+ * frames; r is the exploration's random commands, which go on in the real
+ * cell's moving frames. */
+static int bench_ideal(const sim_params *p, sim_frame *f, mv_rng *r)
 {
-    setenv("LP_NUM_THREADS", "1", 0);
-    sim_params p;
-    sim_params_default(&p);
-    p.arm.tool = SIM_TOOL_MARKER;
     sim_world *w;
-    if (sim_create(&p, &w) != MV_OK)
-        return 1;
-    size_t n = (size_t)p.camera.width * (size_t)p.camera.height;
-    sim_frame f = {malloc(3 * n), malloc(n), malloc(2 * n), malloc(n), 0, 0};
-    if (!f.rgb || !f.grey || !f.depth_mm || !f.label)
+    if (sim_create(p, &w) != MV_OK)
         return 1;
     for (int i = 0; i < 10; i++)
-        sim_render(w, &f);
+        sim_render(w, f);
 
     /* Full frames and GL-only frames alternate, so that a change in the
      * machine's load falls on both alike and their difference (the
@@ -82,34 +85,31 @@ int main(void)
     span full = {0, 0}, gl = {0, 0};
     for (int i = 0; i < 2 * frames; i++) {
         span t = span_start();
-        sim_render(w, i & 1 ? &none : &f);
+        sim_render(w, i & 1 ? &none : f);
         span d = span_end(t);
         span *acc = i & 1 ? &gl : &full;
         acc->wall_s += d.wall_s;
         acc->cpu_s += d.cpu_s;
     }
 
-    mv_rng r;
-    mv_rng_seed(&r, 3);
-    const int steps = 150;
     double step_cpu = 0;
     span t = span_start();
-    for (int i = 0; i < steps; i++) {
+    for (int i = 0; i < EXPLORE_STEPS; i++) {
         double v[SIM_ARM_JOINTS];
         for (int j = 0; j < SIM_ARM_JOINTS; j++)
-            v[j] = mv_rng_range(&r, -0.3, 0.3);
+            v[j] = mv_rng_range(r, -0.3, 0.3);
         sim_set_velocity(w, 0, v);
         double c0 = cpu_s();
         sim_step(w, 0.2);
         step_cpu += cpu_s() - c0;
-        sim_render(w, &f);
+        sim_render(w, f);
     }
     span step = span_end(t);
     sim_destroy(w);
 
     /* The same scene seen by the handheld camera of scenarios/handheld.ini:
      * its pose changes every frame, so every frame is the full render. */
-    sim_params ph = p;
+    sim_params ph = *p;
     ph.camera.shake_rot_deg = 0.3;
     ph.camera.shake_trans_mm = 2.0;
     ph.camera.drift_rot_deg = 0.05;
@@ -117,17 +117,41 @@ int main(void)
     if (sim_create(&ph, &w) != MV_OK)
         return 1;
     const int hand_frames = 150;
-    const span hand = still_frames(w, &f, hand_frames);
+    const span hand = still_frames(w, f, hand_frames);
     sim_destroy(w);
     printf("{\"bench\":\"sim_render\",\"fps\":%.1f,\"step_render_fps\":%.1f,\"gl_only_fps\":%.1f,\"cpu_fps\":%.1f,"
            "\"render_cpu_ms\":%.3f,\"gl_only_cpu_ms\":%.3f,\"post_cpu_ms\":%.3f,\"step_cpu_ms\":%.3f,"
            "\"step_render_cpu_ms\":%.3f,\"handheld_fps\":%.1f,\"handheld_cpu_fps\":%.1f,\"width\":%d,\"height\":%d}\n",
-           frames / full.wall_s, steps / step.wall_s, frames / gl.wall_s, frames / full.cpu_s,
+           frames / full.wall_s, EXPLORE_STEPS / step.wall_s, frames / gl.wall_s, frames / full.cpu_s,
            1e3 * full.cpu_s / frames, 1e3 * gl.cpu_s / frames, 1e3 * (full.cpu_s - gl.cpu_s) / frames,
-           1e3 * step_cpu / steps, 1e3 * step.cpu_s / steps, hand_frames / hand.wall_s, hand_frames / hand.cpu_s,
-           p.camera.width, p.camera.height);
+           1e3 * step_cpu / EXPLORE_STEPS, 1e3 * step.cpu_s / EXPLORE_STEPS, hand_frames / hand.wall_s,
+           hand_frames / hand.cpu_s, p->camera.width, p->camera.height);
+    return 0;
+}
+
+int main(int argc, char **argv)
+{
+    const int real_only = argc > 1 && !strcmp(argv[1], "real");
+    setenv("LP_NUM_THREADS", "1", 0);
+    sim_params p;
+    sim_params_default(&p);
+    p.arm.tool = SIM_TOOL_MARKER;
+    size_t n = (size_t)p.camera.width * (size_t)p.camera.height;
+    sim_frame f = {malloc(3 * n), malloc(n), malloc(2 * n), malloc(n), 0, 0};
+    if (!f.rgb || !f.grey || !f.depth_mm || !f.label)
+        return 1;
+    mv_rng r;
+    mv_rng_seed(&r, 3);
+    if (!real_only) {
+        if (bench_ideal(&p, &f, &r))
+            return 1;
+    } else {
+        for (int i = 0; i < EXPLORE_STEPS * SIM_ARM_JOINTS; i++)
+            (void)mv_rng_range(&r, -0.3, 0.3);
+    }
 
     /* The real cell. */
+    sim_world *w;
     p.camera.profile = SIM_CAM_SR300;
     p.look = SIM_LOOK_REAL;
     p.shadows = 1;

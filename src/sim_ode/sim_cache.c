@@ -93,6 +93,7 @@ void sim_cache_destroy(sim_world *w)
     w->cache_texel_rows = NULL;
     free(w->cache_smap);
     free(w->cache_fmap);
+    free(w->cache_kmap);
     free(w->cache_near);
     free(w->shade_rgba);
     free(w->shade_z);
@@ -101,7 +102,7 @@ void sim_cache_destroy(sim_world *w)
     free(w->shade_win);
     w->pic_rgba = w->shade_win = NULL;
     w->cache_texel = NULL;
-    w->cache_smap = w->cache_fmap = w->shade_z = w->pic_z = NULL;
+    w->cache_smap = w->cache_fmap = w->cache_kmap = w->shade_z = w->pic_z = NULL;
     w->cache_near = w->shade_rgba = NULL;
     w->smap_read = 0;
     w->cache_rgba = w->cache_frame = w->cache_arm = NULL;
@@ -320,8 +321,11 @@ int sim_cache_frame(sim_world *w)
  * the rounding of where it falls) from every such texel, the static scene
  * alone under the frame's map is the picture. Where each pixel's static
  * surface falls in the map is found once, with the picture, from its
- * depth; each frame the static scene is drawn again only inside the box of
- * the pixels that fall near a changed texel. The arms are then drawn alone
+ * depth. The static scene as last drawn (shade_*) is kept with the map it
+ * was drawn under (cache_kmap), and each frame it is drawn again only
+ * inside the box of the pixels that fall near a texel where this frame's
+ * map differs from that one: an arm at rest casts the same shadow frame
+ * after frame, and nothing is drawn again. The arms are then drawn alone
  * and merged with it by depth (sim_timing.c), so no render of the exposure
  * draws the static scene outside that box. The picture is kept as the
  * window draws it (for the middle render, drawn there as the full render
@@ -347,6 +351,7 @@ static mv_status sim_cache_shadow_init(sim_world *w)
     w->cache_frame = malloc(4 * n);
     w->cache_smap = malloc(m * sizeof w->cache_smap[0]);
     w->cache_fmap = malloc(m * sizeof w->cache_fmap[0]);
+    w->cache_kmap = malloc(m * sizeof w->cache_kmap[0]);
     w->cache_near = calloc(2 * m, 1);
     w->shade_rgba = malloc(4 * n);
     w->shade_z = malloc(n * sizeof w->shade_z[0]);
@@ -356,7 +361,7 @@ static mv_status sim_cache_shadow_init(sim_world *w)
     w->cache_arm = malloc(4 * n);
     w->cache_armz = malloc(n * sizeof w->cache_armz[0]);
     if (!w->cache_rgba || !w->cache_z || !w->cache_zmix || !w->cache_texel || !w->cache_texel_rows || !w->cache_frame ||
-        !w->cache_smap || !w->cache_fmap || !w->cache_near || !w->shade_rgba || !w->shade_z || !w->pic_rgba ||
+        !w->cache_smap || !w->cache_fmap || !w->cache_kmap || !w->cache_near || !w->shade_rgba || !w->shade_z || !w->pic_rgba ||
         !w->pic_z || !w->shade_win || !w->cache_arm || !w->cache_armz)
         return MV_FAIL(MV_ERR_NOMEM, "no memory for the static scene's picture");
     w->cache_state = SIM_CACHE_NONE;
@@ -456,7 +461,7 @@ void sim_cache_shadow_prepare(sim_world *w)
     memcpy(w->shade_z, w->pic_z, n * sizeof w->shade_z[0]);
     memcpy(w->shade_win, w->cache_rgba, 4 * n);
     memcpy(w->cache_zmix, w->cache_z, n * sizeof w->cache_z[0]);
-    memset(w->shade_dirty, 0, sizeof w->shade_dirty);
+    memset(w->kmap_rect, 0, sizeof w->kmap_rect); /* shade_* are drawn under the static map */
     memset(w->cache_dirty, 0, sizeof w->cache_dirty);
     w->cache_gen++;
     w->cache_state = SIM_CACHE_DRAWN;
@@ -476,26 +481,35 @@ static void read_map(GLuint fbo, int S, const int r[4], uint32_t *map)
     glBindFramebuffer(GL_READ_FRAMEBUFFER, (GLuint)prev);
 }
 
+/* Whether r (texels, end exclusive) holds texel (u, v). */
+static int in_rect(const int r[4], int u, int v) { return u >= r[0] && u < r[2] && v >= r[1] && v < r[3]; }
+
 /* cache_near over rect t (texels, end exclusive, already grown by the
- * margin): 1 where a texel of the frame's map inside rect a differs from
- * the static part's within SHADE_MARGIN texels either way. cache_near's
- * second half holds the changes spread along rows. */
-static int near_changed(sim_world *w, const int a[4], const int t[4])
+ * margin): 1 where a texel inside rect a of this frame's map (cache_fmap
+ * inside ar, the static part's outside) differs from the map shade_* were
+ * drawn under (cache_kmap inside kmap_rect, the static part's outside)
+ * within SHADE_MARGIN texels either way. cache_near's second half holds the
+ * changes spread along rows. */
+static int near_changed(sim_world *w, const int ar[4], const int a[4], const int t[4])
 {
     const int S = w->shadow_size;
+    const int *kr = w->kmap_rect;
     uint8_t *row = w->cache_near + (size_t)S * S, *out = w->cache_near;
     int any = 0;
     for (int v = a[1]; v < a[3]; v++) {
-        const uint32_t *fm = w->cache_fmap + (size_t)S * v, *sm = w->cache_smap + (size_t)S * v;
-        uint8_t *h = row + (size_t)S * v;
+        const size_t at = (size_t)S * v;
+        const uint32_t *fm = w->cache_fmap + at, *km = w->cache_kmap + at, *sm = w->cache_smap + at;
+        uint8_t *h = row + at;
         memset(h + t[0], 0, (size_t)(t[2] - t[0]));
-        for (int u = a[0]; u < a[2]; u++)
-            if (fm[u] != sm[u]) {
+        for (int u = a[0]; u < a[2]; u++) {
+            uint32_t now = in_rect(ar, u, v) ? fm[u] : sm[u], was = in_rect(kr, u, v) ? km[u] : sm[u];
+            if (now != was) {
                 any = 1;
                 int u0 = u - SHADE_MARGIN < t[0] ? t[0] : u - SHADE_MARGIN;
                 int u1 = u + SHADE_MARGIN >= t[2] ? t[2] - 1 : u + SHADE_MARGIN;
                 memset(h + u0, 1, (size_t)(u1 - u0 + 1));
             }
+        }
     }
     for (int v = t[1]; v < t[3]; v++) {
         uint8_t *o = out + (size_t)S * v;
@@ -558,18 +572,6 @@ static void near_span(const int32_t *t, int n, int32_t lo, int32_t hi, const uin
     near_span_c(t, x, n, lo, hi, nr, x0, x1);
 }
 
-/* Put the picture back into shade_* over box b. */
-static void shade_restore(sim_world *w, const int b[4])
-{
-    const size_t W = (size_t)w->p.camera.width;
-    for (int y = b[1]; y < b[3]; y++) {
-        size_t i = W * (size_t)y + (size_t)b[0], len = (size_t)(b[2] - b[0]);
-        memcpy(w->shade_rgba + 4 * i, w->pic_rgba + 4 * i, 4 * len);
-        memcpy(w->shade_z + i, w->pic_z + i, len * sizeof w->shade_z[0]);
-        memcpy(w->shade_win + 4 * i, w->cache_rgba + 4 * i, 4 * len);
-    }
-}
-
 int sim_cache_shaded(sim_world *w, const sim_pose *const shadow_views[SIM_MAX_ARMS], int redraw[4])
 {
     if (!w->cache_texel || w->cache_off || w->cache_state != SIM_CACHE_DRAWN ||
@@ -582,8 +584,6 @@ int sim_cache_shaded(sim_world *w, const sim_pose *const shadow_views[SIM_MAX_AR
         read_map(w->static_fbo, S, all, w->cache_smap);
         w->smap_read = 1;
     }
-    shade_restore(w, w->shade_dirty);
-    memset(w->shade_dirty, 0, sizeof w->shade_dirty);
     redraw[0] = redraw[1] = redraw[2] = redraw[3] = 0;
     /* The texels the arms can cover in this frame's map. */
     const sim_pose *mid[SIM_MAX_ARMS];
@@ -605,19 +605,35 @@ int sim_cache_shaded(sim_world *w, const sim_pose *const shadow_views[SIM_MAX_AR
         }
     memcpy(w->view, mid, sizeof mid);
     /* A texel is covered when its centre is; two texels more for safety. */
-    int ar[4], tr[4];
+    int ar[4], ur[4], tr[4];
     for (int k = 0; k < 2; k++) {
         ar[k] = (int)fmax(0, floor(S * d[k]) - 2);
         ar[2 + k] = (int)fmin(S, ceil(S * d[2 + k]) + 3);
     }
     if (ar[2] <= ar[0] || ar[3] <= ar[1])
+        ar[0] = ar[1] = ar[2] = ar[3] = 0;
+    else
+        read_map(w->shadow_fbo, S, ar, w->cache_fmap);
+    /* The map can have changed since shade_* were drawn where the arms
+     * reach now and where they reached then. */
+    const int *kr = w->kmap_rect;
+    int has_a = ar[2] > ar[0], has_k = kr[2] > kr[0];
+    if (!has_a && !has_k)
         return 1;
     for (int k = 0; k < 2; k++) {
-        tr[k] = ar[k] - SHADE_MARGIN < 0 ? 0 : ar[k] - SHADE_MARGIN;
-        tr[2 + k] = ar[2 + k] + SHADE_MARGIN > S ? S : ar[2 + k] + SHADE_MARGIN;
+        ur[k] = !has_k || (has_a && ar[k] < kr[k]) ? ar[k] : kr[k];
+        ur[2 + k] = !has_k || (has_a && ar[2 + k] > kr[2 + k]) ? ar[2 + k] : kr[2 + k];
+        tr[k] = ur[k] - SHADE_MARGIN < 0 ? 0 : ur[k] - SHADE_MARGIN;
+        tr[2 + k] = ur[2 + k] + SHADE_MARGIN > S ? S : ur[2 + k] + SHADE_MARGIN;
     }
-    read_map(w->shadow_fbo, S, ar, w->cache_fmap);
-    if (!near_changed(w, ar, tr)) {
+    int any = near_changed(w, ar, ur, tr);
+    /* From here shade_* are (or, redrawn in redraw, will be) the static
+     * scene under this frame's map: it is kept as theirs. */
+    uint32_t *was = w->cache_kmap;
+    w->cache_kmap = w->cache_fmap;
+    w->cache_fmap = was;
+    memcpy(w->kmap_rect, ar, sizeof ar);
+    if (!any) {
         for (int v = tr[1]; v < tr[3]; v++)
             memset(w->cache_near + (size_t)S * v + tr[0], 0, (size_t)(tr[2] - tr[0]));
         return 1;
@@ -647,6 +663,5 @@ int sim_cache_shaded(sim_world *w, const sim_pose *const shadow_views[SIM_MAX_AR
     redraw[1] = b[1];
     redraw[2] = b[2] + 1;
     redraw[3] = b[3] + 1;
-    memcpy(w->shade_dirty, redraw, sizeof w->shade_dirty);
     return 1;
 }

@@ -247,7 +247,11 @@ struct sim_world {
     int32_t *cache_texel_rows;      /* H*2: the least and greatest of each row's (INT32_MAX, -1: none) */
     uint32_t *cache_smap;           /* size*size: the static scene's part of the shadow map, read back */
     uint32_t *cache_fmap;           /* size*size: this frame's map, read back inside the arms' reach */
-    uint8_t *cache_near;            /* size*size: texels within SHADE_MARGIN of one the arms cover (0 elsewhere) */
+    uint32_t *cache_kmap;           /* size*size: the map shade_* are drawn under, inside kmap_rect (the
+                                     * static part's outside it) */
+    int kmap_rect[4];               /* texels (end exclusive) where cache_kmap holds it: the arms' reach
+                                     * in the frame it was read (0: none) */
+    uint8_t *cache_near;            /* size*size: texels within SHADE_MARGIN of a changed one (0 elsewhere) */
     uint8_t *shade_rgba;            /* W*H*4: the static scene under this frame's map, drawn in the exposure
                                      * framebuffer, rows top first */
     uint32_t *shade_z;              /* and its depth as glReadPixels gives it (24 bits on top), rows top first */
@@ -255,7 +259,6 @@ struct sim_world {
     uint32_t *pic_z;                /* and its depth in the same form */
     uint8_t *shade_win;             /* W*H*4: the static scene under this frame's map drawn in the window, rows
                                      * top first (its depth is cache_z's) */
-    int shade_dirty[4];             /* the box where shade_* are not the picture's */
     int smap_read;                  /* cache_smap holds the static map */
     unsigned cache_gen;             /* counts the pictures drawn */
     float *fx_pic_z;                /* W*H: the picture's noise-free depth in mm, rows top first (depth artefacts) */

@@ -545,8 +545,8 @@ static void merge_other_renders(sim_world *w, int S, int mid, const long long *s
 }
 
 /* The exposure with the kept picture (sim_cache.c): the static scene alone
- * under the frame's shadow map is the picture except in `redraw`, where it
- * is drawn again; every render, the middle one too, draws the arms alone
+ * under the frame's shadow map is shade_* (as last drawn) except in
+ * `redraw`, where it is drawn again; every render, the middle one too, draws the arms alone
  * in the exposure framebuffer and is merged with it by depth, the middle
  * inside the arms' own box into the frame (w->cache_frame) and its
  * z-buffer (w->cache_zmix), the others inside the moving box into the
