@@ -30,6 +30,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "common/mv_limits.h"
+
 #if defined(__x86_64__) && defined(__GNUC__)
 #define SC_X86 1
 #include <immintrin.h>
@@ -572,7 +574,85 @@ static void near_span(const int32_t *t, int n, int32_t lo, int32_t hi, const uin
     near_span_c(t, x, n, lo, hi, nr, x0, x1);
 }
 
-int sim_cache_shaded(sim_world *w, const sim_pose *const shadow_views[SIM_MAX_ARMS], int redraw[4])
+/* The union of boxes a and b (x0, y0, x1, y1, end exclusive; x1 <= x0:
+ * empty) into out; its area. */
+static long box_union(const int a[4], const int b[4], int out[4])
+{
+    if (a[2] <= a[0] || b[2] <= b[0]) {
+        memcpy(out, a[2] > a[0] ? a : b, 4 * sizeof out[0]);
+    } else {
+        for (int k = 0; k < 2; k++) {
+            out[k] = a[k] < b[k] ? a[k] : b[k];
+            out[2 + k] = a[2 + k] > b[2 + k] ? a[2 + k] : b[2 + k];
+        }
+    }
+    return out[2] > out[0] ? (long)(out[2] - out[0]) * (out[3] - out[1]) : 0;
+}
+
+/* The bands of REDRAW_BAND rows whose pixels to draw (spans: each row's
+ * first and last, -1: none) become one box each, at most SIM_REDRAW_BOXES
+ * of them, for the least drawn area plus REDRAW_COST_PX a box: a moving
+ * arm's shadow runs across the picture, and its pixels fill about a third
+ * of their bounding box (bench_sim_render, moving frames). Every pixel of a
+ * box is the static scene drawn under this frame's map, whatever box it is
+ * drawn in, so the choice changes no byte, only the time. */
+#define REDRAW_BAND 16
+#define REDRAW_COST_PX 8000 /* one more draw of the static scene: ~0.2 ms in bench_sim_render, the time
+                             * of about 8000 of its pixels */
+static int redraw_boxes(const int *spans, int H, int out[SIM_REDRAW_BOXES][4])
+{
+    enum { MAXB = MV_MAX_HEIGHT / REDRAW_BAND + 1 };
+    const int nb = (H + REDRAW_BAND - 1) / REDRAW_BAND;
+    int band[MAXB][4];
+    for (int i = 0; i < nb; i++) {
+        int *b = band[i];
+        b[0] = b[1] = b[2] = b[3] = 0;
+        for (int y = i * REDRAW_BAND; y < H && y < (i + 1) * REDRAW_BAND; y++) {
+            if (spans[2 * y] < 0)
+                continue;
+            const int row[4] = {spans[2 * y], y, spans[2 * y + 1] + 1, y + 1};
+            box_union(b, row, b);
+        }
+    }
+    /* cost[k][j]: the least cost of bands 0..j-1 in k boxes (-1: none);
+     * from[k][j]: the first band of the last of them. */
+    long cost[SIM_REDRAW_BOXES + 1][MAXB + 1];
+    int from[SIM_REDRAW_BOXES + 1][MAXB + 1];
+    for (int k = 0; k <= SIM_REDRAW_BOXES; k++)
+        for (int j = 0; j <= nb; j++)
+            cost[k][j] = k == 0 && j == 0 ? 0 : -1;
+    for (int k = 1; k <= SIM_REDRAW_BOXES; k++)
+        for (int i = 0; i < nb; i++) {
+            if (cost[k - 1][i] < 0)
+                continue;
+            int u[4] = {0, 0, 0, 0};
+            for (int j = i + 1; j <= nb; j++) {
+                long a = box_union(u, band[j - 1], u);
+                long c = cost[k - 1][i] + a + (a > 0 ? REDRAW_COST_PX : 0);
+                if (cost[k][j] < 0 || c < cost[k][j]) {
+                    cost[k][j] = c;
+                    from[k][j] = i;
+                }
+            }
+        }
+    int best = 1;
+    for (int k = 2; k <= SIM_REDRAW_BOXES; k++)
+        if (cost[k][nb] >= 0 && cost[k][nb] < cost[best][nb])
+            best = k;
+    int n = 0;
+    for (int k = best, j = nb; k > 0; k--) {
+        int i = from[k][j], u[4] = {0, 0, 0, 0};
+        for (int m = i; m < j; m++)
+            box_union(u, band[m], u);
+        if (u[2] > u[0])
+            memcpy(out[n++], u, sizeof u);
+        j = i;
+    }
+    return n;
+}
+
+int sim_cache_shaded(sim_world *w, const sim_pose *const shadow_views[SIM_MAX_ARMS],
+                     int redraw[SIM_REDRAW_BOXES][4], int *n_redraw)
 {
     if (!w->cache_texel || w->cache_off || w->cache_state != SIM_CACHE_DRAWN ||
         memcmp(&w->cache_pose, &w->cam.pose, sizeof w->cam.pose) != 0)
@@ -584,7 +664,7 @@ int sim_cache_shaded(sim_world *w, const sim_pose *const shadow_views[SIM_MAX_AR
         read_map(w->static_fbo, S, all, w->cache_smap);
         w->smap_read = 1;
     }
-    redraw[0] = redraw[1] = redraw[2] = redraw[3] = 0;
+    *n_redraw = 0;
     /* The texels the arms can cover in this frame's map. */
     const sim_pose *mid[SIM_MAX_ARMS];
     memcpy(mid, w->view, sizeof mid);
@@ -639,29 +719,21 @@ int sim_cache_shaded(sim_world *w, const sim_pose *const shadow_views[SIM_MAX_AR
         return 1;
     }
     /* The pixels whose static surface falls near a changed texel (rows
-     * whose pixels all fall in other rows of the map are skipped). */
+     * whose pixels all fall in other rows of the map are skipped): each
+     * row's first and last. */
     const int32_t lo = tr[1] * S, hi = (tr[3] - 1) * S + S;
     const uint8_t *nr = w->cache_near;
-    int b[4] = {W, H, -1, -1};
+    int spans[2 * MV_MAX_HEIGHT], any_px = 0;
     for (int y = 0; y < H; y++) {
+        spans[2 * y] = spans[2 * y + 1] = -1;
         if (w->cache_texel_rows[2 * y + 1] < lo || w->cache_texel_rows[2 * y] >= hi)
             continue;
-        int x0 = -1, x1 = -1;
-        near_span(w->cache_texel + (size_t)W * y, W, lo, hi, nr, w->simd, &x0, &x1);
-        if (x0 >= 0) {
-            b[0] = x0 < b[0] ? x0 : b[0];
-            b[2] = x1 > b[2] ? x1 : b[2];
-            b[1] = y < b[1] ? y : b[1];
-            b[3] = y;
-        }
+        near_span(w->cache_texel + (size_t)W * y, W, lo, hi, nr, w->simd, &spans[2 * y], &spans[2 * y + 1]);
+        any_px |= spans[2 * y] >= 0;
     }
     for (int v = tr[1]; v < tr[3]; v++) /* cache_near is 0 outside the rectangle in use */
         memset(w->cache_near + (size_t)S * v + tr[0], 0, (size_t)(tr[2] - tr[0]));
-    if (b[2] < 0)
-        return 1;
-    redraw[0] = b[0];
-    redraw[1] = b[1];
-    redraw[2] = b[2] + 1;
-    redraw[3] = b[3] + 1;
+    if (any_px)
+        *n_redraw = redraw_boxes(spans, H, redraw);
     return 1;
 }

@@ -283,7 +283,9 @@ int sim_cache_frame(sim_world *w);
  * the camera moved): the caller renders whole. Call
  * sim_cache_shadow_prepare before the frame's shadow pass. */
 void sim_cache_shadow_prepare(sim_world *w);
-int sim_cache_shaded(sim_world *w, const sim_pose *const shadow_views[SIM_MAX_ARMS], int redraw[4]);
+#define SIM_REDRAW_BOXES 4 /* at most this many boxes of the static scene drawn again a frame */
+int sim_cache_shaded(sim_world *w, const sim_pose *const shadow_views[SIM_MAX_ARMS], int redraw[SIM_REDRAW_BOXES][4],
+                     int *n_redraw);
 /* sim_timing.c: draw into the exposure framebuffer, flipped in y so that its
  * rows run top down (and until sim_flipped_end). */
 void sim_flipped_begin(sim_world *w);

@@ -552,22 +552,22 @@ static void merge_other_renders(sim_world *w, int S, int mid, const long long *s
  * z-buffer (w->cache_zmix), the others inside the moving box into the
  * sums. Nothing draws the static scene outside `redraw`. */
 static void exposure_cached(sim_world *w, int S, int mid, const long long *step, const uint8_t *rows,
-                            const int box[4], const int redraw[4], int sums[4])
+                            const int box[4], const int redraw[][4], int n_redraw, int sums[4])
 {
     const int W = w->p.camera.width, H = w->p.camera.height, bw = box[2] - box[0], bh = box[3] - box[1];
-    const int rw = redraw[2] - redraw[0], rh = redraw[3] - redraw[1];
     glEnable(GL_SCISSOR_TEST);
     /* The middle render, in the window as the full render draws it: the
      * static scene there (the window's picture, drawn again in redraw),
      * with the arms drawn alone in their box and merged by depth (as
      * sim_cache_frame does). */
     w->draw_only = SIM_DRAW_STATIC;
-    if (rw > 0 && rh > 0) {
-        glScissor(redraw[0], H - redraw[3], rw, rh); /* window rows run bottom up */
+    for (int k = 0; k < n_redraw; k++) {
+        const int *r = redraw[k], rw = r[2] - r[0], rh = r[3] - r[1];
+        glScissor(r[0], H - r[3], rw, rh); /* window rows run bottom up */
         sim_render_draw(w);
-        glReadPixels(redraw[0], H - redraw[3], rw, rh, GL_RGBA, GL_UNSIGNED_BYTE, w->blur_rgba); /* bottom row first */
-        for (int y = redraw[1]; y < redraw[3]; y++)
-            memcpy(w->shade_win + 4 * ((size_t)W * y + redraw[0]), w->blur_rgba + 4 * (size_t)rw * (redraw[3] - 1 - y),
+        glReadPixels(r[0], H - r[3], rw, rh, GL_RGBA, GL_UNSIGNED_BYTE, w->blur_rgba); /* bottom row first */
+        for (int y = r[1]; y < r[3]; y++)
+            memcpy(w->shade_win + 4 * ((size_t)W * y + r[0]), w->blur_rgba + 4 * (size_t)rw * (r[3] - 1 - y),
                    4 * (size_t)rw);
     }
     w->draw_only = SIM_DRAW_ARMS;
@@ -600,13 +600,13 @@ static void exposure_cached(sim_world *w, int S, int mid, const long long *step,
      * exposure draws them: the static scene there (its own picture, drawn
      * again in redraw) and the arms alone, merged by depth. */
     sim_flipped_begin(w);
-    if (rw > 0 && rh > 0) {
-        scissor(redraw);
-        w->draw_only = SIM_DRAW_STATIC;
+    w->draw_only = SIM_DRAW_STATIC;
+    for (int k = 0; k < n_redraw; k++) {
+        scissor(redraw[k]);
         sim_render_draw(w);
-        read_into(redraw, W, w->shade_rgba, w->shade_z);
-        w->draw_only = SIM_DRAW_ARMS;
+        read_into(redraw[k], W, w->shade_rgba, w->shade_z);
     }
+    w->draw_only = SIM_DRAW_ARMS;
     w->clear_depth_only = 1; /* the merges read no colour where the arms drew nothing */
     /* The others, inside the moving box; outside it the sums are the
      * middle render times the row's count, taken from the frame. */
@@ -648,10 +648,10 @@ static void exposure_offscreen(sim_world *w, int S, int mid, const long long *st
     }
     const sim_pose *shadow_views[SIM_MAX_ARMS];
     memcpy(shadow_views, w->view, sizeof shadow_views);
-    int redraw[4];
-    *cached = w->p.shadows && sim_cache_shaded(w, shadow_views, redraw);
+    int redraw[SIM_REDRAW_BOXES][4], n_redraw = 0;
+    *cached = w->p.shadows && sim_cache_shaded(w, shadow_views, redraw, &n_redraw);
     if (*cached) {
-        exposure_cached(w, S, mid, step, rows, box, redraw, sums);
+        exposure_cached(w, S, mid, step, rows, box, redraw, n_redraw, sums);
         return;
     }
     set_views(w, step[mid]);
