@@ -249,6 +249,7 @@ struct sim_world {
     uint32_t *cache_fmap;           /* size*size: this frame's map, read back inside the arms' reach */
     uint32_t *cache_kmap;           /* size*size: the map shade_* are drawn under, inside kmap_rect (the
                                      * static part's outside it) */
+    long shade_redrawn_px;          /* pixels of the static scene drawn again in the last frame (tests) */
     int kmap_rect[4];               /* texels (end exclusive) where cache_kmap holds it: the arms' reach
                                      * in the frame it was read (0: none) */
     uint8_t *cache_near;            /* size*size: texels within SHADE_MARGIN of a changed one (0 elsewhere) */

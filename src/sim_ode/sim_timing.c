@@ -560,9 +560,11 @@ static void exposure_cached(sim_world *w, int S, int mid, const long long *step,
      * static scene there (the window's picture, drawn again in redraw),
      * with the arms drawn alone in their box and merged by depth (as
      * sim_cache_frame does). */
+    w->shade_redrawn_px = 0;
     w->draw_only = SIM_DRAW_STATIC;
     for (int k = 0; k < n_redraw; k++) {
         const int *r = redraw[k], rw = r[2] - r[0], rh = r[3] - r[1];
+        w->shade_redrawn_px += (long)rw * rh;
         glScissor(r[0], H - r[3], rw, rh); /* window rows run bottom up */
         sim_render_draw(w);
         glReadPixels(r[0], H - r[3], rw, rh, GL_RGBA, GL_UNSIGNED_BYTE, w->blur_rgba); /* bottom row first */

@@ -17,10 +17,13 @@
 #include "sim_test_util.h"
 
 /* Renders `frames` frames of a cached world and an uncached one, moving
- * the arms with random velocities between them (or, sweep, leaning one way
- * for 3 frames of 0.25 s and back), and compares every output. Returns how
- * many frames the cached world took from its picture. */
-static int compare_runs_moving(const sim_params *p, int frames, int sweep)
+ * the arms with random velocities between them (or, sweep = 1, leaning one
+ * way for 3 frames of 0.25 s and back; sweep = 2, random velocities in
+ * frames 0-2, 9-11, ..., and at rest in frames 3-8, 12-17, ...), and
+ * compares every output. Returns how many frames the cached world took
+ * from its picture; *still_frames (if not NULL), how many of those drew no
+ * part of the static scene again. */
+static int compare_runs_rest(const sim_params *p, int frames, int sweep, int *still_frames)
 {
     sim_fixture f[2];
     for (int k = 0; k < 2; k++) {
@@ -35,13 +38,16 @@ static int compare_runs_moving(const sim_params *p, int frames, int sweep)
         double v[SIM_ARM_JOINTS];
         static const double lean[SIM_ARM_JOINTS] = {0.6, 0.9, 0.8, 0.5, 0.7};
         for (int j = 0; j < SIM_ARM_JOINTS; j++)
-            v[j] = sweep ? (i < 3 ? 1 : -1) * lean[j] : mv_rng_range(&r, -1.5, 1.5);
+            v[j] = sweep == 1 ? (i < 3 ? 1 : -1) * lean[j] : sweep == 2 && i % 9 >= 3 ? 0 : mv_rng_range(&r, -1.5, 1.5);
         for (int k = 0; k < 2; k++) {
             assert_int_equal(sim_set_velocity(f[k].w, 0, v), MV_OK);
-            assert_int_equal(sim_step(f[k].w, sweep ? 0.25 : 0.1), MV_OK);
+            assert_int_equal(sim_step(f[k].w, sweep == 1 ? 0.25 : 0.1), MV_OK);
             assert_int_equal(sim_render(f[k].w, &f[k].f), MV_OK);
         }
-        cached += f[0].w->zbuf == (const void *)f[0].w->cache_zmix;
+        int took = f[0].w->zbuf == (const void *)f[0].w->cache_zmix;
+        cached += took;
+        if (still_frames && took && f[0].w->shade_redrawn_px == 0)
+            ++*still_frames;
         assert_memory_equal(f[0].f.rgb, f[1].f.rgb, 3 * n);
         assert_memory_equal(f[0].f.grey, f[1].f.grey, n);
         assert_memory_equal(f[0].f.depth_mm, f[1].f.depth_mm, 2 * n);
@@ -54,6 +60,11 @@ static int compare_runs_moving(const sim_params *p, int frames, int sweep)
     sim_fixture_close(&f[0]);
     sim_fixture_close(&f[1]);
     return cached;
+}
+
+static int compare_runs_moving(const sim_params *p, int frames, int sweep)
+{
+    return compare_runs_rest(p, frames, sweep, NULL);
 }
 
 static int compare_runs(const sim_params *p, int frames) { return compare_runs_moving(p, frames, 0); }
@@ -143,6 +154,29 @@ static void test_the_real_camera_with_shadows_keeps_its_bytes(void **state)
     p.arm.yaw_deg = 15;
     p.arm.tool = SIM_TOOL_NONE;
     assert_int_equal(compare_runs(&p, 4), 3);
+}
+
+static void test_an_arm_at_rest_keeps_the_static_scene_drawn(void **state)
+{
+    /* The static scene under the shadow map is kept as last drawn, and drawn
+     * again only where the map changed since: an arm at rest casts the same
+     * shadow frame after frame, and its frames must be the full renders
+     * still, before, during and after the rests (with the distractor's
+     * shadow too). */
+    for (int t = 0; t < 2; t++) {
+        sim_params p;
+        sim_test_params(&p, 2);
+        p.camera.profile = SIM_CAM_SR300;
+        p.look = SIM_LOOK_REAL;
+        p.shadows = 1;
+        p.arm.tool = SIM_TOOL_PENCIL;
+        p.distractor = t;
+        p.arm.act_noise_abs = 0; /* a zero command holds the arm still */
+        int still = 0;
+        assert_int_equal(compare_runs_rest(&p, 18, 2, &still), 17);
+        if (!t) /* the distractor never rests */
+            assert_true(still >= 2);
+    }
 }
 
 static void test_labels_survive_another_world_rendering(void **state)
@@ -239,6 +273,7 @@ int main(void)
         cmocka_unit_test(test_cached_frames_are_the_full_renders),
         cmocka_unit_test(test_a_moving_camera_takes_the_full_render),
         cmocka_unit_test(test_the_real_camera_with_shadows_keeps_its_bytes),
+        cmocka_unit_test(test_an_arm_at_rest_keeps_the_static_scene_drawn),
         cmocka_unit_test(test_labels_survive_another_world_rendering),
         cmocka_unit_test(test_what_takes_the_full_render),
         cmocka_unit_test(test_the_vector_merge_gives_the_portable_bytes),
