@@ -173,14 +173,21 @@ void sim_render_draw(sim_world *w)
 {
     if (w->prog)
         sim_shade_begin(w);
-    /* A draw scissored to a box clears that box only (llvmpipe draws a
-     * quad through it): the values in the box are those of a whole clear,
-     * nothing outside it is read, and a whole clear has the rasteriser
-     * store every tile of the buffer, which cost more. The stencil is
-     * cleared too, though nothing uses it, so that depth and stencil are
-     * stored as whole words. */
+    /* Cleared whole even when the draw is scissored to a box: llvmpipe
+     * clears a scissored box by drawing a quad through the fragment
+     * pipeline, the whole buffer by a flag per tile; the values in the box
+     * are the same, and outside it nothing is read. */
+    GLboolean scissor = glIsEnabled(GL_SCISSOR_TEST);
+    if (scissor)
+        glDisable(GL_SCISSOR_TEST);
+    /* The stencil too, though nothing uses it: llvmpipe clears a depth
+     * buffer with stencil bits (the exposure framebuffer's) by storing
+     * whole words when both are cleared, and by a read-modify-write of
+     * every pixel when the depth alone is (six times the instructions). */
     GLbitfield zs = GL_DEPTH_BUFFER_BIT | GL_STENCIL_BUFFER_BIT;
     glClear(w->clear_depth_only ? zs : GL_COLOR_BUFFER_BIT | zs);
+    if (scissor)
+        glEnable(GL_SCISSOR_TEST);
     sim_pose id;
     sim_pose_identity(&id);
     load(&w->cam.pose, &id);
