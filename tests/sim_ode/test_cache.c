@@ -69,6 +69,14 @@ static int compare_runs_moving(const sim_params *p, int frames, int sweep)
 
 static int compare_runs(const sim_params *p, int frames) { return compare_runs_moving(p, frames, 0); }
 
+/* The real cell's camera: the SR300 profile, the real look, shadows. */
+static void real_camera(sim_params *p)
+{
+    p->camera.profile = SIM_CAM_SR300;
+    p->look = SIM_LOOK_REAL;
+    p->shadows = 1;
+}
+
 static void test_cached_frames_are_the_full_renders(void **state)
 {
     static const struct {
@@ -116,9 +124,7 @@ static void test_the_real_camera_with_shadows_keeps_its_bytes(void **state)
     for (int t = 0; t < 2; t++) {
         sim_params p;
         sim_test_params(&p, 2);
-        p.camera.profile = SIM_CAM_SR300;
-        p.look = SIM_LOOK_REAL;
-        p.shadows = 1;
+        real_camera(&p);
         p.arm.tool = tools[t];
         p.distractor = t;
         assert_int_equal(compare_runs(&p, 8), 7);
@@ -128,9 +134,7 @@ static void test_the_real_camera_with_shadows_keeps_its_bytes(void **state)
      * 103 bytes). */
     sim_params p;
     sim_test_params(&p, 1);
-    p.camera.profile = SIM_CAM_SR300;
-    p.look = SIM_LOOK_REAL;
-    p.shadows = 1;
+    real_camera(&p);
     p.arm.tool = SIM_TOOL_PENCIL;
     assert_int_equal(compare_runs_moving(&p, 7, 1), 6);
     /* scenarios/real/imitate-target.ini's cell: the light from the other
@@ -139,9 +143,7 @@ static void test_the_real_camera_with_shadows_keeps_its_bytes(void **state)
      * static scene must be the window's (taking the framebuffer's, frames
      * differ in 4-17 rgb pixels and one depth pixel). */
     sim_test_params(&p, 1);
-    p.camera.profile = SIM_CAM_SR300;
-    p.look = SIM_LOOK_REAL;
-    p.shadows = 1;
+    real_camera(&p);
     p.seed = 3;
     p.clutter = 5;
     const double light[3] = {-0.5, 0.3, 1}, eye[3] = {0.55, 0.25, 0.6}, target[3] = {0.15, 0.05, 0.08};
@@ -166,9 +168,7 @@ static void test_an_arm_at_rest_keeps_the_static_scene_drawn(void **state)
     for (int t = 0; t < 2; t++) {
         sim_params p;
         sim_test_params(&p, 2);
-        p.camera.profile = SIM_CAM_SR300;
-        p.look = SIM_LOOK_REAL;
-        p.shadows = 1;
+        real_camera(&p);
         p.arm.tool = SIM_TOOL_PENCIL;
         p.distractor = t;
         p.arm.act_noise_abs = 0; /* a zero command holds the arm still */
@@ -188,9 +188,7 @@ static void test_labels_survive_another_world_rendering(void **state)
         sim_params p;
         sim_test_params(&p, 2);
         if (real) {
-            p.camera.profile = SIM_CAM_SR300;
-            p.look = SIM_LOOK_REAL;
-            p.shadows = 1;
+            real_camera(&p);
         }
         sim_fixture f[2];
         for (int k = 0; k < 2; k++) {
