@@ -700,9 +700,8 @@ int sim_cache_shaded(sim_world *w, const sim_pose *const shadow_views[SIM_MAX_AR
     int has_a = ar[2] > ar[0], has_k = kr[2] > kr[0];
     if (!has_a && !has_k)
         return 1;
+    box_union(ar, kr, ur);
     for (int k = 0; k < 2; k++) {
-        ur[k] = !has_k || (has_a && ar[k] < kr[k]) ? ar[k] : kr[k];
-        ur[2 + k] = !has_k || (has_a && ar[2 + k] > kr[2 + k]) ? ar[2 + k] : kr[2 + k];
         tr[k] = ur[k] - SHADE_MARGIN < 0 ? 0 : ur[k] - SHADE_MARGIN;
         tr[2 + k] = ur[2 + k] + SHADE_MARGIN > S ? S : ur[2 + k] + SHADE_MARGIN;
     }
