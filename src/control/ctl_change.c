@@ -25,7 +25,8 @@ ctl_change_params ctl_change_params_default(void)
                                .holdoff = 0,
                                .leap = 7.0,
                                .collapse_abs = 1,
-                               .slide = 1};
+                               .slide = 1,
+                               .confirm = 1};
 }
 
 void ctl_change_init(ctl_change *c, const ctl_change_params *p)
@@ -109,6 +110,19 @@ const char *ctl_change_str(int why)
     case CTL_CHANGE_LEAP: return "S* jumped";
     default: return "none";
     }
+}
+
+void ctl_change_unlatch(ctl_change *c)
+{
+    c->latched = 0;
+    c->n = c->next = 0;
+}
+
+int ctl_change_collapse_confirmed(const ctl_change *c, double moved_px, int probes)
+{
+    if (probes < 1)
+        return 1;
+    return !(moved_px >= c->p.collapse * probes * c->scale_px);
 }
 
 double ctl_change_tip_bound(const ctl_change *c, double off_len)

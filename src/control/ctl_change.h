@@ -42,7 +42,11 @@
  * the tip jump above; once a change is reported the monitor holds it
  * (latched) and reports nothing more until the next reset; and optionally
  * (holdoff > 0) the first `holdoff` moves after a reset (a new seed: a
- * recognition) are only watched, never judged.
+ * recognition) are only watched, never judged; and (confirm) a collapse
+ * stops the arm only after ctl_servo has probed every joint again and S*
+ * did not follow the probes (ctl_change_collapse_confirmed): a Jacobian
+ * that over-predicts near a goal looks, on control moves, like points left
+ * behind, but the points follow a probe.
  * Nothing here allocates. */
 #ifndef MV_CONTROL_CTL_CHANGE_H
 #define MV_CONTROL_CTL_CHANGE_H
@@ -71,6 +75,8 @@ typedef struct {
     int slide;          /* 1: a tip jump also needs the walked tip to have left the arm's predicted motion
                            by more than the points' S* did over the same frames (ctl_change_frame_motion;
                            0: the offset alone) */
+    int confirm;        /* 1: a collapse is believed only when the arm's probes confirm it (ctl_servo probes
+                           every joint again, ctl_change_collapse_confirmed; 0: at once) */
 } ctl_change_params;
 
 ctl_change_params ctl_change_params_default(void);
@@ -141,6 +147,22 @@ int ctl_change_frame_motion(ctl_change *c, double moved_px, double points_px, co
  * and after a change was reported until the next reset). */
 int ctl_change_step(ctl_change *c, double pred_px, double obs_px, int tip_on, const double off[2]);
 const char *ctl_change_str(int why);
+/* A collapse was reported and is to be confirmed (params.confirm): the
+ * monitor is no longer latched and forgets the responsiveness window the
+ * collapse was judged on (the tip offsets are kept), so that the frames of
+ * the probes that confirm it are judged as any (a leap among them counts). */
+void ctl_change_unlatch(ctl_change *c);
+/* After a collapse, the arm probed each of its joints again (`probes`
+ * actions of the probe's size) and S* moved moved_px in all (the sum of
+ * |dS| u, v over them): 1 when that confirms the collapse, S* moving less
+ * than `collapse` motion scales a probe (the bound collapse_abs puts on
+ * control moves: 5.6-10.5 px for 5 probes at the tuning seeds' scales),
+ * 0 when the points followed the probes, and what the collapse saw was
+ * the Jacobian over-predicting (a goal's 5 probes moved S* 26 px or more
+ * in all on tuning seeds 1-10 ideal, 20 px or more real, median 39 and 36;
+ * points left on the table move by the tracker's noise). probes < 1: 1
+ * (nothing refutes it). */
+int ctl_change_collapse_confirmed(const ctl_change *c, double moved_px, int probes);
 /* How far the tip may lie from where it was before it counts as jumped: the
  * tip jump's bound, max(jump motion scales, jump_rel times off_len or the
  * first offset's length since the reset if longer), px. */

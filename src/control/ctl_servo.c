@@ -26,6 +26,9 @@ struct ctl_servo {
     int pts_n;            /* 0: none known */
     double pts_S[3];      /* the live points' S* (ctl_live_points_S) on the last frame watched (watch_change) */
     int pts_S_ok;         /* 0: not known */
+    int confirm_left;     /* a collapse being confirmed: probes still to see (0: none) */
+    int confirm_probes;   /* and how many were sent */
+    double confirm_px;    /* how far S* moved over those seen, u, v px */
     /* The last recognition (ctl_servo_set_scene): its top K at frame 0 and
      * at its last frame, and its MRCP on each, for ctl_servo_seed's anchor. */
     int rec_n0, rec_n1;
@@ -154,6 +157,7 @@ mv_status ctl_servo_seed(ctl_servo *sr, const ctl_cell *cell, const float *u, co
     sr->fn = NULL;
     sr->offset[0] = sr->offset[1] = sr->offset[2] = 0.0;
     sr->pts_n = sr->pts_S_ok = 0;
+    sr->confirm_left = 0;
     ctl_change_reset(&sr->change);
     /* The points of the last recognition on its frame 0 or its last frame:
      * S* starts on the MRCP it found there (the live walk from the same
@@ -176,6 +180,7 @@ static void restart_on_new_points(ctl_servo *sr)
 {
     sr->offset[0] = sr->offset[1] = sr->offset[2] = 0.0;
     sr->pts_n = sr->pts_S_ok = 0;
+    sr->confirm_left = 0;
     ctl_change_reset(&sr->change);
     servo_restart(&sr->core);
 }
@@ -602,7 +607,32 @@ mv_status ctl_servo_goal(ctl_servo *sr, ctl_cell *cell, const double *G, int goa
             finish(cell, sr, s == MV_ERR_STATE ? CTL_END_LOST : CTL_END_ERROR, steps, out);
             return MV_OK;
         }
-        const int why = watch_change(sr, v, action, S, S_prev);
+        int why = watch_change(sr, v, action, S, S_prev);
+        if (why == CTL_CHANGE_NONE && sr->confirm_left > 0 && v == SERVO_PROBE) {
+            /* a probe sent to confirm a collapse: did S* follow it? */
+            sr->confirm_px += hypot(S[0] - S_prev[0], S[1] - S_prev[1]);
+            if (--sr->confirm_left == 0) {
+                const int still = ctl_change_collapse_confirmed(&sr->change, sr->confirm_px, sr->confirm_probes);
+                if (sr->trace)
+                    fprintf(stderr, "chg-confirm probes %d moved %.1f px scale %.2f: %s\n", sr->confirm_probes,
+                            sr->confirm_px, sr->change.scale_px, still ? "collapsed" : "followed");
+                if (still)
+                    why = CTL_CHANGE_COLLAPSE;
+            }
+        } else if (why == CTL_CHANGE_COLLAPSE && sr->p.change.confirm && !sr->fn) {
+            /* Before the arm stops for a recognition: probe every joint
+             * again (a fresh J0, servo_restart) and see whether the points
+             * follow. A Jacobian that learnt S* coming back onto the tip
+             * (the walks' median, the tip gate) over-predicts near a goal,
+             * and the points that still move with the arm then look as
+             * collapsed as points left on the table (tuning seeds 2 ideal
+             * and 3 real, docs/results/any-point.md, fifteenth session). */
+            ctl_change_unlatch(&sr->change);
+            servo_restart(&sr->core);
+            sr->confirm_left = sr->confirm_probes = sr->dof;
+            sr->confirm_px = 0.0;
+            why = CTL_CHANGE_NONE;
+        }
         if (why != CTL_CHANGE_NONE) {
             finish(cell, sr, CTL_END_CHANGED, steps, out);
             out->change = why;
