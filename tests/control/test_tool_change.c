@@ -64,11 +64,12 @@ static void test_that_an_over_predicting_jacobian_is_no_collapse_and_still_point
 }
 
 /* The collapse confirmed by probes (params.confirm, ctl_servo): the real
- * cell's tuning seed 3 of the tool change, goal 6 (motion scale 6.26 px):
- * after S* came back 26 px onto the tip in one frame, the Jacobian
- * predicted 5-8 px a move near the goal where S* moved 0.5-2.9 px, and the
- * monitor called it a collapse. Probing the 5 joints again, S* moved
- * 41.6 px in all: the points follow the arm, no change. Points left on the
+ * cell's tuning seed 3 of the tool change, goal 6 (motion scale 4.47 px;
+ * the moves below are its MV_CHANGE_RECORD lines): after S* came back 26 px
+ * onto the tip in one frame, the Jacobian predicted 5.3-8.6 px a move near
+ * the goal where S* moved 0.5-2.9 px, and the monitor called it a collapse.
+ * Probing the 5 joints again, S* moved 41.6 px in all: the points follow
+ * the arm, no change. Points left on the
  * table move by the tracker's noise and confirm it. After the unlatch the
  * monitor judges again: a leap among the probes is reported, and the
  * window the collapse was judged on is forgotten. */
@@ -78,10 +79,10 @@ static void test_that_a_collapse_the_probes_refute_is_no_change_and_a_still_set_
     assert_int_equal(p.confirm, 1);
     ctl_change c;
     ctl_change_init(&c, &p);
-    ctl_change_set_scale(&c, 6.26);
-    const double off[2] = {67.9, 89.6};
-    const double pred[] = {7.5, 6.4, 7.3, 7.4, 8.6, 6.5, 5.1, 5.7, 5.4, 5.3};
-    const double obs[] = {2.6, 2.9, 1.5, 2.7, 1.3, 0.5, 0.5, 0.9, 0.6, 0.7};
+    ctl_change_set_scale(&c, 4.47);
+    const double off[2] = {89.6, 53.9};
+    const double pred[] = {7.66, 8.65, 7.35, 6.66, 6.17, 5.51, 5.37, 5.29, 5.3, 5.3};
+    const double obs[] = {2.52, 2.94, 1.57, 2.63, 1.32, 0.50, 0.57, 1.01, 1.0, 1.0};
     int why = CTL_CHANGE_NONE, k = 0;
     for (; k < 10 && why == CTL_CHANGE_NONE; k++)
         why = ctl_change_step(&c, pred[k], obs[k], 1, off);
@@ -89,12 +90,12 @@ static void test_that_a_collapse_the_probes_refute_is_no_change_and_a_still_set_
     /* latched: nothing more, a leap neither */
     assert_int_equal(ctl_change_frame(&c, 100.0), CTL_CHANGE_NONE);
     ctl_change_unlatch(&c);
-    /* the probes: 41.6 px over 5 (bound 0.25 x 5 x 6.26 = 7.8 px) refute it,
+    /* the probes: 41.6 px over 5 (bound 0.25 x 5 x 4.47 = 5.6 px) refute it,
      * a set that moved 2.5 px confirms it */
     assert_false(ctl_change_collapse_confirmed(&c, 41.6, 5));
     assert_true(ctl_change_collapse_confirmed(&c, 2.5, 5));
-    assert_false(ctl_change_collapse_confirmed(&c, 0.25 * 5 * 6.26 + 0.01, 5));
-    assert_true(ctl_change_collapse_confirmed(&c, 0.25 * 5 * 6.26 - 0.01, 5));
+    assert_false(ctl_change_collapse_confirmed(&c, 0.25 * 5 * 4.47 + 0.01, 5));
+    assert_true(ctl_change_collapse_confirmed(&c, 0.25 * 5 * 4.47 - 0.01, 5));
     assert_true(ctl_change_collapse_confirmed(&c, 100.0, 0)); /* no probes: nothing refutes it */
     /* unlatched: the same window is forgotten (one more over-predicted move
      * is no collapse), and a leap is seen */
