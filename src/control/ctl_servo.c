@@ -571,6 +571,7 @@ mv_status ctl_servo_goal(ctl_servo *sr, ctl_cell *cell, const double *G, int goa
     ctl_servo_last(sr, S, NULL);
     sr->pts_n = sr->p.detect_change && !sr->fn ? points_mean(sr, sr->pts_mean) : 0; /* the goal's first frame */
     sr->pts_S_ok = sr->p.detect_change && !sr->fn && ctl_live_points_S(sr->live, sr->pts_S);
+    sr->confirm_left = 0; /* a confirmation is the goal's own: an earlier goal's end drops it */
     int steps = 0, have_prev = 0;
     for (;;) {
         servo_verdict v;
