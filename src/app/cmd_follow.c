@@ -64,7 +64,7 @@ static int cmd_follow(int argc, char **argv)
     rig_options o = {0};
     const char *shape = "C", *method = "mavric";
     int json = 0, quiet = 0, explore_steps = -1, max_steps = 30, keep = 0, measure = 0, reacquire = -1, hold_rigid = -1,
-        reseed_lost = -1;
+        reseed_lost = -1, held_walk = 1;
     double radius_px = 40.0, spacing_px = 4.0, tol_px = 2.0, step_s = 0.05;
     const arg_spec specs[] = {
         RIG_ARG_SPECS(o),
@@ -80,6 +80,7 @@ static int cmd_follow(int argc, char **argv)
         {"--measure-direction", ARG_FLAG, &measure, 0, "the plain drawing (the tip alone), judged as --keep-direction is: the comparison", 0, 0, 0},
         {"--reacquire", ARG_INT, &reacquire, "0|1", "as reach --reacquire (default 1 with position servos or on hardware, else 0)", 0, 1, 0},
         {"--hold-rigid", ARG_INT, &hold_rigid, "0..3", "how the tip is held while drawing: 0 its offset from the live points held in the image; 1 carried with the points as one rigid body while they fit one; 2 carried by one robust turn and shift of the points since pen down, points off it left out of the fit, the turn given up once the fit was started again three times and not taken with the tip within a tracker window of the points (the default; 0 with --keep-direction or --measure-direction); 3 the same, the shift alone throughout. Measured: docs/results/real-cell.md", 0, 3, 0},
+        {"--held-walk", ARG_INT, &held_walk, "0|1", "1 (the default): while the tip is held (--hold-rigid 2 or 3) it is still walked on every frame, and a walk that ends within the tip gate of the held tip is taken, so that the held tip does not drift with points sliding on the part; 0: the held tip alone. Measured: docs/results/real-cell.md, fifteenth session", 0, 1, 0},
         {"--reseed-lost", ARG_INT, &reseed_lost, "N", "live points lost toward a waypoint: up to N times per waypoint undo the last action and seed those of them that look as they did before self-recognition runs again (as reach --reseed-lost; default 0)", 0, 10, 0},
         {"--quiet", ARG_FLAG, &quiet, 0, "no progress lines", 0, 0, 0},
         {"--json", ARG_FLAG, &json, 0, "print one JSON object with the results as the last line", 0, 0, 0},
@@ -154,6 +155,7 @@ static int cmd_follow(int argc, char **argv)
         tp.servo.hold_rigid = hold_rigid;
     if (reseed_lost >= 0)
         tp.reseed_lost = reseed_lost;
+    tp.servo.live.held_walk = held_walk;
     telemetry_run_info(rig.tel, "follow", argc, argv, &rig.sc, rig.cell.width, rig.cell.height, rig.cell.dof,
                        rig.log_frames, oracle ? NULL : &tp.recog);
     ctl_task *t = NULL;

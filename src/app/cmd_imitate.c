@@ -22,7 +22,7 @@ static eval_draw g_src, g_tgt;
 
 typedef struct {
     double step_s, tol_px;
-    int max_steps, explore_steps, quiet, hold_rigid, far_points, reseed_lost;
+    int max_steps, explore_steps, quiet, hold_rigid, far_points, reseed_lost, held_walk;
 } imitate_opts;
 
 /* Opens one arm's rig and task (MAVRIC, 2-D servo) and recognises. */
@@ -50,6 +50,7 @@ static int open_arm(const char *role, const char *scenario, const rig_options *b
     tp.servo.servo.max_steps = io->max_steps;
     /* follow's default (cmd_follow.c says why) */
     tp.servo.hold_rigid = io->hold_rigid >= 0 ? io->hold_rigid : 2;
+    tp.servo.live.held_walk = io->held_walk;
     if (io->reseed_lost >= 0)
         tp.reseed_lost = io->reseed_lost;
     tp.progress = !io->quiet;
@@ -110,7 +111,7 @@ static int cmd_imitate(int argc, char **argv)
     rig_options o = {0};
     const char *source = NULL, *target = NULL;
     imitate_opts io = {.step_s = 0.05, .tol_px = 2.0, .max_steps = 30, .explore_steps = -1, .hold_rigid = -1,
-                       .far_points = 0, .reseed_lost = -1};
+                       .far_points = 0, .reseed_lost = -1, .held_walk = 1};
     double radius_px = 40.0, spacing_px = 4.0;
     int json = 0;
     const arg_spec specs[] = {
@@ -125,6 +126,7 @@ static int cmd_imitate(int argc, char **argv)
         {"--explore-steps", ARG_INT, &io.explore_steps, "N", "self-recognition actions (default: the scenarios')", 0, 1000, 0},
         {"--hold-rigid", ARG_INT, &io.hold_rigid, "0..3", "as follow --hold-rigid, on both arms (default 2)", 0, 3, 0},
         {"--far-points", ARG_INT, &io.far_points, "0..2", "the target draws with the group of its top K that reaches farthest when its MRCP is on another: 1 the top K of the MRCP's stage, 2 of both stages; 0 (the default): with its MRCP (1 was the default for one session: better on tuning seeds 1-10, worse on reporting seeds 11-20 and fresh seeds 21-30)", 0, 2, 0},
+        {"--held-walk", ARG_INT, &io.held_walk, "0|1", "as follow --held-walk, on both arms (default 1)", 0, 1, 0},
         {"--reseed-lost", ARG_INT, &io.reseed_lost, "N", "as follow --reseed-lost, on both arms (default 0)", 0, 10, 0},
         {"--quiet", ARG_FLAG, &io.quiet, 0, "no progress lines", 0, 0, 0},
         {"--json", ARG_FLAG, &json, 0, "print one JSON object with the results as the last line", 0, 0, 0},

@@ -64,6 +64,7 @@ mv_status ctl_live_create(const ctl_live_params *p, int width, int height, ctl_l
         return MV_FAIL(MV_ERR_NOMEM, "no memory for the live MRCP");
     lm->width = width;
     lm->height = height;
+    lm->held_walk = p->held_walk;
     size_t n = (size_t)width * (size_t)height;
     lk_params lkp = p->lk;
     /* lk's levels, and one more per doubling of the larger side over
@@ -319,12 +320,14 @@ int ctl_live__alive_at(const trackset *ts, int t, float *u, float *v, int max)
 }
 
 /* S* from S_points and the tip, walked from the alive points on `slot`. */
-static void place_tip(ctl_live *lm, int slot, const double *pred)
+static void place_tip(ctl_live *lm, int slot, const double *pred, int held_walk)
 {
     float u[N_MAX], v[N_MAX];
     const int n = ctl_live__alive_at(&lm->ts, lm->ts.frames - 1, u, v, N_MAX);
     mv_image_u16 dv = ctl_live__depth_view(lm, slot);
-    if (pred)
+    if (held_walk)
+        ctl_tip_place_held(&lm->tip, &dv, u, v, n, lm->S_points, lm->gate_px, lm->S);
+    else if (pred)
         ctl_tip_place_gated(&lm->tip, &dv, u, v, n, lm->S_points, pred, lm->gate_px, lm->S);
     else
         ctl_tip_place(&lm->tip, &dv, u, v, n, lm->S_points, lm->S);
@@ -374,7 +377,11 @@ mv_status ctl_live_track(ctl_live *lm, const uint8_t *grey, const uint16_t *dept
         ctl_live__carry_held_tip(lm);
     if (body)
         ctl_live__body_step(lm);
-    place_tip(lm, nxt, carried ? pred : NULL);
+    const int held_walk = body && lm->held_walk;
+    double held_off[2] = {lm->tip.offset[0], lm->tip.offset[1]};
+    place_tip(lm, nxt, carried ? pred : NULL, held_walk);
+    if (held_walk)
+        ctl_live__body_rebase(lm, lm->tip.offset[0] - held_off[0], lm->tip.offset[1] - held_off[1]);
     s = lm->reacquire ? ctl_live__reacquire(lm, nxt, 2) : MV_OK;
     if (rigid && ctl_live__hold_needs_anchor(lm))
         ctl_live__anchor_hold(lm);

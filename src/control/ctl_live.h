@@ -58,6 +58,12 @@ typedef struct {
      * ctl_live_expect_motion, the last pair's, none) before they count as
      * lost (ctl_live_refind.c); 0 (the zeroed default): lost at once. */
     int refind;
+    /* 1: while the tip is held by the body hold (CTL_LIVE_HOLD_BODY,
+     * _BODY_SHIFT), the tip is still walked on every frame, and a walk that
+     * ends within the tip gate of the held tip is taken (ctl_tip_place_held):
+     * the held offset does not drift with points that slide on the part.
+     * 0 (the zeroed default): the held offset alone. */
+    int held_walk;
 } ctl_live_params;
 
 /* Points the live set holds in all (seeded and re-acquired); past it the

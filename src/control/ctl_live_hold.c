@@ -340,6 +340,20 @@ void ctl_live__body_join(ctl_live *lm)
         }
 }
 
+/* The walk moved S* by (du, dv) from where the body hold put it on this
+ * frame: the anchor's S* moves by the same, carried back by the last fit's
+ * turn and scale, so that the hold carries on from the walked tip. */
+void ctl_live__body_rebase(ctl_live *lm, double du, double dv)
+{
+    if (!lm->body_on)
+        return;
+    const double *m = lm->body_m, d = m[0] * m[0] + m[1] * m[1];
+    if (!(d > 0))
+        return;
+    lm->body_S[0] += (m[0] * du + m[1] * dv) / d;
+    lm->body_S[1] += (-m[1] * du + m[0] * dv) / d;
+}
+
 /* 1 when the rigid hold's anchor has fewer than RIGID_HOLD_MIN points
  * still tracked (or the set was renumbered). */
 int ctl_live__hold_needs_anchor(const ctl_live *lm)

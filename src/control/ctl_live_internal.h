@@ -139,6 +139,7 @@ struct ctl_live {
     double body_S[3], body_z, body_m[4];
     int body_restarts;         /* anchors taken again by the step bound since the hold began */
     double body_tmp[N_MAX];
+    int held_walk;             /* p.held_walk: the body hold's tip checked by a walk every frame (ctl_tip_place_held) */
 };
 
 /* ctl_live.c */
@@ -189,6 +190,7 @@ void ctl_live__carry_held_tip(ctl_live *lm);
 int ctl_live__hold_needs_anchor(const ctl_live *lm);
 void ctl_live__body_step(ctl_live *lm);
 void ctl_live__body_join(ctl_live *lm);
+void ctl_live__body_rebase(ctl_live *lm, double du, double dv);
 
 /* ctl_live_seed.c */
 /* Re-acquisition (ctl_live_track says how) on `slot`, when at least

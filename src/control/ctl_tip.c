@@ -217,6 +217,44 @@ static void walk_offset(ctl_tip *t, const mv_image_u16 *depth, const float *u, c
     push_median(t->hist, &t->n_hist, &t->next_hist, tip, S_points, t->offset);
 }
 
+/* The held offset (t->held, set by the hold for this frame) checked by a
+ * walk: a walk that ends within gate_px (and t->gate_mm) of the held tip
+ * joins the history, else the held tip does, and the offset in use becomes
+ * the history's median, as walk_offset's. No agreeing walks take over: the
+ * hold is the carry here, and a walk that left it (onto the wrist, 30-40 px
+ * off for 20 frames on real/default tuning seed 4) is not the tip. */
+static void walk_held(ctl_tip *t, const mv_image_u16 *depth, const float *u, const float *v, int n,
+                      const double S_points[3], double gate_px)
+{
+    double pred[3], tip[3];
+    for (int k = 0; k < 3; k++)
+        pred[k] = S_points[k] + t->offset[k];
+    if (n > 0 && walk_tip(t, depth, u, v, n, t->offset, t->radius_px, tip) == MV_OK) {
+        push_median(t->walked_hist, &t->n_walked, &t->next_walked, tip, S_points, t->walked);
+        if (!off_pred(t, tip, pred, gate_px)) {
+            push_median(t->hist, &t->n_hist, &t->next_hist, tip, S_points, t->offset);
+            t->held_walks++;
+            return;
+        }
+        t->rejected++;
+    }
+    push_median(t->hist, &t->n_hist, &t->next_hist, pred, S_points, t->offset);
+}
+
+void ctl_tip_place_held(ctl_tip *t, const mv_image_u16 *depth, const float *u, const float *v, int n,
+                        const double S_points[3], double gate_px, double S[3])
+{
+    memcpy(S, S_points, 3 * sizeof *S);
+    if (!t->on)
+        return;
+    if (t->held)
+        walk_held(t, depth, u, v, n, S_points, gate_px);
+    else
+        walk_offset(t, depth, u, v, n, S_points, NULL, gate_px);
+    for (int k = 0; k < 3; k++)
+        S[k] = S_points[k] + t->offset[k];
+}
+
 void ctl_tip_place(ctl_tip *t, const mv_image_u16 *depth, const float *u, const float *v, int n,
                    const double S_points[3], double S[3])
 {

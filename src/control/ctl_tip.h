@@ -41,6 +41,7 @@ typedef struct {
     int rejected;            /* walks not taken by ctl_tip_place_gated since the seed */
     int run_rejected;        /* ... in a row, up to this frame */
     int recovered;           /* times the gate gave way to agreeing walks since the seed */
+    int held_walks;          /* walks taken while held (ctl_tip_place_held) since init */
 } ctl_tip;
 
 mv_status ctl_tip_init(ctl_tip *t, const tip_params *p, int width, int height);
@@ -90,5 +91,15 @@ void ctl_tip_place(ctl_tip *t, const mv_image_u16 *depth, const float *u, const 
  * depth stopped on, or ran onto, another surface. */
 void ctl_tip_place_gated(ctl_tip *t, const mv_image_u16 *depth, const float *u, const float *v, int n,
                          const double S_points[3], const double pred[3], double gate_px, double S[3]);
+
+/* While held (t->held): the offset the hold set for this frame, checked by
+ * this frame's walk: a walk that ends within gate_px of the held tip (and
+ * t->gate_mm in depth, when set) joins the history, else the held tip does,
+ * and the offset in use becomes the history's median. A held offset drifts
+ * as the points slide on the part; a walk finds the part's end again on
+ * every frame. Never replaces the hold by walks that left it. Not held: as
+ * ctl_tip_place. */
+void ctl_tip_place_held(ctl_tip *t, const mv_image_u16 *depth, const float *u, const float *v, int n,
+                        const double S_points[3], double gate_px, double S[3]);
 
 #endif
