@@ -57,6 +57,10 @@ static void render(double th)
         }
 }
 
+/* ctl_live_params.held_walk for the sets seeded below (0 but in the held
+ * walk's test). */
+static int g_held_walk;
+
 /* A live set with re-acquisition off, seeded on a 3 x 3 grid (8 px apart:
  * the tip within RIGID_HOLD_MAX_GAIN of their spread) near the pivot
  * with the tip direction +u: the tip found at the bar's far end. */
@@ -77,7 +81,7 @@ static ctl_live *seeded(float *pu, float *pv)
     /* recognition's depth gate keeps the windows off the table */
     recog_params rp = {.lk = lk_params_default()};
     rp.lk.depth_gate_mm = 20;
-    ctl_live_params p = {.lk = ctl_live_lk(&rp), .tip = tip_params_default()};
+    ctl_live_params p = {.lk = ctl_live_lk(&rp), .tip = tip_params_default(), .held_walk = g_held_walk};
     ctl_live *lm = NULL;
     assert_int_equal(ctl_live_create(&p, W, H, &lm), MV_OK);
     const double dir[2] = {1.0, 0.0};
@@ -435,6 +439,32 @@ static void test_that_a_body_hold_takes_no_turn_with_the_tip_among_its_points(vo
     assert_near(Sb[1], Ss[1], 1e-6);
 }
 
+/* The held walk (ctl_live_params.held_walk, ctl_tip_place_held): the shift
+ * alone (CTL_LIVE_HOLD_BODY_SHIFT) does not see the bar's 10 deg turn and
+ * leaves S* behind the turned tip by what the turn moves the tip about the
+ * points (~0.17 of its ~36 px); walked again on every frame, each walk
+ * ending within the tip gate (a quarter of the seed's tip offset) of the
+ * held tip, S* stays within a frame or two of the bar's end. A turn the hold misses and points
+ * that slide move the held tip the same way: away from the part's end,
+ * which the walk finds on every frame. Allocation-free as the holds. */
+static void test_that_a_held_walk_keeps_the_held_tip_on_the_part_s_end(void **state)
+{
+    const double th = 10.0 * M_PI / 180.0;
+    g_held_walk = 0;
+    const double e_shift = turn(CTL_LIVE_HOLD_BODY_SHIFT, th, NULL);
+    g_held_walk = 1;
+    const double e_walk = turn(CTL_LIVE_HOLD_BODY_SHIFT, th, NULL);
+    const double e_body = turn(CTL_LIVE_HOLD_BODY, th, NULL);
+    g_held_walk = 0;
+    printf("after a 10 deg turn, S* from the turned tip: %.2f px by the shift alone, %.2f px with the held walk "
+           "(%.2f px with the turn and the walk)\n", e_shift, e_walk, e_body);
+    assert_true(e_shift > 4.0);
+    /* the median of the last CTL_TIP_HISTORY offsets is a frame or two late
+     * on a turn of 1 deg a frame (~0.6 px a frame at the tip) */
+    assert_true(e_walk < 2.5 && e_walk < 0.5 * e_shift);
+    assert_true(e_body < 2.5);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -448,6 +478,7 @@ int main(void)
         cmocka_unit_test(test_that_a_body_hold_leaves_out_the_points_that_slide_off_the_part),
         cmocka_unit_test(test_that_a_body_hold_gives_up_the_turn_after_three_restarts),
         cmocka_unit_test(test_that_a_body_hold_takes_no_turn_with_the_tip_among_its_points),
+        cmocka_unit_test(test_that_a_held_walk_keeps_the_held_tip_on_the_part_s_end),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

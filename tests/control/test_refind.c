@@ -6,7 +6,8 @@
  * on its coarse levels): the points read the table's depth and are dropped.
  * The second search, started at the motion the servo expects, finds them on
  * the bar. Most of the bar gone at once (a tool taken off) loses the whole
- * set. The tip gate's depth (ctl_tip.gate_mm) and the anchor's bias. */
+ * set. The tip gate's depth (ctl_tip.gate_mm), the anchor's bias, and the
+ * held tip's walks (ctl_tip_place_held). */
 #include "mv_test.h"
 
 #include <math.h>
@@ -228,6 +229,49 @@ static void test_that_the_tip_gate_keeps_walks_at_another_depth_out(void **state
     ctl_tip_destroy(&t);
 }
 
+/* ctl_tip_place_held: a held offset 3 px short of the bar's end (within
+ * the 5 px gate) is walked back to it within half the history, where the
+ * held offset alone (ctl_tip_place) stays short; one 20 px short (past the
+ * gate) is kept however long the walks agree with each other: under a hold
+ * no walk that left it takes over (ctl_tip_place_gated's would, above). */
+static void test_that_a_held_tip_takes_the_walks_within_its_gate_only(void **state)
+{
+    init_scene();
+    render(40);
+    tip_params tp = tip_params_default();
+    float u[3] = {42, 42, 42}, v[3] = {BAR_V0 + 5, BAR_V0 + 8, BAR_V0 + 11};
+    const double dir[2] = {0, 1};
+    const double Sp[3] = {42, BAR_V0 + 8, 700};
+    mv_image_u16 dv = mv_image_u16_view(depth, W, H, W);
+    for (int far = 0; far <= 1; far++) {
+        ctl_tip t;
+        assert_int_equal(ctl_tip_init(&t, &tp, W, H), MV_OK);
+        double S[3];
+        ctl_tip_seed(&t, &dv, u, v, 3, dir, Sp, S);
+        assert_true(t.on);
+        const double tip_v = S[1], short_px = far ? 20.0 : 3.0;
+        t.offset[1] -= short_px; /* the hold's drift */
+        for (int k = 0; k < CTL_TIP_HISTORY; k++)
+            memcpy(t.hist[k], t.offset, sizeof t.offset);
+        t.n_hist = CTL_TIP_HISTORY;
+        t.held = 1;
+        ctl_tip_place(&t, &dv, u, v, 3, Sp, S);
+        assert_near(S[1], tip_v - short_px, 1e-9);
+        for (int k = 0; k < 3 * CTL_TIP_HISTORY; k++) {
+            ctl_tip_place_held(&t, &dv, u, v, 3, Sp, 5.0, S);
+            if (!far && k >= CTL_TIP_HISTORY / 2)
+                assert_near(S[1], tip_v, 1.0);
+            if (far)
+                assert_near(S[1], tip_v - short_px, 1e-9);
+        }
+        printf("held %.0f px short of the end: S* %.1f px from it after %d frames, %d walks taken, %d not\n", short_px,
+               tip_v - S[1], 3 * CTL_TIP_HISTORY, t.held_walks, t.rejected);
+        assert_int_equal(t.held_walks, far ? 0 : 3 * CTL_TIP_HISTORY);
+        assert_int_equal(t.recovered, 0);
+        ctl_tip_destroy(&t);
+    }
+}
+
 /* ctl_tip_anchor: recognition's MRCP a few px and mm off the seed walk's
  * end is carried on as the walks' bias; one 100 mm off it in depth (the
  * walk ran onto another surface) starts S* there but gives no bias. */
@@ -269,6 +313,7 @@ int main(void)
         cmocka_unit_test(test_that_searching_again_allocates_nothing),
         cmocka_unit_test(test_that_the_tip_gate_gives_way_to_agreeing_walks),
         cmocka_unit_test(test_that_the_tip_gate_keeps_walks_at_another_depth_out),
+        cmocka_unit_test(test_that_a_held_tip_takes_the_walks_within_its_gate_only),
         cmocka_unit_test(test_that_an_anchor_at_another_depth_gives_no_bias),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
