@@ -377,11 +377,7 @@ mv_status ctl_live_track(ctl_live *lm, const uint8_t *grey, const uint16_t *dept
         ctl_live__carry_held_tip(lm);
     if (body)
         ctl_live__body_step(lm);
-    const int held_walk = body && lm->held_walk;
-    double held_off[2] = {lm->tip.offset[0], lm->tip.offset[1]};
-    place_tip(lm, nxt, carried ? pred : NULL, held_walk);
-    if (held_walk)
-        ctl_live__body_rebase(lm, lm->tip.offset[0] - held_off[0], lm->tip.offset[1] - held_off[1]);
+    place_tip(lm, nxt, carried ? pred : NULL, body && lm->held_walk);
     s = lm->reacquire ? ctl_live__reacquire(lm, nxt, 2) : MV_OK;
     if (rigid && ctl_live__hold_needs_anchor(lm))
         ctl_live__anchor_hold(lm);

@@ -196,7 +196,10 @@ static void body_anchor(ctl_live *lm)
     }
     for (int i = ts->n; i < N_MAX; i++)
         lm->body_has[i] = 0;
-    memcpy(lm->body_S, lm->S, sizeof lm->body_S);
+    /* the held tip without the walks' correction (ctl_tip_place_held): the
+     * hold carries its own tip, the correction stays on top of it */
+    for (int k = 0; k < 3; k++)
+        lm->body_S[k] = lm->S[k] - lm->tip.corr[k];
     lm->body_z = lm->S_points[2];
     lm->body_m[0] = 1, lm->body_m[1] = lm->body_m[2] = lm->body_m[3] = 0;
     lm->body_on = k >= BODY_MIN;
@@ -340,20 +343,6 @@ void ctl_live__body_join(ctl_live *lm)
         }
 }
 
-/* The walk moved S* by (du, dv) from where the body hold put it on this
- * frame: the anchor's S* moves by the same, carried back by the last fit's
- * turn and scale, so that the hold carries on from the walked tip. */
-void ctl_live__body_rebase(ctl_live *lm, double du, double dv)
-{
-    if (!lm->body_on)
-        return;
-    const double *m = lm->body_m, d = m[0] * m[0] + m[1] * m[1];
-    if (!(d > 0))
-        return;
-    lm->body_S[0] += (m[0] * du + m[1] * dv) / d;
-    lm->body_S[1] += (-m[1] * du + m[0] * dv) / d;
-}
-
 /* 1 when the rigid hold's anchor has fewer than RIGID_HOLD_MIN points
  * still tracked (or the set was renumbered). */
 int ctl_live__hold_needs_anchor(const ctl_live *lm)
@@ -371,6 +360,7 @@ void ctl_live_hold_tip(ctl_live *lm, int hold)
 {
     if (!lm)
         return;
+    ctl_tip_fold_correction(&lm->tip); /* S* stays where the last hold's walks put it */
     lm->tip.held = hold != 0;
     lm->hold_mode = hold;
     if (hold == CTL_LIVE_HOLD_RIGID)

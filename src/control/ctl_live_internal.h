@@ -190,7 +190,6 @@ void ctl_live__carry_held_tip(ctl_live *lm);
 int ctl_live__hold_needs_anchor(const ctl_live *lm);
 void ctl_live__body_step(ctl_live *lm);
 void ctl_live__body_join(ctl_live *lm);
-void ctl_live__body_rebase(ctl_live *lm, double du, double dv);
 
 /* ctl_live_seed.c */
 /* Re-acquisition (ctl_live_track says how) on `slot`, when at least

@@ -113,6 +113,8 @@ void ctl_tip_seed(ctl_tip *t, const mv_image_u16 *depth, const float *u, const f
     t->bias[0] = t->bias[1] = t->bias[2] = 0.0;
     t->n_hist = t->next_hist = 0;
     t->rejected = t->run_rejected = t->recovered = 0;
+    t->corr[0] = t->corr[1] = t->corr[2] = 0.0;
+    t->n_corr = t->next_corr = 0;
     if (!dir || !(hypot(dir[0], dir[1]) > 0))
         return;
     double tip[3];
@@ -217,28 +219,33 @@ static void walk_offset(ctl_tip *t, const mv_image_u16 *depth, const float *u, c
     push_median(t->hist, &t->n_hist, &t->next_hist, tip, S_points, t->offset);
 }
 
-/* The held offset (t->held, set by the hold for this frame) checked by a
- * walk: a walk that ends within gate_px (and t->gate_mm) of the held tip
- * joins the history, else the held tip does, and the offset in use becomes
- * the history's median, as walk_offset's. No agreeing walks take over: the
- * hold is the carry here, and a walk that left it (onto the wrist, 30-40 px
- * off for 20 frames on real/default tuning seed 4) is not the tip. */
+/* The held tip (t->held: S_points + the offset the hold set for this
+ * frame) corrected by the walks: a walk that ends within gate_px (and
+ * t->gate_mm) of the corrected tip gives its difference from the held tip,
+ * else the correction in use does, and the correction becomes the median of
+ * the last CTL_TIP_HISTORY. The hold itself is left as it is: the
+ * correction follows a hold that drifts slowly as its points slide (a walk
+ * finds the part's end again on every frame), not one that jumps past the
+ * gate, and no walks that left the tip take over (on real/default tuning
+ * seed 4 the walks ran onto the wrist, 30-40 px off, for 20 frames). */
 static void walk_held(ctl_tip *t, const mv_image_u16 *depth, const float *u, const float *v, int n,
                       const double S_points[3], double gate_px)
 {
-    double pred[3], tip[3];
-    for (int k = 0; k < 3; k++)
-        pred[k] = S_points[k] + t->offset[k];
+    double held[3], pred[3], tip[3];
+    for (int k = 0; k < 3; k++) {
+        held[k] = S_points[k] + t->offset[k];
+        pred[k] = held[k] + t->corr[k];
+    }
     if (n > 0 && walk_tip(t, depth, u, v, n, t->offset, t->radius_px, tip) == MV_OK) {
         push_median(t->walked_hist, &t->n_walked, &t->next_walked, tip, S_points, t->walked);
         if (!off_pred(t, tip, pred, gate_px)) {
-            push_median(t->hist, &t->n_hist, &t->next_hist, tip, S_points, t->offset);
+            push_median(t->corr_hist, &t->n_corr, &t->next_corr, tip, held, t->corr);
             t->held_walks++;
             return;
         }
         t->rejected++;
     }
-    push_median(t->hist, &t->n_hist, &t->next_hist, pred, S_points, t->offset);
+    push_median(t->corr_hist, &t->n_corr, &t->next_corr, pred, held, t->corr);
 }
 
 void ctl_tip_place_held(ctl_tip *t, const mv_image_u16 *depth, const float *u, const float *v, int n,
@@ -252,7 +259,16 @@ void ctl_tip_place_held(ctl_tip *t, const mv_image_u16 *depth, const float *u, c
     else
         walk_offset(t, depth, u, v, n, S_points, NULL, gate_px);
     for (int k = 0; k < 3; k++)
-        S[k] = S_points[k] + t->offset[k];
+        S[k] = S_points[k] + t->offset[k] + (t->held ? t->corr[k] : 0.0);
+}
+
+void ctl_tip_fold_correction(ctl_tip *t)
+{
+    for (int k = 0; k < 3; k++) {
+        t->offset[k] += t->corr[k];
+        t->corr[k] = 0.0;
+    }
+    t->n_corr = t->next_corr = 0;
 }
 
 void ctl_tip_place(ctl_tip *t, const mv_image_u16 *depth, const float *u, const float *v, int n,

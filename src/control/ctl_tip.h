@@ -41,6 +41,11 @@ typedef struct {
     int rejected;            /* walks not taken by ctl_tip_place_gated since the seed */
     int run_rejected;        /* ... in a row, up to this frame */
     int recovered;           /* times the gate gave way to agreeing walks since the seed */
+    /* While held (ctl_tip_place_held): the held tip's correction by the
+     * walks, the median of the last CTL_TIP_HISTORY; zero otherwise. */
+    double corr[3];
+    double corr_hist[CTL_TIP_HISTORY][3];
+    int n_corr, next_corr;
     int held_walks;          /* walks taken while held (ctl_tip_place_held) since init */
 } ctl_tip;
 
@@ -92,14 +97,20 @@ void ctl_tip_place(ctl_tip *t, const mv_image_u16 *depth, const float *u, const 
 void ctl_tip_place_gated(ctl_tip *t, const mv_image_u16 *depth, const float *u, const float *v, int n,
                          const double S_points[3], const double pred[3], double gate_px, double S[3]);
 
-/* While held (t->held): the offset the hold set for this frame, checked by
- * this frame's walk: a walk that ends within gate_px of the held tip (and
- * t->gate_mm in depth, when set) joins the history, else the held tip does,
- * and the offset in use becomes the history's median. A held offset drifts
- * as the points slide on the part; a walk finds the part's end again on
- * every frame. Never replaces the hold by walks that left it. Not held: as
+/* While held (t->held): S = S_points + the offset the hold set for this
+ * frame + a correction by the walks (t->corr): this frame's walk, when it
+ * ends within gate_px of the corrected tip (and t->gate_mm in depth, when
+ * set), gives its difference from the held tip, else the correction in use
+ * does, and the correction is the median of the last CTL_TIP_HISTORY of
+ * them. The hold's offset is not changed: a held offset drifts as the
+ * points slide on the part, and the walk finds the part's end again on
+ * every frame. No walk that left the gate takes over. Not held: as
  * ctl_tip_place. */
 void ctl_tip_place_held(ctl_tip *t, const mv_image_u16 *depth, const float *u, const float *v, int n,
                         const double S_points[3], double gate_px, double S[3]);
+
+/* The correction taken into the offset (and zeroed), where a hold ends or
+ * begins: S* does not move. */
+void ctl_tip_fold_correction(ctl_tip *t);
 
 #endif
