@@ -196,7 +196,10 @@ static void body_anchor(ctl_live *lm)
     }
     for (int i = ts->n; i < N_MAX; i++)
         lm->body_has[i] = 0;
-    memcpy(lm->body_S, lm->S, sizeof lm->body_S);
+    /* the held tip without the walks' correction (ctl_tip_place_held): the
+     * hold carries its own tip, the correction stays on top of it */
+    for (int k = 0; k < 3; k++)
+        lm->body_S[k] = lm->S[k] - lm->tip.corr[k];
     lm->body_z = lm->S_points[2];
     lm->body_m[0] = 1, lm->body_m[1] = lm->body_m[2] = lm->body_m[3] = 0;
     lm->body_on = k >= BODY_MIN;
@@ -357,6 +360,7 @@ void ctl_live_hold_tip(ctl_live *lm, int hold)
 {
     if (!lm)
         return;
+    ctl_tip_fold_correction(&lm->tip); /* S* stays where the last hold's walks put it */
     lm->tip.held = hold != 0;
     lm->hold_mode = hold;
     if (hold == CTL_LIVE_HOLD_RIGID)

@@ -139,6 +139,7 @@ struct ctl_live {
     double body_S[3], body_z, body_m[4];
     int body_restarts;         /* anchors taken again by the step bound since the hold began */
     double body_tmp[N_MAX];
+    int held_walk;             /* p.held_walk: the body hold's tip checked by a walk every frame (ctl_tip_place_held) */
 };
 
 /* ctl_live.c */
