@@ -536,6 +536,7 @@ static void set_walk(recog *r, recog_result *out, int frames)
     w.far_turn = 0; /* walk_to_tip adds the turned walk (tip_far_turn) */
     w.axis_ratio = r->p.tip_axis_ratio; /* recognition's walks only: recog_scene_walk (the live walk's) keeps 0 */
     w.axis_any = r->p.tip_axis_any;
+    w.face_turn = r->p.tip_face_turn; /* recognition's walks only, as axis_ratio */
     r->walk = w;
 }
 

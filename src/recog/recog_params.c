@@ -91,6 +91,7 @@ recog_params recog_params_default(void)
         .tip_hop_static = 1,
         .tip_noise_spatial = 1,
         .tip_axis_ratio = 4.0,
+        .tip_face_turn = 1,
     };
     return p;
 }
@@ -140,6 +141,8 @@ mv_status recog_check_knobs(const recog_params *p)
     if (!(p->tip_axis_ratio >= 0) || (p->tip_axis_any != 0 && p->tip_axis_any != 1))
         return MV_FAIL(MV_ERR_ARG, "tip_axis_ratio must be >= 0 and tip_axis_any 0 or 1, got %g and %d",
                        p->tip_axis_ratio, p->tip_axis_any);
+    if (p->tip_face_turn != 0 && p->tip_face_turn != 1)
+        return MV_FAIL(MV_ERR_ARG, "tip_face_turn must be 0 or 1, got %d", p->tip_face_turn);
     if (p->tip_far_turn != 0 && p->tip_far_turn != 1)
         return MV_FAIL(MV_ERR_ARG, "tip_far_turn must be 0 or 1, got %d", p->tip_far_turn);
     if ((p->tip_rim_grow != 0 && p->tip_rim_grow != 1) || (p->tip_hop_static != 0 && p->tip_hop_static != 1) ||

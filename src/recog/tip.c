@@ -365,6 +365,109 @@ static void region_axis(const tip_finder *tf, int w, int n, double ratio, double
     *gy = sgn * ey;
 }
 
+/* face_end: a blunt end's face. Along a direction oblique to a bar, the
+ * extreme of its end is a corner of the end's face, and the band's mean
+ * sits by it (real amputated arm, tuning seeds 4, 5, 7: 17-19 px from the
+ * end-effector across a face about 35 px wide). Along the face's normal the
+ * whole face lies within the band, which then holds the most pixels of any
+ * direction near the part's axis: the face is the widest band. Searched:
+ * the region's principal axis (signed to agree with the walk's direction
+ * g) turned by up to TIP_FACE_SPAN_DEG either way in steps of
+ * TIP_FACE_STEP_DEG; a direction counts only when its band holds the
+ * walk's own extreme pixel `at` (the corner is on the face; a hand's face
+ * behind a thin tool's point does not hold the point). When the widest
+ * band's mean lies more than the band from the walk's band mean m (where it
+ * matters), the end is that mean, at the median depth of its pixels (the
+ * face's readings span its surface from the near skin to the outline: on
+ * the six seeds' faces within 2.3 mm of the true point's depth, where the
+ * front row's depth line and the outline's offset had put it 11-16 mm
+ * behind). Returns 1 and sets end[3]; 0 leaves it. Angles only, no length
+ * but the band (motion-scaled) and the region (the image's own): no
+ * allocation, the sums over the region already grown. */
+#define TIP_FACE_SPAN_DEG 45.0
+#define TIP_FACE_STEP_DEG 2.5
+static int face_end(const tip_finder *tf, const mv_image_u16 *depth, int n, double cu, double cv, double band_px,
+                    double gx, double gy, int at, const double m[2], double end[3])
+{
+    const int w = depth->width;
+    if (n < 3 || !(band_px > 0))
+        return 0;
+    /* The region's principal axis. */
+    double mx = 0, my = 0;
+    for (int i = 0; i < n; i++) {
+        mx += tf->queue[i] % w;
+        my += tf->queue[i] / w;
+    }
+    mx /= n;
+    my /= n;
+    double sxx = 0, syy = 0, sxy = 0;
+    for (int i = 0; i < n; i++) {
+        const double dx = tf->queue[i] % w - mx, dy = tf->queue[i] / w - my;
+        sxx += dx * dx;
+        syy += dy * dy;
+        sxy += dx * dy;
+    }
+    const double tr = sxx + syy, det = sxx * syy - sxy * sxy, l1 = tr / 2 + sqrt(fmax(tr * tr / 4 - det, 0));
+    double ex = l1 - syy, ey = sxy;
+    if (fabs(ex) + fabs(ey) < 1e-12 * (l1 > 0 ? l1 : 1)) {
+        ex = sxy;
+        ey = l1 - sxx;
+    }
+    if (!(hypot(ex, ey) > 0))
+        return 0;
+    if (ex * gx + ey * gy < 0) {
+        ex = -ex;
+        ey = -ey;
+    }
+    const double a0 = atan2(ey, ex), ax = at % w - cu, ay = at / w - cv;
+    const int steps = (int)lround(TIP_FACE_SPAN_DEG / TIP_FACE_STEP_DEG);
+    int most = 0;
+    double fx = 0, fy = 0, fb = 0;
+    for (int k = -steps; k <= steps; k++) {
+        const double a = a0 + k * TIP_FACE_STEP_DEG * M_PI / 180.0, cx = cos(a), cy = sin(a);
+        double b = -INFINITY;
+        for (int i = 0; i < n; i++) {
+            const double pr = (tf->queue[i] % w - cu) * cx + (tf->queue[i] / w - cv) * cy;
+            if (pr > b)
+                b = pr;
+        }
+        if (ax * cx + ay * cy < b - band_px) /* the walk's extreme is not in this band */
+            continue;
+        int c = 0;
+        for (int i = 0; i < n; i++)
+            c += (tf->queue[i] % w - cu) * cx + (tf->queue[i] / w - cv) * cy >= b - band_px;
+        if (c > most) {
+            most = c;
+            fx = cx;
+            fy = cy;
+            fb = b;
+        }
+    }
+    if (most == 0)
+        return 0;
+    uint16_t z[TIP_MAX_BAND];
+    int nz = 0, c = 0;
+    double su = 0, sv = 0;
+    for (int i = 0; i < n; i++) {
+        const int x = tf->queue[i] % w, y = tf->queue[i] / w;
+        if ((x - cu) * fx + (y - cv) * fy < fb - band_px)
+            continue;
+        su += x;
+        sv += y;
+        c++;
+        const uint16_t d = depth->data[(size_t)y * depth->stride + x];
+        if (d > 0 && nz < TIP_MAX_BAND)
+            z[nz++] = d;
+    }
+    if (!(hypot(su / c - m[0], sv / c - m[1]) > band_px) || nz == 0)
+        return 0;
+    mv_sort_u16(z, nz);
+    end[0] = su / c;
+    end[1] = sv / c;
+    end[2] = nz % 2 ? z[nz / 2] : 0.5 * (z[nz / 2 - 1] + z[nz / 2]);
+    return 1;
+}
+
 mv_status tip_find(tip_finder *tf, const mv_image_u16 *depth, const float *u, const float *v, int n,
                    const double dir[2], double radius_px, double tip[3], int *region_px)
 {
@@ -549,6 +652,11 @@ mv_status tip_find_info(tip_finder *tf, const mv_image_u16 *depth, const float *
                 info->end[1] = tip[1];
                 info->end[2] = info->axis_mm;
                 info->end_front_mm = tip[2];
+            }
+            double fe[3];
+            if (p->face_turn && face_end(tf, depth, tail, cu, cv, p->band_px, gx, gy, at, tip, fe)) {
+                memcpy(info->end, fe, sizeof fe);
+                info->end_front_mm = fe[2];
             }
         }
     }
