@@ -271,9 +271,11 @@ typedef struct {
                                       corner test (ideal tuning draws better, but scenarios/default.ini's
                                       MRCP moves 0.04 px and `make run` goes 0.66 -> 0.88 cm; 0, the
                                       default) */
-    int tip_face_turn;             /* 1 (amputated15): each recognition walk takes its extreme across a
-                                      blunt end's face, the direction near the region's axis whose tip
-                                      band holds the most pixels (tip_params.face_turn); 0: off */
+    int tip_face_turn;             /* 1 (amputated15): a trusted recognition walk's end (tip_info.end,
+                                      the MRCP with tip_end) is the middle of a blunt end's face, the
+                                      widest tip band near the region's axis that holds the walk's
+                                      extreme, at its median depth (tip_params.face_turn); the walk
+                                      and its tests are as without; 0: off */
 } recog_params;
 
 recog_params recog_params_default(void);

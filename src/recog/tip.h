@@ -83,12 +83,14 @@ typedef struct {
                            of its middle (half the region's width times the sine of the angle
                            between the axis and `dir`) */
     int axis_any;       /* 1: along the axis whenever the region is elongated, without that test */
-    int face_turn;      /* 1: a blunt end's face (tip.c face_turn): among the directions within
+    int face_turn;      /* 1: a blunt end's face (tip.c face_end): among the directions within
                            TIP_FACE_SPAN_DEG of the region's principal axis (signed to agree with
                            the walk's direction) whose band still holds the walk's extreme pixel,
-                           the one whose band holds the most pixels is taken, when its band's mean
-                           lies more than band_px from the walk's own. Not with far_turn (0: off;
-                           the recogniser sets it, recog_params.tip_face_turn) */
+                           the one whose band holds the most pixels is the face's normal; when that
+                           band's mean lies more than band_px from the walk's own, tip_info.end
+                           (and end_front_mm) is that mean at its pixels' median depth. The walk
+                           itself (tip[], dir, the tests on it) is unchanged. 0: off; the
+                           recogniser sets it (recog_params.tip_face_turn), the live walk not */
 } tip_params;
 
 #define TIP_MAX_GAP 8

@@ -662,6 +662,79 @@ static void test_the_walk_along_the_regions_axis_ends_mid_face(void **state)
     tip_destroy(&tf);
 }
 
+/* tip_params.face_turn: a short blunt bar (an amputated arm's forearm and
+ * its drum, 36 px wide and 64 long: second moments 3.2 to 1, under
+ * axis_ratio's 4, so the walk keeps its direction). Walked 40 degrees off
+ * it, the end is by a corner of the end face, more than 6 px off the bar's
+ * axis; with face_turn it is the face's middle, at the face's depth, with
+ * the walk itself (its band's mean and direction) unchanged and no
+ * allocation. Along the bar the end stays where it was (the widest band's
+ * mean is the walk's own), and a thin rod's point in front of a wide hand
+ * keeps its end: the hand's face does not hold the point. */
+static void test_a_blunt_ends_face_gives_its_middle(void **state)
+{
+    (void)state;
+    tip_finder tf;
+    tip_params p = tip_params_default();
+    p.axis_ratio = 4.0;
+    assert_int_equal(tip_init(&tf, &p, W, H), MV_OK);
+    const double x0 = 60, y0 = 50, len = 64, wid = 36, a = 30 * M_PI / 180, ux = cos(a), uy = sin(a);
+    bar_scene(x0, y0, len, wid, a);
+    mv_image_u16 d = mv_image_u16_view(depth, W, H, W);
+    float u[5], v[5];
+    for (int i = 0; i < 5; i++) { /* on the bar's middle, a little to one side */
+        u[i] = (float)(x0 + (20 + 4 * i) * ux + 5 * uy);
+        v[i] = (float)(y0 + (20 + 4 * i) * uy - 5 * ux);
+    }
+    const double b = a + 40 * M_PI / 180, dir[2] = {cos(b), sin(b)};
+    const double ex = x0 + len * ux, ey = y0 + len * uy; /* the end face's middle */
+    double tip0[3], tip1[3];
+    tip_info i0, i1;
+    tip_params q = p;
+    assert_int_equal(tip_find_info(&tf, &d, u, v, 5, dir, &q, tip0, &i0), MV_OK);
+    assert_near(i0.dir[0], dir[0], 1e-9); /* not elongated enough for the axis */
+    const double off0 = fabs(-(i0.end[0] - ex) * uy + (i0.end[1] - ey) * ux);
+    if (!(off0 > 6.0))
+        fail_msg("without face_turn the end is %.1f px off the bar's axis (a corner's: > 6)", off0);
+    q.face_turn = 1;
+    unsigned long before = alloc_count();
+    assert_int_equal(tip_find_info(&tf, &d, u, v, 5, dir, &q, tip1, &i1), MV_OK);
+    assert_int_equal(alloc_count(), before);
+    const double off1 = fabs(-(i1.end[0] - ex) * uy + (i1.end[1] - ey) * ux);
+    const double back = (ex - i1.end[0]) * ux + (ey - i1.end[1]) * uy;
+    if (!(off1 <= 2.0 && back >= 0 && back <= p.band_px))
+        fail_msg("with face_turn the end is %.1f px off the axis, %.1f px back from the face", off1, back);
+    assert_near(i1.end[2], 700, 1e-9);
+    for (int k = 0; k < 3; k++) /* the walk itself is the same */
+        assert_near(tip1[k], tip0[k], 1e-9);
+    assert_near(i1.dir[0], i0.dir[0], 1e-12);
+    assert_near(i1.dir[1], i0.dir[1], 1e-12);
+    /* Along the bar: the band is the face already, the end as without. */
+    const double along[2] = {ux, uy};
+    q.face_turn = 0;
+    assert_int_equal(tip_find_info(&tf, &d, u, v, 5, along, &q, tip0, &i0), MV_OK);
+    q.face_turn = 1;
+    assert_int_equal(tip_find_info(&tf, &d, u, v, 5, along, &q, tip1, &i1), MV_OK);
+    for (int k = 0; k < 3; k++)
+        assert_near(i1.end[k], i0.end[k], 1e-9);
+    /* A thin rod in front of a wide hand: the rod's point keeps its end. */
+    hand_with_rod();
+    float hu[15], hv[15];
+    for (int i = 0; i < 15; i++) {
+        hu[i] = (float)(74 + 3 * (i % 5));
+        hv[i] = (float)(86 + 4 * (i / 5));
+    }
+    const double up[2] = {0.3, -1};
+    q.face_turn = 0;
+    assert_int_equal(tip_find_info(&tf, &d, hu, hv, 15, up, &q, tip0, &i0), MV_OK);
+    assert_true(fabs(tip0[0] - 80) <= 2.5 && tip0[1] <= 28);
+    q.face_turn = 1;
+    assert_int_equal(tip_find_info(&tf, &d, hu, hv, 15, up, &q, tip1, &i1), MV_OK);
+    for (int k = 0; k < 3; k++)
+        assert_near(i1.end[k], i0.end[k], 1e-9);
+    tip_destroy(&tf);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -678,6 +751,7 @@ int main(void)
         cmocka_unit_test(test_a_hop_lands_on_what_is_not_the_static_scene),
         cmocka_unit_test(test_the_turned_walk_finds_a_tool_at_an_angle_to_its_direction),
         cmocka_unit_test(test_the_walk_along_the_regions_axis_ends_mid_face),
+        cmocka_unit_test(test_a_blunt_ends_face_gives_its_middle),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
