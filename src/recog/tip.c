@@ -377,17 +377,18 @@ static void region_axis(const tip_finder *tf, int w, int n, double ratio, double
  * walk's own extreme pixel `at` (the corner is on the face; a hand's face
  * behind a thin tool's point does not hold the point). When the widest
  * band's mean lies more than the band from the walk's band mean m (where it
- * matters), the end is that mean, at the median depth of its pixels (the
- * face's readings span its surface from the near skin to the outline: on
- * the six seeds' faces within 2.3 mm of the true point's depth, where the
- * front row's depth line and the outline's offset had put it 11-16 mm
- * behind). Returns 1 and sets end[3]; 0 leaves it. Angles only, no length
+ * matters), the end is that mean at its outline's median depth (a rounded
+ * part's axis, as tip_find_info's face; with fewer than 3 outline pixels
+ * the band's median), *front_mm the band's median (real amputated seeds
+ * 4-7, 9, 10: within 2.3 mm of the true point's depth, where the front
+ * row's depth line and the outline's offset had put it up to 16 mm behind).
+ * Returns 1 and sets end[3]; 0 leaves it. Angles only, no length
  * but the band (motion-scaled) and the region (the image's own): no
  * allocation, the sums over the region already grown. */
 #define TIP_FACE_SPAN_DEG 45.0
 #define TIP_FACE_STEP_DEG 2.5
 static int face_end(const tip_finder *tf, const mv_image_u16 *depth, int n, double cu, double cv, double band_px,
-                    double gx, double gy, int at, const double m[2], double end[3])
+                    double gx, double gy, int at, const double m[2], double end[3], double *front_mm)
 {
     const int w = depth->width;
     if (n < 3 || !(band_px > 0))
@@ -445,9 +446,13 @@ static int face_end(const tip_finder *tf, const mv_image_u16 *depth, int n, doub
     }
     if (most == 0)
         return 0;
-    uint16_t z[TIP_MAX_BAND];
-    int nz = 0, c = 0;
+    /* The face's band: its mean, its readings, and its outline's (a pixel
+     * with a 4-neighbour across the face's normal that is not of the region,
+     * as tip_find_info's rim). */
+    uint16_t z[TIP_MAX_BAND], rim[TIP_MAX_BAND];
+    int nz = 0, nr = 0, c = 0;
     double su = 0, sv = 0;
+    const int h = depth->height;
     for (int i = 0; i < n; i++) {
         const int x = tf->queue[i] % w, y = tf->queue[i] / w;
         if ((x - cu) * fx + (y - cv) * fy < fb - band_px)
@@ -458,13 +463,33 @@ static int face_end(const tip_finder *tf, const mv_image_u16 *depth, int n, doub
         const uint16_t d = depth->data[(size_t)y * depth->stride + x];
         if (d > 0 && nz < TIP_MAX_BAND)
             z[nz++] = d;
+        int edge = 0;
+        for (int k = 0; k < 4 && !edge; k++) {
+            static const int EX[4] = {1, -1, 0, 0}, EY[4] = {0, 0, 1, -1};
+            if (fabs(EX[k] * fx + EY[k] * fy) >= 0.75)
+                continue;
+            const int X = x + EX[k], Y = y + EY[k];
+            edge = X < 0 || Y < 0 || X >= w || Y >= h || !tf->seen[(size_t)Y * w + X];
+        }
+        if (edge && d > 0 && nr < TIP_MAX_BAND)
+            rim[nr++] = d;
     }
-    if (!(hypot(su / c - m[0], sv / c - m[1]) > band_px) || nz == 0)
+    /* A face: its band more than TIP_FACE_RATIO times wider than it is long
+     * (tip_find_info's notion; pixels over its rows). A thin tool's point
+     * and the hand's top behind it in one band are not (ideal tuning draw
+     * 1, a wrench: 306 px over 14.9 rows, 20.5 against 27.8; the end moved
+     * 1.37 -> 5.97 cm without this). */
+    if (!(hypot(su / c - m[0], sv / c - m[1]) > band_px) || nz == 0 || c / (band_px + 1) < TIP_FACE_RATIO * band_px)
         return 0;
     mv_sort_u16(z, nz);
     end[0] = su / c;
     end[1] = sv / c;
-    end[2] = nz % 2 ? z[nz / 2] : 0.5 * (z[nz / 2 - 1] + z[nz / 2]);
+    *front_mm = nz % 2 ? z[nz / 2] : 0.5 * (z[nz / 2 - 1] + z[nz / 2]);
+    end[2] = *front_mm;
+    if (nr >= 3) {
+        mv_sort_u16(rim, nr);
+        end[2] = nr % 2 ? rim[nr / 2] : 0.5 * (rim[nr / 2 - 1] + rim[nr / 2]);
+    }
     return 1;
 }
 
@@ -653,10 +678,10 @@ mv_status tip_find_info(tip_finder *tf, const mv_image_u16 *depth, const float *
                 info->end[2] = info->axis_mm;
                 info->end_front_mm = tip[2];
             }
-            double fe[3];
-            if (p->face_turn && face_end(tf, depth, tail, cu, cv, p->band_px, gx, gy, at, tip, fe)) {
+            double fe[3], ff;
+            if (p->face_turn && face_end(tf, depth, tail, cu, cv, p->band_px, gx, gy, at, tip, fe, &ff)) {
                 memcpy(info->end, fe, sizeof fe);
-                info->end_front_mm = fe[2];
+                info->end_front_mm = ff;
             }
         }
     }
