@@ -388,7 +388,7 @@ static void region_axis(const tip_finder *tf, int w, int n, double ratio, double
 #define TIP_FACE_SPAN_DEG 45.0
 #define TIP_FACE_STEP_DEG 2.5
 static int face_end(const tip_finder *tf, const mv_image_u16 *depth, int n, double cu, double cv, double band_px,
-                    double gx, double gy, int at, const double m[2], double end[3], double *front_mm)
+                    double gx, double gy, int at, const double m[2], int nb, double end[3], double *front_mm)
 {
     const int w = depth->width;
     if (n < 3 || !(band_px > 0))
@@ -479,7 +479,15 @@ static int face_end(const tip_finder *tf, const mv_image_u16 *depth, int n, doub
      * and the hand's top behind it in one band are not (ideal tuning draw
      * 1, a wrench: 306 px over 14.9 rows, 20.5 against 27.8; the end moved
      * 1.37 -> 5.97 cm without this). */
-    if (!(hypot(su / c - m[0], sv / c - m[1]) > band_px) || nz == 0 || c / (band_px + 1) < TIP_FACE_RATIO * band_px)
+    /* ... and a corner's band: the face holds at least TIP_FACE_RATIO times
+     * the walk's own band's nb pixels (a corner's triangle along a direction
+     * theta off the face's normal holds band^2 / sin 2 theta of the face's
+     * width x band: the further off, the fewer). Real amputated seeds 4-7:
+     * 2.7-3.7 times; ideal tuning draws 7 and 11 (grippers, the walk's band
+     * on the end-effector already, a side 40 degrees off taken for a face)
+     * 1.5 and 1.7 (0.45 -> 1.83 and 1.23 -> 2.63 cm without this). */
+    if (!(hypot(su / c - m[0], sv / c - m[1]) > band_px) || nz == 0 || c / (band_px + 1) < TIP_FACE_RATIO * band_px ||
+        c < TIP_FACE_RATIO * nb)
         return 0;
     mv_sort_u16(z, nz);
     end[0] = su / c;
@@ -679,7 +687,7 @@ mv_status tip_find_info(tip_finder *tf, const mv_image_u16 *depth, const float *
                 info->end_front_mm = tip[2];
             }
             double fe[3], ff;
-            if (p->face_turn && face_end(tf, depth, tail, cu, cv, p->band_px, gx, gy, at, tip, fe, &ff)) {
+            if (p->face_turn && face_end(tf, depth, tail, cu, cv, p->band_px, gx, gy, at, tip, nb, fe, &ff)) {
                 memcpy(info->end, fe, sizeof fe);
                 info->end_front_mm = ff;
             }
