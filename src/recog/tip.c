@@ -388,7 +388,8 @@ static void region_axis(const tip_finder *tf, int w, int n, double ratio, double
 #define TIP_FACE_SPAN_DEG 45.0
 #define TIP_FACE_STEP_DEG 2.5
 static int face_end(const tip_finder *tf, const mv_image_u16 *depth, int n, double cu, double cv, double band_px,
-                    double gx, double gy, int at, const double m[2], int nb, double end[3], double *front_mm)
+                    double gx, double gy, int at, const double m[3], int nb, double tol_mm, double end[3],
+                    double *front_mm)
 {
     const int w = depth->width;
     if (n < 3 || !(band_px > 0))
@@ -490,9 +491,17 @@ static int face_end(const tip_finder *tf, const mv_image_u16 *depth, int n, doub
         c < TIP_FACE_RATIO * nb)
         return 0;
     mv_sort_u16(z, nz);
+    /* ... and on the walk's own surface: the face's median depth within the
+     * walk's seed tolerance (tip_params.seed_tol_mm, noise-scaled) of its
+     * band's m[2]. Ideal tuning draw 9: a pencil's point in the band of the
+     * hand's top, 96 mm nearer (1.81 -> 13.87 cm, a miss, without this);
+     * the real amputated arms' faces 2-6 mm from their corners' bands. */
+    const double fz = nz % 2 ? z[nz / 2] : 0.5 * (z[nz / 2 - 1] + z[nz / 2]);
+    if (fabs(fz - m[2]) > tol_mm)
+        return 0;
     end[0] = su / c;
     end[1] = sv / c;
-    *front_mm = nz % 2 ? z[nz / 2] : 0.5 * (z[nz / 2 - 1] + z[nz / 2]);
+    *front_mm = fz;
     end[2] = *front_mm;
     if (nr >= 3) {
         mv_sort_u16(rim, nr);
@@ -687,7 +696,7 @@ mv_status tip_find_info(tip_finder *tf, const mv_image_u16 *depth, const float *
                 info->end_front_mm = tip[2];
             }
             double fe[3], ff;
-            if (p->face_turn && face_end(tf, depth, tail, cu, cv, p->band_px, gx, gy, at, tip, nb, fe, &ff)) {
+            if (p->face_turn && face_end(tf, depth, tail, cu, cv, p->band_px, gx, gy, at, tip, nb, p->seed_tol_mm, fe, &ff)) {
                 memcpy(info->end, fe, sizeof fe);
                 info->end_front_mm = ff;
             }
