@@ -274,7 +274,8 @@ typedef struct {
     int tip_face_turn;             /* 1 (amputated15): a trusted recognition walk's end (tip_info.end,
                                       the MRCP with tip_end) is the middle of a blunt end's face, the
                                       widest tip band near the region's axis that holds the walk's
-                                      extreme, at its median depth (tip_params.face_turn); the walk
+                                      extreme, at its outline's median depth (tip_params.face_turn,
+                                      tip.c face_end: only a face on the walk's surface); the walk
                                       and its tests are as without; 0: off */
 } recog_params;
 

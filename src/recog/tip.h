@@ -87,8 +87,10 @@ typedef struct {
                            TIP_FACE_SPAN_DEG of the region's principal axis (signed to agree with
                            the walk's direction) whose band still holds the walk's extreme pixel,
                            the one whose band holds the most pixels is the face's normal; when that
-                           band's mean lies more than band_px from the walk's own, tip_info.end
-                           (and end_front_mm) is that mean at its pixels' median depth. The walk
+                           band's mean lies more than band_px from the walk's own, the band is a
+                           face (TIP_FACE_RATIO), holds TIP_FACE_RATIO times the walk's band and
+                           lies within seed_tol_mm of its depth, tip_info.end is that mean at its
+                           outline's median depth (end_front_mm: the band's median). The walk
                            itself (tip[], dir, the tests on it) is unchanged. 0: off; the
                            recogniser sets it (recog_params.tip_face_turn), the live walk not */
 } tip_params;
