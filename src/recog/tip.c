@@ -365,6 +365,151 @@ static void region_axis(const tip_finder *tf, int w, int n, double ratio, double
     *gy = sgn * ey;
 }
 
+/* face_end: a blunt end's face. Along a direction oblique to a bar, the
+ * extreme of its end is a corner of the end's face, and the band's mean
+ * sits by it (real amputated arm, tuning seeds 4, 5, 7: 17-19 px from the
+ * end-effector across a face about 35 px wide). Along the face's normal the
+ * whole face lies within the band, which then holds the most pixels of any
+ * direction near the part's axis: the face is the widest band. Searched:
+ * the region's principal axis (signed to agree with the walk's direction
+ * g) turned by up to TIP_FACE_SPAN_DEG either way in steps of
+ * TIP_FACE_STEP_DEG; a direction counts only when its band holds the
+ * walk's own extreme pixel `at` (the corner is on the face; a hand's face
+ * behind a thin tool's point does not hold the point). When the widest
+ * band's mean lies more than the band from the walk's band mean m (where it
+ * matters), the end is that mean at its outline's median depth (a rounded
+ * part's axis, as tip_find_info's face; with fewer than 3 outline pixels
+ * the band's median), *front_mm the band's median (real amputated seeds
+ * 4-7, 9, 10: within 2.3 mm of the true point's depth, where the front
+ * row's depth line and the outline's offset had put it up to 16 mm behind).
+ * Returns 1 and sets end[3]; 0 leaves it. Angles only, no length
+ * but the band (motion-scaled) and the region (the image's own): no
+ * allocation, the sums over the region already grown. */
+#define TIP_FACE_SPAN_DEG 45.0
+#define TIP_FACE_STEP_DEG 2.5
+static int face_end(const tip_finder *tf, const mv_image_u16 *depth, int n, double cu, double cv, double band_px,
+                    double gx, double gy, int at, const double m[3], int nb, double tol_mm, double end[3],
+                    double *front_mm)
+{
+    const int w = depth->width;
+    if (n < 3 || !(band_px > 0))
+        return 0;
+    /* The region's principal axis. */
+    double mx = 0, my = 0;
+    for (int i = 0; i < n; i++) {
+        mx += tf->queue[i] % w;
+        my += tf->queue[i] / w;
+    }
+    mx /= n;
+    my /= n;
+    double sxx = 0, syy = 0, sxy = 0;
+    for (int i = 0; i < n; i++) {
+        const double dx = tf->queue[i] % w - mx, dy = tf->queue[i] / w - my;
+        sxx += dx * dx;
+        syy += dy * dy;
+        sxy += dx * dy;
+    }
+    const double tr = sxx + syy, det = sxx * syy - sxy * sxy, l1 = tr / 2 + sqrt(fmax(tr * tr / 4 - det, 0));
+    double ex = l1 - syy, ey = sxy;
+    if (fabs(ex) + fabs(ey) < 1e-12 * (l1 > 0 ? l1 : 1)) {
+        ex = sxy;
+        ey = l1 - sxx;
+    }
+    if (!(hypot(ex, ey) > 0))
+        return 0;
+    if (ex * gx + ey * gy < 0) {
+        ex = -ex;
+        ey = -ey;
+    }
+    const double a0 = atan2(ey, ex), ax = at % w - cu, ay = at / w - cv;
+    const int steps = (int)lround(TIP_FACE_SPAN_DEG / TIP_FACE_STEP_DEG);
+    int most = 0;
+    double fx = 0, fy = 0, fb = 0;
+    for (int k = -steps; k <= steps; k++) {
+        const double a = a0 + k * TIP_FACE_STEP_DEG * M_PI / 180.0, cx = cos(a), cy = sin(a);
+        double b = -INFINITY;
+        for (int i = 0; i < n; i++) {
+            const double pr = (tf->queue[i] % w - cu) * cx + (tf->queue[i] / w - cv) * cy;
+            if (pr > b)
+                b = pr;
+        }
+        if (ax * cx + ay * cy < b - band_px) /* the walk's extreme is not in this band */
+            continue;
+        int c = 0;
+        for (int i = 0; i < n; i++)
+            c += (tf->queue[i] % w - cu) * cx + (tf->queue[i] / w - cv) * cy >= b - band_px;
+        if (c > most) {
+            most = c;
+            fx = cx;
+            fy = cy;
+            fb = b;
+        }
+    }
+    if (most == 0)
+        return 0;
+    /* The face's band: its mean, its readings, and its outline's (a pixel
+     * with a 4-neighbour across the face's normal that is not of the region,
+     * as tip_find_info's rim). */
+    uint16_t z[TIP_MAX_BAND], rim[TIP_MAX_BAND];
+    int nz = 0, nr = 0, c = 0;
+    double su = 0, sv = 0;
+    const int h = depth->height;
+    for (int i = 0; i < n; i++) {
+        const int x = tf->queue[i] % w, y = tf->queue[i] / w;
+        if ((x - cu) * fx + (y - cv) * fy < fb - band_px)
+            continue;
+        su += x;
+        sv += y;
+        c++;
+        const uint16_t d = depth->data[(size_t)y * depth->stride + x];
+        if (d > 0 && nz < TIP_MAX_BAND)
+            z[nz++] = d;
+        int edge = 0;
+        for (int k = 0; k < 4 && !edge; k++) {
+            static const int EX[4] = {1, -1, 0, 0}, EY[4] = {0, 0, 1, -1};
+            if (fabs(EX[k] * fx + EY[k] * fy) >= 0.75)
+                continue;
+            const int X = x + EX[k], Y = y + EY[k];
+            edge = X < 0 || Y < 0 || X >= w || Y >= h || !tf->seen[(size_t)Y * w + X];
+        }
+        if (edge && d > 0 && nr < TIP_MAX_BAND)
+            rim[nr++] = d;
+    }
+    /* A face: its band more than TIP_FACE_RATIO times wider than it is long
+     * (tip_find_info's notion; pixels over its rows). A thin tool's point
+     * and the hand's top behind it in one band are not (ideal tuning draw
+     * 1, a wrench: 306 px over 14.9 rows, 20.5 against 27.8; the end moved
+     * 1.37 -> 5.97 cm without this). */
+    /* ... and a corner's band: the face holds at least TIP_FACE_RATIO times
+     * the walk's own band's nb pixels (a corner's triangle along a direction
+     * theta off the face's normal holds band^2 / sin 2 theta of the face's
+     * width x band: the further off, the fewer). Real amputated seeds 4-7:
+     * 2.7-3.7 times; ideal tuning draws 7 and 11 (grippers, the walk's band
+     * on the end-effector already, a side 40 degrees off taken for a face)
+     * 1.5 and 1.7 (0.45 -> 1.83 and 1.23 -> 2.63 cm without this). */
+    if (!(hypot(su / c - m[0], sv / c - m[1]) > band_px) || nz == 0 || c / (band_px + 1) < TIP_FACE_RATIO * band_px ||
+        c < TIP_FACE_RATIO * nb)
+        return 0;
+    mv_sort_u16(z, nz);
+    /* ... and on the walk's own surface: the face's median depth within the
+     * walk's seed tolerance (tip_params.seed_tol_mm, noise-scaled) of its
+     * band's m[2]. Ideal tuning draw 9: a pencil's point in the band of the
+     * hand's top, 96 mm nearer (1.81 -> 13.87 cm, a miss, without this);
+     * the real amputated arms' faces 2-6 mm from their corners' bands. */
+    const double fz = nz % 2 ? z[nz / 2] : 0.5 * (z[nz / 2 - 1] + z[nz / 2]);
+    if (fabs(fz - m[2]) > tol_mm)
+        return 0;
+    end[0] = su / c;
+    end[1] = sv / c;
+    *front_mm = fz;
+    end[2] = *front_mm;
+    if (nr >= 3) {
+        mv_sort_u16(rim, nr);
+        end[2] = nr % 2 ? rim[nr / 2] : 0.5 * (rim[nr / 2 - 1] + rim[nr / 2]);
+    }
+    return 1;
+}
+
 mv_status tip_find(tip_finder *tf, const mv_image_u16 *depth, const float *u, const float *v, int n,
                    const double dir[2], double radius_px, double tip[3], int *region_px)
 {
@@ -549,6 +694,11 @@ mv_status tip_find_info(tip_finder *tf, const mv_image_u16 *depth, const float *
                 info->end[1] = tip[1];
                 info->end[2] = info->axis_mm;
                 info->end_front_mm = tip[2];
+            }
+            double fe[3], ff;
+            if (p->face_turn && face_end(tf, depth, tail, cu, cv, p->band_px, gx, gy, at, tip, nb, p->seed_tol_mm, fe, &ff)) {
+                memcpy(info->end, fe, sizeof fe);
+                info->end_front_mm = ff;
             }
         }
     }
