@@ -390,6 +390,13 @@ static int walk_to_tip(recog *r, const recog_result *res, int t, const double mr
     return take_better(r, better, &f, kept, why, tip, dir_out, info, resp, gain);
 }
 
+int recog_rim_end_unseen(const double mean[2], const double tip[2], const double on_tip[2], int on_at_rim,
+                         double band_px)
+{
+    return on_at_rim ||
+           hypot(on_tip[0] - mean[0], on_tip[1] - mean[1]) > hypot(tip[0] - mean[0], tip[1] - mean[1]) + band_px;
+}
+
 /* walk_to_tip, and on past its disc's rim (tip_rim_grow). The disc (160
  * px at the reference motion scale: 22.9 scales) and the longest walk
  * (tip_max_walk, 22 scales) are nearly one length, so a walk whose surface
@@ -426,6 +433,8 @@ static int walk_to_tip_rim(recog *r, const recog_result *res, int t, const doubl
     if (!r->p.tip_rim_grow || !r->tip_rim.seen)
         return why;
     const double kept[3] = {r->tip_move, r->top_move, r->tip_trend};
+    /* The walk kept is the one walked on (judging the walk-on below may record it instead). */
+    const int same = why == 0 && info->at_rim && memcmp(r->tip_rim.tip, tip, sizeof r->tip_rim.tip) == 0;
     const int first = t == 0;
     float u[RECOG_MAX_TOP_K], v[RECOG_MAX_TOP_K];
     for (int i = 0; i < res->top_n; i++) {
@@ -447,6 +456,25 @@ static int walk_to_tip_rim(recog *r, const recog_result *res, int t, const doubl
     const int better = whye == 0 && !e.info.at_rim && e.resp >= RECOG_RIM_RESP &&
                        (why != 0 || hypot(e.tip[0] - mrcp[0], e.tip[1] - mrcp[1]) >
                                         hypot(tip[0] - mrcp[0], tip[1] - mrcp[1]) + r->walk.band_px);
+    /* The walk kept ended on its rim (its surface goes on past the disc),
+     * and its walk-on, not trusted, saw that surface run on past its end
+     * (recog_rim_end_unseen: on its own rim too, or more than the tip band
+     * farther from the top K's mean): the walk stopped partway along a
+     * part whose end nobody saw, so it falls back to the mean
+     * (RECOG_TIP_RIM). A walk-on that ended where the walk did saw the end
+     * there and leaves the walk kept. Tuning draw 96 (a pencil, 1280x720,
+     * the top K 21 cm before the end-effector): the walk kept on its rim,
+     * 69 px from the mean in a 76 px disc, 37.29 cm off; its walk-on ran to
+     * 128 px, on its rim again, where the particles score 0.43 of the way
+     * to the top K's (RECOG_RIM_RESP 0.5); the mean 26.95 cm. Draw 24 (the
+     * pliers' end 2 px past the rim, 0.68 cm) keeps its walk: the walk-on
+     * ended at the same pixel. No new length: the disc's rim and the tip
+     * band, already scaled to the scene (set_walk). */
+    if (!better && same && whye != RECOG_TIP_NO_WALK &&
+        recog_rim_end_unseen(mrcp, tip, e.tip, e.info.at_rim, r->walk.band_px)) {
+        take_better(r, 0, &e, kept, why, tip, dir_out, info, resp, gain);
+        return RECOG_TIP_RIM;
+    }
     return take_better(r, better, &e, kept, why, tip, dir_out, info, resp, gain);
 }
 

@@ -4,6 +4,7 @@
 #include "mv_test.h"
 
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "common/mv_rng.h"
@@ -267,6 +268,55 @@ static void test_a_walk_turned_back_along_the_part_falls_and_the_reverse_reaches
     tip_destroy(&tf);
 }
 
+/* A walk kept on its disc's rim whose walk-on saw the surface run on
+ * (recog_rim_end_unseen, walk_to_tip_rim's RECOG_TIP_RIM): a bar 7 px
+ * wide, 200 mm before the table, walked from particles near its left end
+ * in a disc of 40 px. Where the bar runs on to x = 120 the walk stops on
+ * its rim, and the walk-on from that end (one seed there, the same disc)
+ * runs on to its own rim: no end seen, 1. Where the bar ends 2 px past the
+ * rim, the walk-on ends within the tip band of the walk's end: 0. */
+static int rim_walk(int bar_end, double *d_walk, double *d_on)
+{
+    static uint16_t img[W2 * H2];
+    for (int y = 0; y < H2; y++)
+        for (int x = 0; x < W2; x++)
+            img[y * W2 + x] = x >= 5 && x <= bar_end && abs(y - 48) <= 3 ? 800 : 1000;
+    float u[9], v[9];
+    for (int i = 0; i < 9; i++) {
+        u[i] = (float)(11 + i);
+        v[i] = (float)(47 + i % 3);
+    }
+    tip_finder tf;
+    tip_params p = tip_params_default();
+    p.radius_px = 40;
+    p.min_radius_px = 40;
+    p.band_px = 4;
+    assert_int_equal(tip_init(&tf, &p, W2, H2), MV_OK);
+    mv_image_u16 d = mv_image_u16_view(img, W2, H2, W2);
+    const double dir[2] = {1, 0};
+    double tip[3], on[3];
+    tip_info info, info_on;
+    assert_int_equal(tip_find_info(&tf, &d, u, v, 9, dir, NULL, tip, &info), MV_OK);
+    assert_int_equal(info.leaked, 0);
+    assert_int_equal(info.at_rim, 1);
+    const float su[1] = {(float)tip[0]}, sv[1] = {(float)tip[1]};
+    assert_int_equal(tip_find_info(&tf, &d, su, sv, 1, info.dir, NULL, on, &info_on), MV_OK);
+    tip_destroy(&tf);
+    *d_walk = hypot(tip[0] - info.mean[0], tip[1] - info.mean[1]);
+    *d_on = hypot(on[0] - info.mean[0], on[1] - info.mean[1]);
+    return recog_rim_end_unseen(info.mean, tip, on, info_on.at_rim, p.band_px);
+}
+
+static void test_a_walk_on_its_rim_whose_surface_runs_on_saw_no_end(void **state)
+{
+    (void)state;
+    double dw, don;
+    assert_int_equal(rim_walk(120, &dw, &don), 1);
+    assert_true(don > dw + 20);
+    assert_int_equal(rim_walk(57, &dw, &don), 0);
+    assert_true(don > dw && don < dw + 4);
+}
+
 /* The sensor's noise from one depth image (recog_sensor_noise_mm): a plane
  * sloping 3 mm a pixel across and 1 down, a box 80 mm nearer on a quarter
  * of it (edges) and a tenth of the readings lost, with Gaussian noise of
@@ -314,6 +364,7 @@ int main(void)
         cmocka_unit_test(test_a_lost_grid_gives_the_coarse_particles_near_the_best),
         cmocka_unit_test(test_the_motion_trend_says_which_way_the_part_ends),
         cmocka_unit_test(test_a_walk_turned_back_along_the_part_falls_and_the_reverse_reaches_the_end),
+        cmocka_unit_test(test_a_walk_on_its_rim_whose_surface_runs_on_saw_no_end),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
