@@ -390,11 +390,9 @@ static int walk_to_tip(recog *r, const recog_result *res, int t, const double mr
     return take_better(r, better, &f, kept, why, tip, dir_out, info, resp, gain);
 }
 
-int recog_rim_end_unseen(const double mean[2], const double tip[2], const double on_tip[2], int on_at_rim,
-                         double band_px)
+int recog_rim_end_unseen(const tip_info *walk, const tip_info *walk_on)
 {
-    return on_at_rim ||
-           hypot(on_tip[0] - mean[0], on_tip[1] - mean[1]) > hypot(tip[0] - mean[0], tip[1] - mean[1]) + band_px;
+    return walk->at_rim && !walk->leaked && walk_on->at_rim && !walk_on->leaked;
 }
 
 /* walk_to_tip, and on past its disc's rim (tip_rim_grow). The disc (160
@@ -457,21 +455,22 @@ static int walk_to_tip_rim(recog *r, const recog_result *res, int t, const doubl
                        (why != 0 || hypot(e.tip[0] - mrcp[0], e.tip[1] - mrcp[1]) >
                                         hypot(tip[0] - mrcp[0], tip[1] - mrcp[1]) + r->walk.band_px);
     /* The walk kept ended on its rim (its surface goes on past the disc),
-     * and its walk-on, not trusted, saw that surface run on past its end
-     * (recog_rim_end_unseen: on its own rim too, or more than the tip band
-     * farther from the top K's mean): the walk stopped partway along a
-     * part whose end nobody saw, so it falls back to the mean
-     * (RECOG_TIP_RIM). A walk-on that ended where the walk did saw the end
-     * there and leaves the walk kept. Tuning draw 96 (a pencil, 1280x720,
-     * the top K 21 cm before the end-effector): the walk kept on its rim,
-     * 69 px from the mean in a 76 px disc, 37.29 cm off; its walk-on ran to
-     * 128 px, on its rim again, where the particles score 0.43 of the way
-     * to the top K's (RECOG_RIM_RESP 0.5); the mean 26.95 cm. Draw 24 (the
-     * pliers' end 2 px past the rim, 0.68 cm) keeps its walk: the walk-on
-     * ended at the same pixel. No new length: the disc's rim and the tip
-     * band, already scaled to the scene (set_walk). */
-    if (!better && same && whye != RECOG_TIP_NO_WALK &&
-        recog_rim_end_unseen(mrcp, tip, e.tip, e.info.at_rim, r->walk.band_px)) {
+     * and its walk-on, not trusted, ended on its own rim too
+     * (recog_rim_end_unseen): the surface runs on past both discs, the
+     * walk stopped partway along a part whose end neither walk saw, and it
+     * falls back to the mean (RECOG_TIP_RIM). A walk-on that ended off its
+     * rim saw an end and leaves the walk kept. Tuning draw 96 (a pencil,
+     * 1280x720, the top K 21 cm before the end-effector): the walk kept on
+     * its rim, 69 px from the mean in a 76 px disc, 37.29 cm off; its
+     * walk-on ran to 128 px, on its rim again, where the particles score
+     * 0.43 of the way to the top K's (RECOG_RIM_RESP 0.5); the mean 26.95
+     * cm. Draws 24, 62 (0.68, 1.84 cm; the mean 14.38, 11.63) keep their
+     * walks: their walk-ons ended off their rims. "More than the tip band
+     * farther than the walk" instead of "on its rim" also sent draws 78 and
+     * 89's axis walks to the directions as given (1.98 -> 1.98, 2.89 ->
+     * 2.70 cm), 89's by 0.5 px over the band, where the mean is a 19.33 cm
+     * miss. No length at all: the rims are the walks' own discs. */
+    if (!better && same && whye != RECOG_TIP_NO_WALK && recog_rim_end_unseen(info, &e.info)) {
         take_better(r, 0, &e, kept, why, tip, dir_out, info, resp, gain);
         return RECOG_TIP_RIM;
     }

@@ -145,13 +145,11 @@ double recog_depth_noise_mm(const recog *r, int frames);
  * 0 with under 100 triples of readings): no frame pair, so a moving camera does not add to it. */
 double recog_sensor_noise_mm(const mv_image_u16 *d);
 
-/* A walk kept on its disc's rim (tip_info.at_rim) from the top K's mean[], ending at tip[], whose
- * walk-on from that end (mrcp_tip.c walk_to_tip_rim) ended at on_tip[] (on its own rim when
- * on_at_rim) and was not trusted: 1 when the walk-on saw the surface run on past the walk's end
- * (on its rim too, or more than the tip band farther from the mean), so that no end was seen and
- * the walk falls back to the mean (RECOG_TIP_RIM); 0 when it ended where the walk did. */
-int recog_rim_end_unseen(const double mean[2], const double tip[2], const double on_tip[2], int on_at_rim,
-                         double band_px);
+/* A walk kept on its disc's rim (tip_info.at_rim) whose walk-on from that end (mrcp_tip.c
+ * walk_to_tip_rim) was not trusted: 1 when the walk-on ended on its own rim too (neither leaked),
+ * so that the surface runs on past both discs, no end was seen, and the walk falls back to the mean
+ * (RECOG_TIP_RIM); 0 when the walk-on ended off its rim (it saw an end) or either leaked. */
+int recog_rim_end_unseen(const tip_info *walk, const tip_info *walk_on);
 
 /* The top K (mrcp_mean.c). recog_responsive_count: how many of the n best
  * particles best[] (score order) score at least rel times the best (n when

@@ -274,7 +274,8 @@ static void test_a_walk_turned_back_along_the_part_falls_and_the_reverse_reaches
  * in a disc of 40 px. Where the bar runs on to x = 120 the walk stops on
  * its rim, and the walk-on from that end (one seed there, the same disc)
  * runs on to its own rim: no end seen, 1. Where the bar ends 2 px past the
- * rim, the walk-on ends within the tip band of the walk's end: 0. */
+ * rim, the walk-on ends there, off its rim, within the tip band of the
+ * walk's end: 0. */
 static int rim_walk(int bar_end, double *d_walk, double *d_on)
 {
     static uint16_t img[W2 * H2];
@@ -304,7 +305,7 @@ static int rim_walk(int bar_end, double *d_walk, double *d_on)
     tip_destroy(&tf);
     *d_walk = hypot(tip[0] - info.mean[0], tip[1] - info.mean[1]);
     *d_on = hypot(on[0] - info.mean[0], on[1] - info.mean[1]);
-    return recog_rim_end_unseen(info.mean, tip, on, info_on.at_rim, p.band_px);
+    return recog_rim_end_unseen(&info, &info_on);
 }
 
 static void test_a_walk_on_its_rim_whose_surface_runs_on_saw_no_end(void **state)
