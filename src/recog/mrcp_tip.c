@@ -390,6 +390,11 @@ static int walk_to_tip(recog *r, const recog_result *res, int t, const double mr
     return take_better(r, better, &f, kept, why, tip, dir_out, info, resp, gain);
 }
 
+int recog_rim_end_unseen(const tip_info *walk, const tip_info *walk_on)
+{
+    return walk->at_rim && !walk->leaked && walk_on->at_rim && !walk_on->leaked;
+}
+
 /* walk_to_tip, and on past its disc's rim (tip_rim_grow). The disc (160
  * px at the reference motion scale: 22.9 scales) and the longest walk
  * (tip_max_walk, 22 scales) are nearly one length, so a walk whose surface
@@ -426,6 +431,8 @@ static int walk_to_tip_rim(recog *r, const recog_result *res, int t, const doubl
     if (!r->p.tip_rim_grow || !r->tip_rim.seen)
         return why;
     const double kept[3] = {r->tip_move, r->top_move, r->tip_trend};
+    /* The walk kept is the one walked on (judging the walk-on below may record it instead). */
+    const int same = why == 0 && info->at_rim && memcmp(r->tip_rim.tip, tip, sizeof r->tip_rim.tip) == 0;
     const int first = t == 0;
     float u[RECOG_MAX_TOP_K], v[RECOG_MAX_TOP_K];
     for (int i = 0; i < res->top_n; i++) {
@@ -447,6 +454,26 @@ static int walk_to_tip_rim(recog *r, const recog_result *res, int t, const doubl
     const int better = whye == 0 && !e.info.at_rim && e.resp >= RECOG_RIM_RESP &&
                        (why != 0 || hypot(e.tip[0] - mrcp[0], e.tip[1] - mrcp[1]) >
                                         hypot(tip[0] - mrcp[0], tip[1] - mrcp[1]) + r->walk.band_px);
+    /* The walk kept ended on its rim (its surface goes on past the disc),
+     * and its walk-on, not trusted, ended on its own rim too
+     * (recog_rim_end_unseen): the surface runs on past both discs, the
+     * walk stopped partway along a part whose end neither walk saw, and it
+     * falls back to the mean (RECOG_TIP_RIM). A walk-on that ended off its
+     * rim saw an end and leaves the walk kept. Tuning draw 96 (a pencil,
+     * 1280x720, the top K 21 cm before the end-effector): the walk kept on
+     * its rim, 69 px from the mean in a 76 px disc, 37.29 cm off; its
+     * walk-on ran to 128 px, on its rim again, where the particles score
+     * 0.43 of the way to the top K's (RECOG_RIM_RESP 0.5); the mean 26.95
+     * cm. Draws 24, 62 (0.68, 1.84 cm; the mean 14.38, 11.63) keep their
+     * walks: their walk-ons ended off their rims. "More than the tip band
+     * farther than the walk" instead of "on its rim" also sent draws 78 and
+     * 89's axis walks to the directions as given (1.98 -> 1.98, 2.89 ->
+     * 2.70 cm), 89's by 0.5 px over the band, where the mean is a 19.33 cm
+     * miss. No length at all: the rims are the walks' own discs. */
+    if (!better && same && whye != RECOG_TIP_NO_WALK && recog_rim_end_unseen(info, &e.info)) {
+        take_better(r, 0, &e, kept, why, tip, dir_out, info, resp, gain);
+        return RECOG_TIP_RIM;
+    }
     return take_better(r, better, &e, kept, why, tip, dir_out, info, resp, gain);
 }
 
