@@ -312,17 +312,12 @@ static mv_status walk(tip_finder *tf, const tip_params *P, const mv_image_u16 *d
     return *count > 0 ? MV_OK : MV_ERR_STATE;
 }
 
-/* axis_ratio: the principal axis of the region's pixels (queue[0..n)),
- * signed to agree with (*gx, *gy), replaces that direction when the
- * region's second moment along it is at least `ratio` times the one
- * across it. A blunt end's extreme along a direction oblique to its part
- * is a corner of its face; along the part's own axis, the face's middle.
- * The sums are over the region already grown: no allocation. */
-static void region_axis(const tip_finder *tf, int w, int n, double ratio, double band_px, int any, double *gx,
-                        double *gy)
+/* region_moments: the second moments of the region grown (tf->queue's n
+ * pixels in an image w wide): their eigenvalues l1 >= l2 and (ex, ey), an
+ * eigenvector of l1, not normalised: (l1 - syy, sxy), or (sxy, l1 - sxx)
+ * when that vanishes. 0 when the region has no spread (l1 not > 0). */
+static int region_moments(const tip_finder *tf, int w, int n, double *l1, double *l2, double *ex, double *ey)
 {
-    if (n < 3 || !(ratio > 0))
-        return;
     double mx = 0, my = 0;
     for (int i = 0; i < n; i++) {
         mx += tf->queue[i] % w;
@@ -338,15 +333,33 @@ static void region_axis(const tip_finder *tf, int w, int n, double ratio, double
         sxy += dx * dy;
     }
     const double tr = sxx + syy, det = sxx * syy - sxy * sxy, disc = sqrt(fmax(tr * tr / 4 - det, 0));
-    const double l1 = tr / 2 + disc, l2 = tr / 2 - disc;
-    if (!(l1 > 0) || l1 < ratio * (l2 > 0 ? l2 : 0))
-        return;
-    /* The eigenvector of l1: (l1 - syy, sxy), or (sxy, l1 - sxx) when that vanishes. */
-    double ex = l1 - syy, ey = sxy;
-    if (fabs(ex) + fabs(ey) < 1e-12 * l1) {
-        ex = sxy;
-        ey = l1 - sxx;
+    *l1 = tr / 2 + disc;
+    *l2 = tr / 2 - disc;
+    if (!(*l1 > 0))
+        return 0;
+    *ex = *l1 - syy;
+    *ey = sxy;
+    if (fabs(*ex) + fabs(*ey) < 1e-12 * *l1) {
+        *ex = sxy;
+        *ey = *l1 - sxx;
     }
+    return 1;
+}
+
+/* region_axis: the principal axis of the region's pixels (queue[0..n)),
+ * signed to agree with (*gx, *gy), replaces that direction when the
+ * region's second moment along it is at least `ratio` times the one
+ * across it. A blunt end's extreme along a direction oblique to its part
+ * is a corner of its face; along the part's own axis, the face's middle.
+ * The sums are over the region already grown: no allocation. */
+static void region_axis(const tip_finder *tf, int w, int n, double ratio, double band_px, int any, double *gx,
+                        double *gy)
+{
+    if (n < 3 || !(ratio > 0))
+        return;
+    double l1, l2, ex, ey;
+    if (!region_moments(tf, w, n, &l1, &l2, &ex, &ey) || l1 < ratio * (l2 > 0 ? l2 : 0))
+        return;
     const double el = hypot(ex, ey);
     if (!(el > 0))
         return;
@@ -395,27 +408,8 @@ static int face_end(const tip_finder *tf, const mv_image_u16 *depth, int n, doub
     if (n < 3 || !(band_px > 0))
         return 0;
     /* The region's principal axis. */
-    double mx = 0, my = 0;
-    for (int i = 0; i < n; i++) {
-        mx += tf->queue[i] % w;
-        my += tf->queue[i] / w;
-    }
-    mx /= n;
-    my /= n;
-    double sxx = 0, syy = 0, sxy = 0;
-    for (int i = 0; i < n; i++) {
-        const double dx = tf->queue[i] % w - mx, dy = tf->queue[i] / w - my;
-        sxx += dx * dx;
-        syy += dy * dy;
-        sxy += dx * dy;
-    }
-    const double tr = sxx + syy, det = sxx * syy - sxy * sxy, l1 = tr / 2 + sqrt(fmax(tr * tr / 4 - det, 0));
-    double ex = l1 - syy, ey = sxy;
-    if (fabs(ex) + fabs(ey) < 1e-12 * (l1 > 0 ? l1 : 1)) {
-        ex = sxy;
-        ey = l1 - sxx;
-    }
-    if (!(hypot(ex, ey) > 0))
+    double l1, l2, ex, ey;
+    if (!region_moments(tf, w, n, &l1, &l2, &ex, &ey) || !(hypot(ex, ey) > 0))
         return 0;
     if (ex * gx + ey * gy < 0) {
         ex = -ex;
