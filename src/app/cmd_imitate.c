@@ -111,7 +111,7 @@ static int cmd_imitate(int argc, char **argv)
     rig_options o = {0};
     const char *source = NULL, *target = NULL;
     imitate_opts io = {.step_s = 0.05, .tol_px = 2.0, .max_steps = 30, .explore_steps = -1, .hold_rigid = -1,
-                       .far_points = 0, .reseed_lost = -1, .held_walk = 1};
+                       .far_points = 0, .reseed_lost = -1, .held_walk = 0};
     double radius_px = 40.0, spacing_px = 4.0;
     int json = 0;
     const arg_spec specs[] = {
@@ -126,7 +126,7 @@ static int cmd_imitate(int argc, char **argv)
         {"--explore-steps", ARG_INT, &io.explore_steps, "N", "self-recognition actions (default: the scenarios')", 0, 1000, 0},
         {"--hold-rigid", ARG_INT, &io.hold_rigid, "0..3", "as follow --hold-rigid, on both arms (default 2)", 0, 3, 0},
         {"--far-points", ARG_INT, &io.far_points, "0..2", "the target draws with the group of its top K that reaches farthest when its MRCP is on another: 1 the top K of the MRCP's stage, 2 of both stages; 0 (the default): with its MRCP (1 was the default for one session: better on tuning seeds 1-10, worse on reporting seeds 11-20 and fresh seeds 21-30)", 0, 2, 0},
-        {"--held-walk", ARG_INT, &io.held_walk, "0|1", "as follow --held-walk, on both arms (default 1)", 0, 1, 0},
+        {"--held-walk", ARG_INT, &io.held_walk, "0|1", "as follow --held-walk, on both arms (default 0: with 1 ideal tuning seed 3 gave up, 2.13 -> 21.43 px, though the real cell went 19.05 -> 16.84; docs/results/real-cell.md, fifteenth session)", 0, 1, 0},
         {"--reseed-lost", ARG_INT, &io.reseed_lost, "N", "as follow --reseed-lost, on both arms (default 0)", 0, 10, 0},
         {"--quiet", ARG_FLAG, &io.quiet, 0, "no progress lines", 0, 0, 0},
         {"--json", ARG_FLAG, &json, 0, "print one JSON object with the results as the last line", 0, 0, 0},
