@@ -312,6 +312,38 @@ static mv_status walk(tip_finder *tf, const tip_params *P, const mv_image_u16 *d
     return *count > 0 ? MV_OK : MV_ERR_STATE;
 }
 
+/* outline_px: the region pixel (x, y) lies on the part's side outline
+ * along (gx, gy): a 4-neighbour across that direction is not of the region
+ * (another surface, or none). With gap_px, a hole with the region again
+ * within the gap beyond it is inside the part, not its outline. */
+static int outline_px(const tip_finder *tf, const mv_image_u16 *depth, int x, int y, double gx, double gy,
+                      int gap_px)
+{
+    const int w = depth->width, h = depth->height;
+    int edge = 0;
+    for (int k = 0; k < 4 && !edge; k++) {
+        static const int EX[4] = {1, -1, 0, 0}, EY[4] = {0, 0, 1, -1};
+        if (fabs(EX[k] * gx + EY[k] * gy) >= 0.75)
+            continue;
+        const int X = x + EX[k], Y = y + EY[k];
+        edge = X < 0 || Y < 0 || X >= w || Y >= h || !tf->seen[(size_t)Y * w + X];
+        for (int j = 2; edge && j <= gap_px + 1; j++) {
+            const int JX = x + j * EX[k], JY = y + j * EY[k];
+            if (JX < 0 || JY < 0 || JX >= w || JY >= h ||
+                depth->data[(size_t)(y + (j - 1) * EY[k]) * depth->stride + x + (j - 1) * EX[k]] != 0)
+                break;
+            edge = !tf->seen[(size_t)JY * w + JX];
+        }
+    }
+    return edge;
+}
+
+/* The median of n > 0 sorted readings. */
+static double sorted_median_u16(const uint16_t *z, int n)
+{
+    return n % 2 ? z[n / 2] : 0.5 * (z[n / 2 - 1] + z[n / 2]);
+}
+
 /* region_moments: the second moments of the region grown (tf->queue's n
  * pixels in an image w wide): their eigenvalues l1 >= l2 and (ex, ey), an
  * eigenvector of l1, not normalised: (l1 - syy, sxy), or (sxy, l1 - sxx)
@@ -447,7 +479,6 @@ static int face_end(const tip_finder *tf, const mv_image_u16 *depth, int n, doub
     uint16_t z[TIP_MAX_BAND], rim[TIP_MAX_BAND];
     int nz = 0, nr = 0, c = 0;
     double su = 0, sv = 0;
-    const int h = depth->height;
     for (int i = 0; i < n; i++) {
         const int x = tf->queue[i] % w, y = tf->queue[i] / w;
         if ((x - cu) * fx + (y - cv) * fy < fb - band_px)
@@ -458,15 +489,7 @@ static int face_end(const tip_finder *tf, const mv_image_u16 *depth, int n, doub
         const uint16_t d = depth->data[(size_t)y * depth->stride + x];
         if (d > 0 && nz < TIP_MAX_BAND)
             z[nz++] = d;
-        int edge = 0;
-        for (int k = 0; k < 4 && !edge; k++) {
-            static const int EX[4] = {1, -1, 0, 0}, EY[4] = {0, 0, 1, -1};
-            if (fabs(EX[k] * fx + EY[k] * fy) >= 0.75)
-                continue;
-            const int X = x + EX[k], Y = y + EY[k];
-            edge = X < 0 || Y < 0 || X >= w || Y >= h || !tf->seen[(size_t)Y * w + X];
-        }
-        if (edge && d > 0 && nr < TIP_MAX_BAND)
+        if (d > 0 && nr < TIP_MAX_BAND && outline_px(tf, depth, x, y, fx, fy, 0))
             rim[nr++] = d;
     }
     /* A face: its band more than TIP_FACE_RATIO times wider than it is long
@@ -490,7 +513,7 @@ static int face_end(const tip_finder *tf, const mv_image_u16 *depth, int n, doub
      * band's m[2]. Ideal tuning draw 9: a pencil's point in the band of the
      * hand's top, 96 mm nearer (1.81 -> 13.87 cm, a miss, without this);
      * the real amputated arms' faces 2-6 mm from their corners' bands. */
-    const double fz = nz % 2 ? z[nz / 2] : 0.5 * (z[nz / 2 - 1] + z[nz / 2]);
+    const double fz = sorted_median_u16(z, nz);
     if (fabs(fz - m[2]) > tol_mm)
         return 0;
     end[0] = su / c;
@@ -499,7 +522,7 @@ static int face_end(const tip_finder *tf, const mv_image_u16 *depth, int n, doub
     end[2] = *front_mm;
     if (nr >= 3) {
         mv_sort_u16(rim, nr);
-        end[2] = nr % 2 ? rim[nr / 2] : 0.5 * (rim[nr / 2 - 1] + rim[nr / 2]);
+        end[2] = sorted_median_u16(rim, nr);
     }
     return 1;
 }
@@ -586,7 +609,6 @@ mv_status tip_find_info(tip_finder *tf, const mv_image_u16 *depth, const float *
          * and sums for the band's depth line against it (positions from
          * the extreme). */
         double nf = 0, sf = 0, zn = 0, zs = 0, zs2 = 0, zz = 0, zsz = 0;
-        const int h = depth->height;
         for (int i = 0; i < tail; i++) {
             const int x = tf->queue[i] % w, y = tf->queue[i] / w;
             if ((x - cu) * gx + (y - cv) * gy < best - p->band_px ||
@@ -615,23 +637,7 @@ mv_status tip_find_info(tip_finder *tf, const mv_image_u16 *depth, const float *
              * across the walk's direction that is not of the region
              * (another surface, or none); the end's own face, along the
              * direction, is the part's front. */
-            int edge = 0;
-            for (int k = 0; k < 4 && !edge; k++) {
-                static const int EX[4] = {1, -1, 0, 0}, EY[4] = {0, 0, 1, -1};
-                if (fabs(EX[k] * gx + EY[k] * gy) >= 0.75)
-                    continue;
-                const int X = x + EX[k], Y = y + EY[k];
-                edge = X < 0 || Y < 0 || X >= w || Y >= h || !tf->seen[(size_t)Y * w + X];
-                /* With gap_px, a hole with the region again within the
-                 * gap beyond it is inside the part, not its outline. */
-                for (int j = 2; edge && j <= p->gap_px + 1; j++) {
-                    const int JX = x + j * EX[k], JY = y + j * EY[k];
-                    if (JX < 0 || JY < 0 || JX >= w || JY >= h ||
-                        depth->data[(size_t)(y + (j - 1) * EY[k]) * depth->stride + x + (j - 1) * EX[k]] != 0)
-                        break;
-                    edge = !tf->seen[(size_t)JY * w + JX];
-                }
-            }
+            const int edge = outline_px(tf, depth, x, y, gx, gy, p->gap_px);
             if (edge && nr < TIP_MAX_BAND)
                 rim[nr++] = z;
         }
@@ -641,7 +647,7 @@ mv_status tip_find_info(tip_finder *tf, const mv_image_u16 *depth, const float *
             mv_sort_u16(band, nd);
             tip[0] = su / nb;
             tip[1] = sv / nb;
-            tip[2] = nd % 2 ? band[nd / 2] : 0.5 * (band[nd / 2 - 1] + band[nd / 2]);
+            tip[2] = sorted_median_u16(band, nd);
             /* A rounded part's surface turns away from the camera at its
              * outline, where it is as deep as the part's axis: the median
              * outline depth is the axis's (the band's own when the outline
@@ -649,7 +655,7 @@ mv_status tip_find_info(tip_finder *tf, const mv_image_u16 *depth, const float *
             info->axis_mm = tip[2];
             if (nr >= 3) {
                 mv_sort_u16(rim, nr);
-                info->axis_mm = nr % 2 ? rim[nr / 2] : 0.5 * (rim[nr / 2 - 1] + rim[nr / 2]);
+                info->axis_mm = sorted_median_u16(rim, nr);
             }
             /* The end: the front row (pixels within 1 px of the extreme,
              * the pixel itself) along the walk, the band's centre across
