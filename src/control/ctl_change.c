@@ -26,7 +26,8 @@ ctl_change_params ctl_change_params_default(void)
                                .leap = 7.0,
                                .collapse_abs = 1,
                                .slide = 1,
-                               .confirm = 1};
+                               .confirm = 1,
+                               .leap_unexplained = 4.0};
 }
 
 void ctl_change_init(ctl_change *c, const ctl_change_params *p)
@@ -87,7 +88,13 @@ int ctl_change_frame_motion(ctl_change *c, double moved_px, double points_px, co
         c->unknown++;
     }
     const double bound = c->p.leap * c->scale_px;
-    const int leap = c->p.leap > 0 && isfinite(moved_px) && moved_px > bound && !(points_px <= bound);
+    /* the unexplained leap: the points themselves carried away from where
+     * the action should have put them (a ratio of motion scales, ctl_change.h) */
+    const double ub = c->p.leap_unexplained * c->scale_px;
+    const int unexplained = known && c->p.leap_unexplained > 0 && hypot(points_d[0], points_d[1]) > ub &&
+                            hypot(points_d[0] - pred_d[0], points_d[1] - pred_d[1]) > ub;
+    const int leap =
+        (c->p.leap > 0 && isfinite(moved_px) && moved_px > bound && !(points_px <= bound)) || unexplained;
     const int quiet = c->latched || c->since_reset < c->p.holdoff;
     if (c->record) {
         /* frame,moved,reported,points[,points_du,points_dv,pred_du,pred_dv when known] */

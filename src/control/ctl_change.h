@@ -77,6 +77,9 @@ typedef struct {
                            0: the offset alone) */
     int confirm;        /* 1: a collapse is believed only when the arm's probes confirm it (ctl_servo probes
                            every joint again, ctl_change_collapse_confirmed; 0: at once) */
+    double leap_unexplained; /* the live points' S* moved farther than this on one frame, and as far from where
+                           the Jacobian predicted the action moves it: a jump too, motion scales (4; 0: off;
+                           ctl_change_frame_motion, the frame's motion known) */
 } ctl_change_params;
 
 ctl_change_params ctl_change_params_default(void);
@@ -137,7 +140,16 @@ int ctl_change_frame_points(ctl_change *c, double moved_px, double points_px);
  * them and the walked tip leaves that motion, while when the points slid
  * (the top K bunched at a thin tool's end slide back along it together,
  * and the group's similarity takes the slide for motion) the walked tip
- * still moves as the arm moves it and the points left that motion. */
+ * still moves as the arm moves it and the points left that motion.
+ *
+ * Known, they also give the unexplained leap: the points' S* moved more
+ * than leap_unexplained motion scales on the frame and ended as far from
+ * where J A put it. A swap carries the points onto another surface in one
+ * frame whatever the action was; on the real cell such a frame moved them
+ * 4.7-7.9 scales (tuning seeds 1, 3, 4, 6, 7, 8; 2.5 on seed 5), under the
+ * leap's 7 on three of them, while no other frame of the tuning runs moved
+ * them more than 3.3 scales away from the prediction and that far
+ * (docs/results/any-point.md, sixteenth session). */
 int ctl_change_frame_motion(ctl_change *c, double moved_px, double points_px, const double points_d[2],
                             const double pred_d[2]);
 

@@ -243,6 +243,41 @@ static void test_that_a_leap_of_s_star_is_seen_in_motion_scales_and_ordinary_fra
     assert_int_equal(ctl_change_frame(&c, 3.0 * (p.leap + 0.5)), CTL_CHANGE_LEAP);
 }
 
+/* The unexplained leap (ctl_change_frame_motion, leap_unexplained): the
+ * real cell's swap on tuning seed 4 moved the live points' S* (-37.7,
+ * -23.5) px on a probe whose J A was (6.3, 6.9), 6.4 scales at 7.0 px, S*
+ * 44.5 px: under the leap's 7 scales, a change all the same. A frame
+ * whose points moved as far but as predicted, or as unpredicted but less
+ * far, is none; without the vectors (the record's old runs) the leap alone
+ * judges, as before. */
+static void test_that_points_carried_away_from_the_prediction_are_a_change_and_predicted_motion_is_not(void **state)
+{
+    ctl_change_params p = ctl_change_params_default();
+    ctl_change c;
+    ctl_change_init(&c, &p);
+    ctl_change_set_scale(&c, 7.0);
+    const double swap[2] = {-37.7, -23.5}, pred[2] = {6.3, 6.9};
+    /* predicted: the points moved 44.5 px where J A said they would */
+    assert_int_equal(ctl_change_frame_motion(&c, 44.5, 44.5, swap, swap), CTL_CHANGE_NONE);
+    /* unpredicted but short: 3 scales away from J A, 3 scales moved */
+    const double short_move[2] = {-21.0, 0.0}, none[2] = {0.0, 0.0};
+    assert_int_equal(ctl_change_frame_motion(&c, 21.0, 21.0, short_move, none), CTL_CHANGE_NONE);
+    /* a Jacobian that over-predicts, the points still: no leap of theirs */
+    const double big[2] = {-40.0, -30.0};
+    assert_int_equal(ctl_change_frame_motion(&c, 1.0, 1.0, none, big), CTL_CHANGE_NONE);
+    /* the motion not known: the leap's bound alone (7 scales, 49 px) */
+    assert_int_equal(ctl_change_frame_motion(&c, 44.5, 44.5, NULL, NULL), CTL_CHANGE_NONE);
+    assert_int_equal(ctl_change_frame_motion(&c, 44.5, 44.5, swap, NULL), CTL_CHANGE_NONE);
+    /* the swap's frame: a change, then latched */
+    assert_int_equal(ctl_change_frame_motion(&c, 44.5, 44.5, swap, pred), CTL_CHANGE_LEAP);
+    assert_int_equal(ctl_change_frame_motion(&c, 44.5, 44.5, swap, pred), CTL_CHANGE_NONE);
+    /* off: none */
+    p.leap_unexplained = 0.0;
+    ctl_change_init(&c, &p);
+    ctl_change_set_scale(&c, 7.0);
+    assert_int_equal(ctl_change_frame_motion(&c, 44.5, 44.5, swap, pred), CTL_CHANGE_NONE);
+}
+
 static void test_that_a_leap_of_s_star_alone_is_the_tip_and_a_leap_of_the_points_is_a_change(void **state)
 {
     ctl_change_params p = ctl_change_params_default();
@@ -415,6 +450,7 @@ int main(void)
         cmocka_unit_test(test_that_one_change_is_reported_once_and_a_glitch_coming_back_is_not_a_change),
         cmocka_unit_test(test_that_a_leap_of_s_star_is_seen_in_motion_scales_and_ordinary_frames_are_not),
         cmocka_unit_test(test_that_a_leap_of_s_star_alone_is_the_tip_and_a_leap_of_the_points_is_a_change),
+        cmocka_unit_test(test_that_points_carried_away_from_the_prediction_are_a_change_and_predicted_motion_is_not),
         cmocka_unit_test(test_that_a_reseed_whose_tip_lies_elsewhere_is_not_the_same_end_effector),
         cmocka_unit_test(test_that_the_change_is_detected_once_on_a_recorded_run),
         cmocka_unit_test(test_that_a_tool_change_mid_goal_is_noticed_and_the_goal_reached_with_the_new_tool),
