@@ -27,7 +27,8 @@ ctl_change_params ctl_change_params_default(void)
                                .collapse_abs = 1,
                                .slide = 1,
                                .confirm = 1,
-                               .leap_unexplained = 4.0};
+                               .leap_unexplained = 4.0,
+                               .unexplained_rel = 2.0};
 }
 
 void ctl_change_init(ctl_change *c, const ctl_change_params *p)
@@ -91,8 +92,9 @@ int ctl_change_frame_motion(ctl_change *c, double moved_px, double points_px, co
     /* the unexplained leap: the points themselves carried away from where
      * the action should have put them (a ratio of motion scales, ctl_change.h) */
     const double ub = c->p.leap_unexplained * c->scale_px;
+    const double miss = known ? hypot(points_d[0] - pred_d[0], points_d[1] - pred_d[1]) : 0.0;
     const int unexplained = known && c->p.leap_unexplained > 0 && hypot(points_d[0], points_d[1]) > ub &&
-                            hypot(points_d[0] - pred_d[0], points_d[1] - pred_d[1]) > ub;
+                            miss > ub && miss > c->p.unexplained_rel * hypot(pred_d[0], pred_d[1]);
     const int leap =
         (c->p.leap > 0 && isfinite(moved_px) && moved_px > bound && !(points_px <= bound)) || unexplained;
     const int quiet = c->latched || c->since_reset < c->p.holdoff;

@@ -80,6 +80,9 @@ typedef struct {
     double leap_unexplained; /* the live points' S* moved farther than this on one frame, and as far from where
                            the Jacobian predicted the action moves it: a jump too, motion scales (4; 0: off;
                            ctl_change_frame_motion, the frame's motion known) */
+    double unexplained_rel; /* and that distance from the prediction is more than this many times the predicted
+                           motion's own length (2, a ratio: a Jacobian that is merely wrong misses by a part of
+                           what it predicts) */
 } ctl_change_params;
 
 ctl_change_params ctl_change_params_default(void);
@@ -146,9 +149,13 @@ int ctl_change_frame_points(ctl_change *c, double moved_px, double points_px);
  * than leap_unexplained motion scales on the frame and ended as far from
  * where J A put it. A swap carries the points onto another surface in one
  * frame whatever the action was; on the real cell such a frame moved them
- * 4.7-7.9 scales (tuning seeds 1, 3, 4, 6, 7, 8; 2.5 on seed 5), under the
- * leap's 7 on three of them, while no other frame of the tuning runs moved
- * them more than 3.3 scales away from the prediction and that far
+ * 4.7-10.3 scales away from J A (tuning seeds 1, 3, 4, 6-9, 21, 23; 2.5
+ * and 2.8 on seeds 5 and 10), under the leap's 7 on four of them, and
+ * 2.8-62 times as far as J A predicted. A Jacobian that is wrong misses
+ * by a part of what it predicts: the one other frame of the tuning runs
+ * (seeds 1-10 and 21-30 of both cells) past 4 scales both ways before a
+ * change was noticed missed by 1.3 times its prediction (ideal seed 23,
+ * a control move after the change's recognition); hence unexplained_rel
  * (docs/results/any-point.md, sixteenth session). */
 int ctl_change_frame_motion(ctl_change *c, double moved_px, double points_px, const double points_d[2],
                             const double pred_d[2]);

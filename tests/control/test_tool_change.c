@@ -265,6 +265,17 @@ static void test_that_points_carried_away_from_the_prediction_are_a_change_and_p
     /* a Jacobian that over-predicts, the points still: no leap of theirs */
     const double big[2] = {-40.0, -30.0};
     assert_int_equal(ctl_change_frame_motion(&c, 1.0, 1.0, none, big), CTL_CHANGE_NONE);
+    /* a Jacobian that under-predicts: 18 px predicted, 47 px moved the
+     * same way, the miss 29 px (4.1 scales) is under twice the prediction */
+    const double ahead[2] = {0.0, 47.0}, asked[2] = {0.0, 18.0};
+    assert_int_equal(ctl_change_frame_motion(&c, 47.0, 47.0, ahead, asked), CTL_CHANGE_NONE);
+    p.unexplained_rel = 1.0; /* the ratio lower: the same frame is a change */
+    ctl_change_init(&c, &p);
+    ctl_change_set_scale(&c, 7.0);
+    assert_int_equal(ctl_change_frame_motion(&c, 47.0, 47.0, ahead, asked), CTL_CHANGE_LEAP);
+    p = ctl_change_params_default();
+    ctl_change_init(&c, &p);
+    ctl_change_set_scale(&c, 7.0);
     /* the motion not known: the leap's bound alone (7 scales, 49 px) */
     assert_int_equal(ctl_change_frame_motion(&c, 44.5, 44.5, NULL, NULL), CTL_CHANGE_NONE);
     assert_int_equal(ctl_change_frame_motion(&c, 44.5, 44.5, swap, NULL), CTL_CHANGE_NONE);
