@@ -512,9 +512,13 @@ mv_status recog_run(recog *r, recog_result *out)
          * dark, nearly featureless end link (the real look's black
          * brackets) no 2 px grid point there lasts the exploration, and
          * the fine survivors are the other candidates', farther back on
-         * the arm. The top K are then that particle and the responsive
-         * coarse ones within its grid. */
-        out->top_n = recog_near_best(r->coarse, n_coarse, r->p.top_k, rel, grid_reach_px(r), out->top);
+         * the arm. The top K are then the responsive coarse particles
+         * within that particle's grid, or (grid_far_anchor) within the
+         * grid of the responsive one that moved the farthest. */
+        const int anchor = r->p.grid_far_anchor
+                               ? recog_far_anchor(r->coarse, n_coarse, rel, r->bg_active ? &r->bg : NULL, r->bg_tol_mm)
+                               : 0;
+        out->top_n = recog_near_best(r->coarse, n_coarse, anchor, r->p.top_k, rel, grid_reach_px(r), out->top);
         out->top_stage = 1;
     } else {
         out->top_n = n_last < r->p.top_k ? n_last : r->p.top_k;

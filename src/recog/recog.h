@@ -157,6 +157,12 @@ typedef struct {
                                   nearly featureless arm beside bright labels and clutter keeps no
                                   corner above 1% of the image's strongest); needs bg_margin > 0 (1);
                                   0: one pass */
+    int grid_far_anchor;       /* 1: when the grid rule takes the top K from the coarse stage (the best
+                                  coarse particle's fine grid was lost), they are the responsive coarse
+                                  particles within the grid of the responsive one whose image position
+                                  spreads the most over the exploration (not one whose own frame-0 reading
+                                  is the static scene's): among points the ranking scores alike, the
+                                  arm's far end moves farthest (1); 0: within the best one's grid */
     lk_params lk;              /* tracker: 15 px window, levels 0..2, 10 iterations, 0.03 px */
     int fine_win_px;           /* the fine stage's LK window side, odd, 3..LK_MAX_WIN: its grids sit on
                                   the end-effector, often a thin part, where a smaller window holds

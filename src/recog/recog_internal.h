@@ -97,12 +97,19 @@ double recog_motion_trend(const recog_particle *coarse, int n_coarse, const reco
 
 /* The grid rule. recog_best_grid_lost: whether fewer than 3 of the fine
  * survivors fine[0..n_fine) come from the grid of coarse track best_track
- * (fine_parent: each fine track's coarse track). recog_near_best: the best
- * coarse particle and the responsive ones (score at least rel times its)
- * within reach_px of it at frame 0, in score order, at most k, into top[];
- * returns the count (at least 1 when n >= 1). */
+ * (fine_parent: each fine track's coarse track). recog_near_best: the
+ * responsive coarse particles (score at least rel times the best's) within
+ * reach_px of coarse[anchor] at frame 0 (anchor 0: the best; out of range:
+ * 0), in score order, at most k, into top[]; returns the count (at least 1
+ * when n >= 1 and the anchor is among the responsive). recog_far_anchor: of
+ * the responsive coarse particles, the index of the one whose image
+ * position spreads the most over the exploration (var_px2), leaving out
+ * those whose own frame-0 reading lies on the static scene of bg (within
+ * tol_mm; bg NULL: none left out); 0 when none spreads more than the best. */
 int recog_best_grid_lost(const int *fine_parent, const recog_particle *fine, int n_fine, int best_track);
-int recog_near_best(const recog_particle *coarse, int n, int k, double rel, double reach_px, recog_particle *top);
+int recog_near_best(const recog_particle *coarse, int n, int anchor, int k, double rel, double reach_px,
+                    recog_particle *top);
+int recog_far_anchor(const recog_particle *coarse, int n, double rel, const recog_background *bg, double tol_mm);
 
 /* Orders n indices by score, best first (ties: lower index first). */
 void recog_rank(const double *score, int n, int *order);

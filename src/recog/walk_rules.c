@@ -56,16 +56,37 @@ int recog_best_grid_lost(const int *fine_parent, const recog_particle *fine, int
     return own < 3;
 }
 
-int recog_near_best(const recog_particle *coarse, int n, int k, double rel, double reach_px, recog_particle *top)
+int recog_near_best(const recog_particle *coarse, int n, int anchor, int k, double rel, double reach_px,
+                    recog_particle *top)
 {
     int m = 0;
+    if (anchor < 0 || anchor >= n)
+        anchor = 0;
     for (int i = 0; i < n && m < k; i++) {
         if (i > 0 && rel > 0 && !(coarse[i].score >= rel * coarse[0].score))
             break;
-        if (hypot(coarse[i].u0_px - coarse[0].u0_px, coarse[i].v0_px - coarse[0].v0_px) <= reach_px)
+        if (hypot(coarse[i].u0_px - coarse[anchor].u0_px, coarse[i].v0_px - coarse[anchor].v0_px) <= reach_px)
             top[m++] = coarse[i];
     }
     return m;
+}
+
+int recog_far_anchor(const recog_particle *coarse, int n, double rel, const recog_background *bg, double tol_mm)
+{
+    int a = 0;
+    for (int i = 1; i < n; i++) {
+        if (rel > 0 && !(coarse[i].score >= rel * coarse[0].score))
+            break;
+        /* Its own reading at frame 0 is the static scene's: a corner on
+         * the part's outline whose depth is the scene behind it. */
+        const int on = bg && coarse[i].depth0_mm > 0
+                           ? bg_on_at(bg, (int)lround(coarse[i].u0_px), (int)lround(coarse[i].v0_px),
+                                      (int)lround(coarse[i].depth0_mm), tol_mm)
+                           : 0;
+        if (on != 1 && coarse[i].var_px2 > coarse[a].var_px2)
+            a = i;
+    }
+    return a;
 }
 
 double recog_motion_trend(const recog_particle *coarse, int n_coarse, const recog_particle *fine, int n_fine,

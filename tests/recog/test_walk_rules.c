@@ -145,18 +145,65 @@ static void test_a_lost_grid_gives_the_coarse_particles_near_the_best(void **sta
     }
     /* Within 14 px and at least half the best's score: 0, 1 and 3 (2 is
      * too far; 4 and 5 score too low, and the list stops at 4). */
-    int m = recog_near_best(coarse, 6, 15, 0.5, 14.0, top);
+    int m = recog_near_best(coarse, 6, 0, 15, 0.5, 14.0, top);
     assert_int_equal(m, 3);
     assert_int_equal(top[0].track, 10);
     assert_int_equal(top[1].track, 11);
     assert_int_equal(top[2].track, 13);
     /* At most k. */
-    assert_int_equal(recog_near_best(coarse, 6, 2, 0.5, 14.0, top), 2);
+    assert_int_equal(recog_near_best(coarse, 6, 0, 2, 0.5, 14.0, top), 2);
     /* rel 0: every score; 2 is still too far. */
-    assert_int_equal(recog_near_best(coarse, 6, 15, 0, 14.0, top), 5);
+    assert_int_equal(recog_near_best(coarse, 6, 0, 15, 0, 14.0, top), 5);
     /* The best alone when nothing is near. */
-    assert_int_equal(recog_near_best(coarse, 6, 15, 0.5, 1.0, top), 1);
+    assert_int_equal(recog_near_best(coarse, 6, 0, 15, 0.5, 1.0, top), 1);
 }
+
+/* The grid rule's anchor (recog_far_anchor): among the responsive coarse
+ * particles (at least half the best's score), the one whose position
+ * spreads the most over the exploration, the arm's far end; not one whose
+ * own frame-0 reading is the static scene's (a corner on the outline
+ * reading the scene behind), nor one scoring under the level. The top K
+ * are then the responsive particles within the grid's reach of it. */
+static void test_the_lost_grid_is_anchored_on_the_responsive_particle_that_moved_farthest(void **state)
+{
+    (void)state;
+    uint16_t far[W * H];
+    for (int i = 0; i < W * H; i++)
+        far[i] = 1200; /* the static scene, 1.2 m */
+    recog_background bg = {.far_mm = far, .max_width = W, .max_height = H, .width = W, .height = H, .frames = 10};
+    recog_particle coarse[6], top[6];
+    memset(coarse, 0, sizeof coarse);
+    /* 0 the best, a wrist point; 1 on the fingers, 40 px on, moved farther;
+     * 2 beside 1; 3 an outline corner reading the scene (moved farthest
+     * of all); 4 moved farther still but scores under half the best. */
+    const float u0[6] = {10, 50, 56, 30, 60, 12};
+    const double sc[6] = {1.0, 0.95, 0.8, 0.7, 0.4, 0.3}, var[6] = {200, 450, 300, 900, 2000, 100},
+                 z[6] = {850, 860, 855, 1195, 850, 850};
+    for (int i = 0; i < 6; i++) {
+        coarse[i].u0_px = u0[i];
+        coarse[i].v0_px = 16;
+        coarse[i].depth0_mm = z[i];
+        coarse[i].score = sc[i];
+        coarse[i].var_px2 = var[i];
+        coarse[i].track = 20 + i;
+    }
+    assert_int_equal(recog_far_anchor(coarse, 6, 0.5, &bg, 30.0), 1);
+    int m = recog_near_best(coarse, 6, 1, 15, 0.5, 14.0, top);
+    assert_int_equal(m, 2);
+    assert_int_equal(top[0].track, 21);
+    assert_int_equal(top[1].track, 22);
+    /* Without the background test the outline corner is taken. */
+    assert_int_equal(recog_far_anchor(coarse, 6, 0.5, NULL, 0), 3);
+    /* With every level (rel 0) the low scorer that moved most. */
+    assert_int_equal(recog_far_anchor(coarse, 6, 0, &bg, 30.0), 4);
+    /* The best when none of the responsive moved farther. */
+    coarse[1].var_px2 = coarse[2].var_px2 = 100;
+    assert_int_equal(recog_far_anchor(coarse, 6, 0.5, &bg, 30.0), 0);
+    /* An anchor out of range is the best's. */
+    assert_int_equal(recog_near_best(coarse, 6, 9, 15, 0.5, 14.0, top), 1);
+    assert_int_equal(top[0].track, 20);
+}
+
 
 /* A part along u from a joint at u = 0: its points move in proportion to
  * their distance from it (amplitude u / 10 px). A walk from the mean at
@@ -363,6 +410,7 @@ int main(void)
         cmocka_unit_test(test_the_sensor_noise_is_read_off_one_image),
         cmocka_unit_test(test_the_responsive_centre_leaves_out_the_static_scene),
         cmocka_unit_test(test_a_lost_grid_gives_the_coarse_particles_near_the_best),
+        cmocka_unit_test(test_the_lost_grid_is_anchored_on_the_responsive_particle_that_moved_farthest),
         cmocka_unit_test(test_the_motion_trend_says_which_way_the_part_ends),
         cmocka_unit_test(test_a_walk_turned_back_along_the_part_falls_and_the_reverse_reaches_the_end),
         cmocka_unit_test(test_a_walk_on_its_rim_whose_surface_runs_on_saw_no_end),
