@@ -491,11 +491,13 @@ mv_status recog_run(recog *r, recog_result *out)
      * nats only: Max-motion's scores are path lengths). */
     const double rel = r->p.method == RECOG_MAVRIC ? r->p.top_rel : 0;
     int n_resp = recog_responsive_count(last, n_last < r->p.top_k ? n_last : r->p.top_k, rel);
+    int fell_back = 0;
     if (n_resp < 3 && last == r->fine && n_coarse > 0) {
         last = r->coarse;
         n_last = n_coarse;
         n_resp = recog_responsive_count(last, n_last < r->p.top_k ? n_last : r->p.top_k, rel);
         out->top_stage = 1;
+        fell_back = 1;
     }
     if (n_resp >= 1 && n_resp < n_last)
         n_last = n_resp;
@@ -520,6 +522,18 @@ mv_status recog_run(recog *r, recog_result *out)
                                : 0;
         out->top_n = recog_near_best(r->coarse, n_coarse, anchor, r->p.top_k, rel, grid_reach_px(r), out->top);
         out->top_stage = 1;
+    } else if (fell_back && r->p.fallback_near) {
+        /* Every fine grid lost the part (fewer than 3 responsive fine
+         * particles): the coarse ranking's top K over the whole arm mix the
+         * end's few corners with its outline's, which read the scene behind,
+         * and with other links' (real distractor arm, tuning seeds 22 and
+         * 25: the trim left out the best particle, on the end, or the
+         * median depth was the wall's). They are taken as the grid rule
+         * takes them: within one grid of the far anchor. */
+        const int anchor = r->p.grid_far_anchor ? recog_far_anchor(r->coarse, n_coarse, rel,
+                                                                   r->bg_active ? &r->bg : NULL, r->bg_tol_mm)
+                                                : 0;
+        out->top_n = recog_near_best(r->coarse, n_coarse, anchor, r->p.top_k, rel, grid_reach_px(r), out->top);
     } else {
         out->top_n = n_last < r->p.top_k ? n_last : r->p.top_k;
         memcpy(out->top, last, (size_t)out->top_n * sizeof *out->top);

@@ -77,13 +77,18 @@ int recog_far_anchor(const recog_particle *coarse, int n, double rel, const reco
     for (int i = 1; i < n; i++) {
         if (rel > 0 && !(coarse[i].score >= rel * coarse[0].score))
             break;
-        /* Its own reading at frame 0 is the static scene's: a corner on
-         * the part's outline whose depth is the scene behind it. */
-        const int on = bg && coarse[i].depth0_mm > 0
-                           ? bg_on_at(bg, (int)lround(coarse[i].u0_px), (int)lround(coarse[i].v0_px),
-                                      (int)lround(coarse[i].depth0_mm), tol_mm)
-                           : 0;
-        if (on != 1 && coarse[i].var_px2 > coarse[a].var_px2)
+        /* Its own reading at frame 0 or the last frame (where the MRCP's
+         * walk starts from the top K's depth) is the static scene's: a
+         * corner on the part's outline whose depth is the scene behind. */
+        const int on0 = bg && coarse[i].depth0_mm > 0
+                            ? bg_on_at(bg, (int)lround(coarse[i].u0_px), (int)lround(coarse[i].v0_px),
+                                       (int)lround(coarse[i].depth0_mm), tol_mm)
+                            : 0;
+        const int on1 = bg && coarse[i].depth_mm > 0
+                            ? bg_on_at(bg, (int)lround(coarse[i].u_px), (int)lround(coarse[i].v_px),
+                                       (int)lround(coarse[i].depth_mm), tol_mm)
+                            : 0;
+        if (on0 != 1 && on1 != 1 && coarse[i].var_px2 > coarse[a].var_px2)
             a = i;
     }
     return a;
