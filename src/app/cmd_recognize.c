@@ -26,7 +26,7 @@ typedef struct {
     int steps_given, depth_given, noise_var_given, noise_rel_given;
     double depth_gate;
     int compensate_camera, tip;
-    double tip_band;
+    double tip_band, far_anchor;
 } recognize_flags;
 
 static void json_triple(const double v[3])
@@ -145,6 +145,7 @@ static int cmd_recognize(int argc, char **argv)
         .grid_spacing = rp.grid_spacing_px, .threshold = NAN, .outlier_var = rp.outlier_min_var_px2, .trim = rp.mrcp_trim,
         .use_depth = rp.resp.use_depth,
         .compensate_camera = rp.compensate_camera, .tip = rp.tip_extend, .tip_band = rp.tip.band_px,
+        .far_anchor = rp.grid_far_anchor ? rp.grid_far_ratio : 0,
     };
     const arg_spec specs[] = {
         RIG_ARG_SPECS(o),
@@ -153,6 +154,7 @@ static int cmd_recognize(int argc, char **argv)
         {"--noise-var", ARG_DOUBLE, &f.noise_var, "V", "variance of the noise added to each displacement before scoring, px^2, with --noise-rel 0 (the paper's fixed variant; default 1.6; given alone, it sets --noise-rel 0)", 0, 1e4, &f.noise_var_given},
         {"--noise-rel", ARG_DOUBLE, &f.noise_rel, "F", "> 0: the noise std is F times the exploration's motion scale (RMS per-step displacement of the most-moving coarse particles), ignoring --noise-var (default 0.7); 0: the paper's fixed --noise-var", 0, 99, &f.noise_rel_given},
         {"--noise-draws", ARG_INT, &f.noise_draws, "N", "average the scores over N independent noise draws (default 16)", 1, 64, 0},
+        {"--far-anchor", ARG_DOUBLE, &f.far_anchor, "R", "when the fine grids lost the end, the top K are anchored on the responsive coarse particle that moved farthest, by more than R times the best's position variance (default 1; 0: on the best)", 0, 99, 0},
         {"--candidate-sep", ARG_DOUBLE, &f.candidate_sep, "PX", "fine-stage candidates at least this far apart at frame 0 (default 20; 0: the plain top N)", 0, 1000, 0},
         {"--top-k", ARG_INT, &f.top_k, "K", "particles averaged into the MRCP (default 15)", 1, RECOG_MAX_TOP_K, 0},
         {"--candidates", ARG_INT, &f.candidates, "N", "coarse particles the fine stage searches around (default 8)", 1, 64, 0},
@@ -257,6 +259,9 @@ static int cmd_recognize(int argc, char **argv)
     rp.noise_rel = f.noise_var_given && !f.noise_rel_given ? 0.0 : f.noise_rel;
     rp.noise_draws = f.noise_draws;
     rp.candidate_sep_px = f.candidate_sep;
+    rp.grid_far_anchor = f.far_anchor > 0;
+    if (f.far_anchor > 0)
+        rp.grid_far_ratio = f.far_anchor < 1 ? 1.0 : f.far_anchor;
     rp.resp.use_depth = f.use_depth;
     if (!camera_info(rig.cell.camera)->has_depth) {
         /* No depth is a mode: (du, dv) only, and the MRCP stays in the image. */

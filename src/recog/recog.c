@@ -518,7 +518,7 @@ mv_status recog_run(recog *r, recog_result *out)
          * within that particle's grid, or (grid_far_anchor) within the
          * grid of the responsive one that moved the farthest. */
         const int anchor = r->p.grid_far_anchor
-                               ? recog_far_anchor(r->coarse, n_coarse, rel, r->bg_active ? &r->bg : NULL, r->bg_tol_mm)
+                               ? recog_far_anchor(r->coarse, n_coarse, rel, r->p.grid_far_ratio, r->bg_active ? &r->bg : NULL, r->bg_tol_mm)
                                : 0;
         out->top_n = recog_near_best(r->coarse, n_coarse, anchor, r->p.top_k, rel, grid_reach_px(r), out->top);
         out->top_stage = 1;
@@ -530,7 +530,7 @@ mv_status recog_run(recog *r, recog_result *out)
          * 25: the trim left out the best particle, on the end, or the
          * median depth was the wall's). They are taken as the grid rule
          * takes them: within one grid of the far anchor. */
-        const int anchor = r->p.grid_far_anchor ? recog_far_anchor(r->coarse, n_coarse, rel,
+        const int anchor = r->p.grid_far_anchor ? recog_far_anchor(r->coarse, n_coarse, rel, r->p.grid_far_ratio,
                                                                    r->bg_active ? &r->bg : NULL, r->bg_tol_mm)
                                                 : 0;
         out->top_n = recog_near_best(r->coarse, n_coarse, anchor, r->p.top_k, rel, grid_reach_px(r), out->top);

@@ -163,6 +163,8 @@ typedef struct {
                                   spreads the most over the exploration (not one whose own frame-0 reading
                                   is the static scene's): among points the ranking scores alike, the
                                   arm's far end moves farthest (1); 0: within the best one's grid */
+    double grid_far_ratio;     /* the far anchor must spread more than this times the best particle's
+                                  position variance (1: any more; >= 1) */
     int fallback_near;         /* 1: when fewer than 3 fine particles are responsive (the fine stage lost
                                   the part) the top K are the grid rule's (the responsive coarse particles
                                   within one fine grid of its anchor) rather than the coarse ranking's top

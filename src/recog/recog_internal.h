@@ -103,13 +103,15 @@ double recog_motion_trend(const recog_particle *coarse, int n_coarse, const reco
  * 0), in score order, at most k, into top[]; returns the count (at least 1
  * when n >= 1 and the anchor is among the responsive). recog_far_anchor: of
  * the responsive coarse particles, the index of the one whose image
- * position spreads the most over the exploration (var_px2), leaving out
- * those whose own frame-0 reading lies on the static scene of bg (within
- * tol_mm; bg NULL: none left out); 0 when none spreads more than the best. */
+ * position spreads the most over the exploration (var_px2) and more than
+ * ratio (at least 1) times the best's, leaving out those whose own reading
+ * at frame 0 or the last frame lies on the static scene of bg (within
+ * tol_mm; bg NULL: none left out); 0 when none does. */
 int recog_best_grid_lost(const int *fine_parent, const recog_particle *fine, int n_fine, int best_track);
 int recog_near_best(const recog_particle *coarse, int n, int anchor, int k, double rel, double reach_px,
                     recog_particle *top);
-int recog_far_anchor(const recog_particle *coarse, int n, double rel, const recog_background *bg, double tol_mm);
+int recog_far_anchor(const recog_particle *coarse, int n, double rel, double ratio, const recog_background *bg,
+                     double tol_mm);
 
 /* Orders n indices by score, best first (ties: lower index first). */
 void recog_rank(const double *score, int n, int *order);

@@ -71,9 +71,11 @@ int recog_near_best(const recog_particle *coarse, int n, int anchor, int k, doub
     return m;
 }
 
-int recog_far_anchor(const recog_particle *coarse, int n, double rel, const recog_background *bg, double tol_mm)
+int recog_far_anchor(const recog_particle *coarse, int n, double rel, double ratio, const recog_background *bg,
+                     double tol_mm)
 {
     int a = 0;
+    const double floor_var = (ratio > 1 ? ratio : 1) * coarse[0].var_px2;
     for (int i = 1; i < n; i++) {
         if (rel > 0 && !(coarse[i].score >= rel * coarse[0].score))
             break;
@@ -88,7 +90,7 @@ int recog_far_anchor(const recog_particle *coarse, int n, double rel, const reco
                             ? bg_on_at(bg, (int)lround(coarse[i].u_px), (int)lround(coarse[i].v_px),
                                        (int)lround(coarse[i].depth_mm), tol_mm)
                             : 0;
-        if (on0 != 1 && on1 != 1 && coarse[i].var_px2 > coarse[a].var_px2)
+        if (on0 != 1 && on1 != 1 && coarse[i].var_px2 > coarse[a].var_px2 && coarse[i].var_px2 > floor_var)
             a = i;
     }
     return a;

@@ -187,18 +187,27 @@ static void test_the_lost_grid_is_anchored_on_the_responsive_particle_that_moved
         coarse[i].var_px2 = var[i];
         coarse[i].track = 20 + i;
     }
-    assert_int_equal(recog_far_anchor(coarse, 6, 0.5, &bg, 30.0), 1);
+    assert_int_equal(recog_far_anchor(coarse, 6, 0.5, 1.0, &bg, 30.0), 1);
     int m = recog_near_best(coarse, 6, 1, 15, 0.5, 14.0, top);
     assert_int_equal(m, 2);
     assert_int_equal(top[0].track, 21);
     assert_int_equal(top[1].track, 22);
     /* Without the background test the outline corner is taken. */
-    assert_int_equal(recog_far_anchor(coarse, 6, 0.5, NULL, 0), 3);
+    assert_int_equal(recog_far_anchor(coarse, 6, 0.5, 1.0, NULL, 0), 3);
     /* With every level (rel 0) the low scorer that moved most. */
-    assert_int_equal(recog_far_anchor(coarse, 6, 0, &bg, 30.0), 4);
+    assert_int_equal(recog_far_anchor(coarse, 6, 0, 1.0, &bg, 30.0), 4);
+    /* With a ratio: 1 spreads 2.25 times the best's: kept at 2, not at 2.5. */
+    assert_int_equal(recog_far_anchor(coarse, 6, 0.5, 2.0, &bg, 30.0), 1);
+    assert_int_equal(recog_far_anchor(coarse, 6, 0.5, 2.5, &bg, 30.0), 0);
+    /* An outline corner at the last frame is left out too. */
+    coarse[1].depth_mm = 1190;
+    coarse[1].u_px = 50;
+    coarse[1].v_px = 16;
+    assert_int_equal(recog_far_anchor(coarse, 6, 0.5, 1.0, &bg, 30.0), 2);
+    coarse[1].depth_mm = 0;
     /* The best when none of the responsive moved farther. */
     coarse[1].var_px2 = coarse[2].var_px2 = 100;
-    assert_int_equal(recog_far_anchor(coarse, 6, 0.5, &bg, 30.0), 0);
+    assert_int_equal(recog_far_anchor(coarse, 6, 0.5, 1.0, &bg, 30.0), 0);
     /* An anchor out of range is the best's. */
     assert_int_equal(recog_near_best(coarse, 6, 9, 15, 0.5, 14.0, top), 1);
     assert_int_equal(top[0].track, 20);
