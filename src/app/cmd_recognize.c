@@ -25,7 +25,7 @@ typedef struct {
     double noise_var, noise_rel, grid_spacing, threshold, outlier_var, trim, candidate_sep;
     int steps_given, depth_given, noise_var_given, noise_rel_given;
     double depth_gate;
-    int compensate_camera, tip;
+    int compensate_camera, tip, fallback_near;
     double tip_band, far_anchor;
 } recognize_flags;
 
@@ -145,7 +145,7 @@ static int cmd_recognize(int argc, char **argv)
         .grid_spacing = rp.grid_spacing_px, .threshold = NAN, .outlier_var = rp.outlier_min_var_px2, .trim = rp.mrcp_trim,
         .use_depth = rp.resp.use_depth,
         .compensate_camera = rp.compensate_camera, .tip = rp.tip_extend, .tip_band = rp.tip.band_px,
-        .far_anchor = rp.grid_far_anchor ? rp.grid_far_ratio : 0,
+        .far_anchor = rp.grid_far_anchor ? rp.grid_far_ratio : 0, .fallback_near = rp.fallback_near,
     };
     const arg_spec specs[] = {
         RIG_ARG_SPECS(o),
@@ -155,6 +155,7 @@ static int cmd_recognize(int argc, char **argv)
         {"--noise-rel", ARG_DOUBLE, &f.noise_rel, "F", "> 0: the noise std is F times the exploration's motion scale (RMS per-step displacement of the most-moving coarse particles), ignoring --noise-var (default 0.7); 0: the paper's fixed --noise-var", 0, 99, &f.noise_rel_given},
         {"--noise-draws", ARG_INT, &f.noise_draws, "N", "average the scores over N independent noise draws (default 16)", 1, 64, 0},
         {"--far-anchor", ARG_DOUBLE, &f.far_anchor, "R", "when the fine grids lost the end, the top K are anchored on the responsive coarse particle that moved farthest, by more than R times the best's position variance (default 1; 0: on the best)", 0, 99, 0},
+        {"--fallback-near", ARG_INT, &f.fallback_near, "0|1", "1: when fewer than 3 fine particles are responsive, the top K are the coarse particles within one grid of that anchor (default 1); 0: the coarse ranking's top K, trimmed", 0, 1, 0},
         {"--candidate-sep", ARG_DOUBLE, &f.candidate_sep, "PX", "fine-stage candidates at least this far apart at frame 0 (default 20; 0: the plain top N)", 0, 1000, 0},
         {"--top-k", ARG_INT, &f.top_k, "K", "particles averaged into the MRCP (default 15)", 1, RECOG_MAX_TOP_K, 0},
         {"--candidates", ARG_INT, &f.candidates, "N", "coarse particles the fine stage searches around (default 8)", 1, 64, 0},
@@ -260,6 +261,7 @@ static int cmd_recognize(int argc, char **argv)
     rp.noise_draws = f.noise_draws;
     rp.candidate_sep_px = f.candidate_sep;
     rp.grid_far_anchor = f.far_anchor > 0;
+    rp.fallback_near = f.fallback_near;
     if (f.far_anchor > 0)
         rp.grid_far_ratio = f.far_anchor < 1 ? 1.0 : f.far_anchor;
     rp.resp.use_depth = f.use_depth;
