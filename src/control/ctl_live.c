@@ -513,10 +513,6 @@ void ctl_live_set_scene(ctl_live *lm, const recog_params *rp, const recog_result
      * take-over that was right there (docs/results/random-scenes.md,
      * twelfth session). */
     lm->tip.gate_mm = DEPTH_JUMP_MM;
-    /* The seed's direction carried by the points' own turn, walked along
-     * once the offset in use has turned away from it by more than a right
-     * angle (ctl_tip.h carry_dir; docs/results/random-scenes.md, sixteenth
-     * session): 3-D reaching alone, as the gate in depth. */
     lm->tip.carry_dir = 1;
 }
 

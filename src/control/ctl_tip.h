@@ -25,10 +25,8 @@ typedef struct {
     int rim_grow;            /* 1: a walk that ends on its disc's rim is walked on from its end, as
                                 recognition's (recog_params.tip_rim_grow; ctl_tip.c walk_tip); set by the owner */
     int rim_walks;           /* walks walked on past the rim and kept (rim_grow), since init */
-    int carry_dir;           /* 1: a frame's walk goes along dir, the seed's direction turned by the points'
-                                own motion (ctl_tip_turn), instead of along the offset in use once that offset
-                                has turned more than a right angle from dir (ctl_tip.c walk_offset); set by the
-                                owner (ctl_live_set_scene: 3-D reaching) */
+    int carry_dir;           /* 1: every frame's walk goes along dir, the seed's direction turned by the
+                                points' own motion (ctl_tip_turn), not along the offset in use; set by the owner */
     double dir[2];           /* that direction (unit), from the seed on */
     double bias[3];          /* added to every walk's end since the seed (ctl_tip_anchor; zero otherwise) */
     int on;                  /* 1: seeded with a direction and a tip was found */
