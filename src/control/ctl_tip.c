@@ -196,14 +196,7 @@ static void walk_offset(ctl_tip *t, const mv_image_u16 *depth, const float *u, c
                         const double S_points[3], const double *pred, double gate_px)
 {
     double tip[3];
-    /* The offset in use points the walk; with carry_dir, the carried
-     * direction instead once the offset has turned more than a right angle
-     * from it: it then points back across the points, away from the end
-     * that was found (tuning draw 11: the offset's own direction drifted
-     * 180 deg over one goal, a frame at a time, where the points lie a few
-     * px from the end they walk to and any direction finds an edge). */
-    const double *along = t->carry_dir && t->offset[0] * t->dir[0] + t->offset[1] * t->dir[1] < 0 ? t->dir : t->offset;
-    if (n == 0 || walk_tip(t, depth, u, v, n, along, t->radius_px, tip) != MV_OK) {
+    if (n == 0 || walk_tip(t, depth, u, v, n, t->carry_dir ? t->dir : t->offset, t->radius_px, tip) != MV_OK) {
         if (!pred)
             return;
         memcpy(tip, pred, sizeof tip);
