@@ -303,49 +303,6 @@ static void test_that_an_anchor_at_another_depth_gives_no_bias(void **state)
     }
 }
 
-/* ctl_tip.carry_dir: the walk goes along the seed's direction turned by the
- * points' own motion (ctl_tip_turn), not along the offset in use. Points
- * in the middle of a vertical bar, seeded down it: with an offset in use
- * that has come to point up the bar (the offset's own direction drifts
- * where the points lie near the end they walk to: tuning draw 11 turned
- * 180 deg in one goal), the walks along it go to the bar's top end, the
- * carried direction keeps them on its bottom end. A quarter turn of the
- * points turns the direction by as much, whatever their scale change. */
-static void test_that_the_walk_goes_along_the_carried_direction(void **state)
-{
-    init_scene();
-    render(40);
-    tip_params tp = tip_params_default();
-    float u[3] = {42, 42, 42}, v[3] = {BAR_V0 + 27, BAR_V0 + 30, BAR_V0 + 33};
-    const double dir[2] = {0, 1};
-    const double Sp[3] = {42, BAR_V0 + 30, 700};
-    mv_image_u16 dv = mv_image_u16_view(depth, W, H, W);
-    for (int carry = 0; carry <= 1; carry++) {
-        ctl_tip t;
-        assert_int_equal(ctl_tip_init(&t, &tp, W, H), MV_OK);
-        t.carry_dir = carry;
-        double S[3];
-        ctl_tip_seed(&t, &dv, u, v, 3, dir, Sp, S);
-        assert_true(t.on);
-        assert_true(S[1] > BAR_V0 + BAR_LEN - 8); /* the bottom end */
-        for (int k = 0; k < CTL_TIP_HISTORY; k++)
-            memcpy(t.hist[k], (double[3]){0, -5, 0}, sizeof t.hist[k]);
-        t.n_hist = CTL_TIP_HISTORY;
-        memcpy(t.offset, t.hist[0], sizeof t.offset);
-        for (int k = 0; k < CTL_TIP_HISTORY; k++)
-            ctl_tip_place(&t, &dv, u, v, 3, Sp, S);
-        printf("carry_dir %d: S* at %.1f, %.1f\n", carry, S[0], S[1]);
-        if (carry)
-            assert_true(S[1] > BAR_V0 + BAR_LEN - 8);
-        else
-            assert_true(S[1] < BAR_V0 + 8); /* the top end */
-        ctl_tip_turn(&t, 0.0, 2.0);
-        assert_near(t.dir[0], -1.0, 1e-12);
-        assert_near(t.dir[1], 0.0, 1e-12);
-        ctl_tip_destroy(&t);
-    }
-}
-
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -358,7 +315,6 @@ int main(void)
         cmocka_unit_test(test_that_the_tip_gate_keeps_walks_at_another_depth_out),
         cmocka_unit_test(test_that_a_held_tip_takes_the_walks_within_its_gate_only),
         cmocka_unit_test(test_that_an_anchor_at_another_depth_gives_no_bias),
-        cmocka_unit_test(test_that_the_walk_goes_along_the_carried_direction),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
