@@ -373,8 +373,6 @@ mv_status ctl_live_track(ctl_live *lm, const uint8_t *grey, const uint16_t *dept
     const int rigid = lm->tip.on && lm->tip.held && lm->hold_mode == CTL_LIVE_HOLD_RIGID;
     const int body = lm->tip.on && lm->tip.held &&
                      (lm->hold_mode == CTL_LIVE_HOLD_BODY || lm->hold_mode == CTL_LIVE_HOLD_BODY_SHIFT);
-    if (carried && lm->tip.carry_dir)
-        ctl_tip_turn(&lm->tip, m[0], m[1]);
     if (rigid)
         ctl_live__carry_held_tip(lm);
     if (body)
@@ -513,7 +511,6 @@ void ctl_live_set_scene(ctl_live *lm, const recog_params *rp, const recog_result
      * take-over that was right there (docs/results/random-scenes.md,
      * twelfth session). */
     lm->tip.gate_mm = DEPTH_JUMP_MM;
-    lm->tip.carry_dir = 1;
 }
 
 void ctl_live_lose_point(ctl_live *lm, int i)

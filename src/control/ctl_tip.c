@@ -126,20 +126,7 @@ void ctl_tip_seed(ctl_tip *t, const mv_image_u16 *depth, const float *u, const f
     t->radius_px = fmin(fmax(1.5 * hypot(t->offset[0], t->offset[1]) + t->margin_px, 2 * t->margin_px),
                         t->walk.radius_px);
     memcpy(S, tip, sizeof tip);
-    const double len = hypot(dir[0], dir[1]);
-    t->dir[0] = dir[0] / len;
-    t->dir[1] = dir[1] / len;
     t->on = 1;
-}
-
-void ctl_tip_turn(ctl_tip *t, double a, double b)
-{
-    const double k = hypot(a, b);
-    if (!t->on || !(k > 0))
-        return;
-    const double c = a / k, s = b / k, u = t->dir[0], v = t->dir[1];
-    t->dir[0] = c * u - s * v;
-    t->dir[1] = s * u + c * v;
 }
 
 /* off: tip - S_points joins the ring hist (n, next), and med becomes the
@@ -196,7 +183,7 @@ static void walk_offset(ctl_tip *t, const mv_image_u16 *depth, const float *u, c
                         const double S_points[3], const double *pred, double gate_px)
 {
     double tip[3];
-    if (n == 0 || walk_tip(t, depth, u, v, n, t->carry_dir ? t->dir : t->offset, t->radius_px, tip) != MV_OK) {
+    if (n == 0 || walk_tip(t, depth, u, v, n, t->offset, t->radius_px, tip) != MV_OK) {
         if (!pred)
             return;
         memcpy(tip, pred, sizeof tip);

@@ -25,9 +25,6 @@ typedef struct {
     int rim_grow;            /* 1: a walk that ends on its disc's rim is walked on from its end, as
                                 recognition's (recog_params.tip_rim_grow; ctl_tip.c walk_tip); set by the owner */
     int rim_walks;           /* walks walked on past the rim and kept (rim_grow), since init */
-    int carry_dir;           /* 1: every frame's walk goes along dir, the seed's direction turned by the
-                                points' own motion (ctl_tip_turn), not along the offset in use; set by the owner */
-    double dir[2];           /* that direction (unit), from the seed on */
     double bias[3];          /* added to every walk's end since the seed (ctl_tip_anchor; zero otherwise) */
     int on;                  /* 1: seeded with a direction and a tip was found */
     int held;                /* 1: the offset in use is kept, not walked again */
@@ -76,10 +73,6 @@ void ctl_tip_seed(ctl_tip *t, const mv_image_u16 *depth, const float *u, const f
  * own; by none when the walk ended more than t->gate_mm from the anchor in
  * depth (on another surface). S gets the anchor. Nothing without a tip. */
 void ctl_tip_anchor(ctl_tip *t, const double anchor[3], const double S_points[3], double S[3]);
-
-/* The live points turned by the similarity a, b (scale cos, scale sin of
- * the turn) since the last frame: dir turns with them (t->carry_dir). */
-void ctl_tip_turn(ctl_tip *t, double a, double b);
 
 /* On a new frame: S = S_points, or with a tip S_points + the offset, walked
  * again first (from the alive points u, v, n) unless held. */
