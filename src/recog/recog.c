@@ -508,32 +508,26 @@ mv_status recog_run(recog *r, recog_result *out)
      * beside it (real pencil tuning seed 4: its best grid's survivors were
      * the table's, and the top K two scattered points on the arm). */
     const int fine_kept = out->particles_fine - r->bg_rejected[1];
-    if (r->p.method == RECOG_MAVRIC && last == r->fine &&
-        recog_best_grid_lost(r->fine_parent, r->fine, fine_kept, r->coarse[0].track)) {
-        /* The most responsive coarse particle's own grid was lost: on a
-         * dark, nearly featureless end link (the real look's black
-         * brackets) no 2 px grid point there lasts the exploration, and
-         * the fine survivors are the other candidates', farther back on
-         * the arm. The top K are then the responsive coarse particles
-         * within that particle's grid, or (grid_far_anchor) within the
-         * grid of the responsive one that moved the farthest. */
-        const int anchor = r->p.grid_far_anchor
-                               ? recog_far_anchor(r->coarse, n_coarse, rel, r->p.grid_far_ratio, r->bg_active ? &r->bg : NULL, r->bg_tol_mm)
-                               : 0;
-        out->top_n = recog_near_best(r->coarse, n_coarse, anchor, r->p.top_k, rel, grid_reach_px(r), out->top);
-        out->top_stage = 1;
-    } else if (fell_back && r->p.fallback_near) {
-        /* Every fine grid lost the part (fewer than 3 responsive fine
-         * particles): the coarse ranking's top K over the whole arm mix the
-         * end's few corners with its outline's, which read the scene behind,
-         * and with other links' (real distractor arm, tuning seeds 22 and
-         * 25: the trim left out the best particle, on the end, or the
-         * median depth was the wall's). They are taken as the grid rule
-         * takes them: within one grid of the far anchor. */
+    /* The most responsive coarse particle's own grid was lost: on a dark,
+     * nearly featureless end link (the real look's black brackets) no 2 px
+     * grid point there lasts the exploration, and the fine survivors are
+     * the other candidates', farther back on the arm. Or every fine grid
+     * lost the part (fewer than 3 responsive fine particles, fallback_near):
+     * the coarse ranking's top K over the whole arm mix the end's few
+     * corners with its outline's, which read the scene behind, and with
+     * other links' (real distractor arm, tuning seeds 22 and 25: the trim
+     * left out the best particle, on the end, or the median depth was the
+     * wall's). Either way the top K are the responsive coarse particles
+     * within one grid of the best one, or (grid_far_anchor) of the
+     * responsive one that moved the farthest. */
+    const int grid_lost = r->p.method == RECOG_MAVRIC && last == r->fine &&
+                          recog_best_grid_lost(r->fine_parent, r->fine, fine_kept, r->coarse[0].track);
+    if (grid_lost || (fell_back && r->p.fallback_near)) {
         const int anchor = r->p.grid_far_anchor ? recog_far_anchor(r->coarse, n_coarse, rel, r->p.grid_far_ratio,
                                                                    r->bg_active ? &r->bg : NULL, r->bg_tol_mm)
                                                 : 0;
         out->top_n = recog_near_best(r->coarse, n_coarse, anchor, r->p.top_k, rel, grid_reach_px(r), out->top);
+        out->top_stage = 1;
     } else {
         out->top_n = n_last < r->p.top_k ? n_last : r->p.top_k;
         memcpy(out->top, last, (size_t)out->top_n * sizeof *out->top);
