@@ -434,24 +434,8 @@ static void report(const ctl_cell *cell, const ctl_pose *ps, int step, int goal_
     }
     if (!cell->sink.servo_step)
         return;
-    ctl_servo_record r = {
-        .step = step,
-        .goal_index = goal_index,
-        .m = c->m,
-        .dof = c->d,
-        .goal = G,
-        .mrcp = S,
-        .err_px = c->err_px,
-        .moved_px = S_prev ? hypot(S[0] - S_prev[0], S[1] - S_prev[1]) : 0.0,
-        .jacobian = c->jac.J,
-        .vel_rad_s = action,
-        .step_s = ps->step_s,
-        .verdict = (int)v,
-        .reinits = c->reinits,
-        .points_tracked = n_points,
-        .point_kind = CTL_POINT_POSE,
-        .point_link = -1,
-    };
+    ctl_servo_record r = ctl_servo_record_of(c, step, goal_index, G, S, S_prev, action, ps->step_s, v, n_points);
+    r.point_kind = CTL_POINT_POSE;
     cell->sink.servo_step(cell->sink.ctx, ctl_time_s(cell), &r);
 }
 

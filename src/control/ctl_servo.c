@@ -397,6 +397,30 @@ void ctl_servo_lose_point(ctl_servo *sr, int i)
         ctl_live_lose_point(sr->live, i);
 }
 
+ctl_servo_record ctl_servo_record_of(const servo *c, int step, int goal_index, const double *G, const double *S,
+                                     const double *S_prev, const double *action, double step_s, servo_verdict v,
+                                     int n_points)
+{
+    return (ctl_servo_record){
+        .step = step,
+        .goal_index = goal_index,
+        .m = c->m,
+        .dof = c->d,
+        .goal = G,
+        .mrcp = S,
+        .err_px = c->err_px,
+        .moved_px = S_prev ? hypot(S[0] - S_prev[0], S[1] - S_prev[1]) : 0.0,
+        .jacobian = c->jac.J,
+        .vel_rad_s = action,
+        .step_s = step_s,
+        .verdict = (int)v,
+        .reinits = c->reinits,
+        .points_tracked = n_points,
+        .point_kind = 0,
+        .point_link = -1,
+    };
+}
+
 static void report(const ctl_cell *cell, const ctl_servo *sr, int step, int goal_index, const double *G,
                    const double *S, const double *S_prev, const double *action, servo_verdict v)
 {
@@ -412,24 +436,9 @@ static void report(const ctl_cell *cell, const ctl_servo *sr, int step, int goal
     }
     if (!cell->sink.servo_step)
         return;
-    ctl_servo_record r = {
-        .step = step,
-        .goal_index = goal_index,
-        .m = c->m,
-        .dof = c->d,
-        .goal = G,
-        .mrcp = S,
-        .err_px = c->err_px,
-        .moved_px = S_prev ? hypot(S[0] - S_prev[0], S[1] - S_prev[1]) : 0.0,
-        .jacobian = c->jac.J,
-        .vel_rad_s = action,
-        .step_s = sr->p.step_s,
-        .verdict = (int)v,
-        .reinits = c->reinits,
-        .points_tracked = n_points,
-        .point_kind = sr->point_kind,
-        .point_link = sr->point_link,
-    };
+    ctl_servo_record r = ctl_servo_record_of(c, step, goal_index, G, S, S_prev, action, sr->p.step_s, v, n_points);
+    r.point_kind = sr->point_kind;
+    r.point_link = sr->point_link;
     cell->sink.servo_step(cell->sink.ctx, ctl_time_s(cell), &r);
 }
 

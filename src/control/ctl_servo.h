@@ -159,6 +159,15 @@ void ctl_servo_set_scene(ctl_servo *sr, const recog_params *rp, const recog_resu
  * -1); the MRCP (0, -1) until set. */
 void ctl_servo_set_point(ctl_servo *sr, int kind, int link);
 
+/* One step's report for the cell's sink: the servo core c's features,
+ * Jacobian, error and re-initialisations with the goal G, the measured S
+ * (S_prev the step before, or NULL), the action sent and the points
+ * tracked; the point is the MRCP (kind 0, link -1) for the caller to
+ * rename. ctl_servo and ctl_pose both report through it. */
+ctl_servo_record ctl_servo_record_of(const servo *c, int step, int goal_index, const double *G, const double *S,
+                                     const double *S_prev, const double *action, double step_s, servo_verdict v,
+                                     int n_points);
+
 /* The motion scale (px: recognition's motion_px) the change monitor's
  * lengths are in (ctl_change_set_scale); call before ctl_servo_seed. */
 void ctl_servo_set_change_scale(ctl_servo *sr, double motion_px);
