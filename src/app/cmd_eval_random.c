@@ -98,11 +98,19 @@ static int cmp_double(const void *a, const void *b)
 }
 
 /* Linear interpolation between order statistics; v sorted, n > 0. */
+static void summary_cm(const char *key, double x)
+{
+    if (isfinite(x))
+        printf(",\"%s\":%.3f", key, x);
+    else
+        printf(",\"%s\":null", key);
+}
+
 static double quantile(const double *v, int n, double q)
 {
     double k = q * (n - 1);
     int lo = (int)floor(k), hi = lo + 1 < n ? lo + 1 : n - 1;
-    return v[lo] + (v[hi] - v[lo]) * (k - lo);
+    return k == lo ? v[lo] : v[lo] + (v[hi] - v[lo]) * (k - lo); /* no inf * 0 */
 }
 
 /* Draws scene `seed` until its end-effector is in view at frame 0. */
@@ -260,8 +268,11 @@ int eval_random_cmd(const char *self, const char *out, int n, uint64_t seed, con
         printf(",\"region_hit_rate\":%.4f,\"mrcp_tip\":%d", (double)hits / n, tips);
     else
         printf(",\"etr\":%.4f", etr_sum / n);
-    printf(",\"median_cm\":%.3f,\"p90_cm\":%.3f,\"max_cm\":%.3f", quantile(err, nerr, 0.5), quantile(err, nerr, 0.9),
-           err[nerr - 1]);
+    /* A run without an error (failed, or no MRCP in depth) counts as a
+     * miss at infinity: a quantile it reaches is null (JSON has no inf). */
+    summary_cm("median_cm", quantile(err, nerr, 0.5));
+    summary_cm("p90_cm", quantile(err, nerr, 0.9));
+    summary_cm("max_cm", err[nerr - 1]);
     printf(",\"%s_median\":%.1f,\"wall_s\":%.1f,\"jobs\":%d,\"csv\":\"%s/random.csv\"}\n",
            reach ? "ms" : "compute_ms", nms ? quantile(ms, nms, 0.5) : NAN, wall_s, jobs, out);
     free(err);

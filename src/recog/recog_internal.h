@@ -106,7 +106,7 @@ double recog_motion_trend(const recog_particle *coarse, int n_coarse, const reco
  * position spreads the most over the exploration (var_px2) and more than
  * ratio (at least 1) times the best's, leaving out those whose own reading
  * at frame 0 or the last frame lies on the static scene of bg (within
- * tol_mm; bg NULL: none left out); 0 when none does. */
+ * tol_mm) or is missing (bg NULL: none left out); 0 when none does. */
 int recog_best_grid_lost(const int *fine_parent, const recog_particle *fine, int n_fine, int best_track);
 int recog_near_best(const recog_particle *coarse, int n, int anchor, int k, double rel, double reach_px,
                     recog_particle *top);

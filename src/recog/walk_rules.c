@@ -81,7 +81,13 @@ int recog_far_anchor(const recog_particle *coarse, int n, double rel, double rat
             break;
         /* Its own reading at frame 0 or the last frame (where the MRCP's
          * walk starts from the top K's depth) is the static scene's: a
-         * corner on the part's outline whose depth is the scene behind. */
+         * corner on the part's outline whose depth is the scene behind. Or
+         * it has no reading there: an anchor that cannot be placed in depth
+         * nor told from the scene behind (a point leaving the sensor's
+         * range at the image's edge gave the top K no depth at all: the
+         * MRCP had none). */
+        if (bg && !(coarse[i].depth0_mm > 0 && coarse[i].depth_mm > 0))
+            continue;
         const int on0 = bg && coarse[i].depth0_mm > 0
                             ? bg_on_at(bg, (int)lround(coarse[i].u0_px), (int)lround(coarse[i].v0_px),
                                        (int)lround(coarse[i].depth0_mm), tol_mm)

@@ -182,7 +182,9 @@ static void test_the_lost_grid_is_anchored_on_the_responsive_particle_that_moved
     for (int i = 0; i < 6; i++) {
         coarse[i].u0_px = u0[i];
         coarse[i].v0_px = 16;
-        coarse[i].depth0_mm = z[i];
+        coarse[i].depth0_mm = coarse[i].depth_mm = z[i];
+        coarse[i].u_px = u0[i];
+        coarse[i].v_px = 16;
         coarse[i].score = sc[i];
         coarse[i].var_px2 = var[i];
         coarse[i].track = 20 + i;
@@ -204,7 +206,15 @@ static void test_the_lost_grid_is_anchored_on_the_responsive_particle_that_moved
     coarse[1].u_px = 50;
     coarse[1].v_px = 16;
     assert_int_equal(recog_far_anchor(coarse, 6, 0.5, 1.0, &bg, 30.0), 2);
+    /* And one without a reading at the last frame (or at frame 0), which
+     * cannot be placed in depth. */
     coarse[1].depth_mm = 0;
+    assert_int_equal(recog_far_anchor(coarse, 6, 0.5, 1.0, &bg, 30.0), 2);
+    coarse[1].depth_mm = z[1];
+    coarse[1].depth0_mm = 0;
+    assert_int_equal(recog_far_anchor(coarse, 6, 0.5, 1.0, &bg, 30.0), 2);
+    coarse[1].depth0_mm = z[1];
+    assert_int_equal(recog_far_anchor(coarse, 6, 0.5, 1.0, &bg, 30.0), 1);
     /* The best when none of the responsive moved farther. */
     coarse[1].var_px2 = coarse[2].var_px2 = 100;
     assert_int_equal(recog_far_anchor(coarse, 6, 0.5, 1.0, &bg, 30.0), 0);
