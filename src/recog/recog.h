@@ -162,13 +162,15 @@ typedef struct {
                                   particles within the grid of the responsive one whose image position
                                   spreads the most over the exploration (not one whose own frame-0 reading
                                   is the static scene's): among points the ranking scores alike, the
-                                  arm's far end moves farthest (1); 0: within the best one's grid */
+                                  arm's far end moves farthest; 0: within the best one's grid (0: off
+                                  since the sixteenth session's merge, real following got worse on
+                                  tuning seeds with it, docs/results/real-cell.md) */
     double grid_far_ratio;     /* the far anchor must spread more than this times the best particle's
                                   position variance (1: any more; >= 1) */
     int fallback_near;         /* 1: when fewer than 3 fine particles are responsive (the fine stage lost
                                   the part) the top K are the grid rule's (the responsive coarse particles
                                   within one fine grid of its anchor) rather than the coarse ranking's top
-                                  K, trimmed (1); 0: the coarse ranking's */
+                                  K, trimmed; 0: the coarse ranking's (0, as grid_far_anchor) */
     lk_params lk;              /* tracker: 15 px window, levels 0..2, 10 iterations, 0.03 px */
     int fine_win_px;           /* the fine stage's LK window side, odd, 3..LK_MAX_WIN: its grids sit on
                                   the end-effector, often a thin part, where a smaller window holds
