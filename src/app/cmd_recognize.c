@@ -217,6 +217,10 @@ static int cmd_recognize(int argc, char **argv)
         fprintf(stderr, "mavric: recognize: --grid must be odd, not %d\n", f.grid);
         return 2;
     }
+    if (f.far_anchor > 0 && f.far_anchor < 1) {
+        fprintf(stderr, "mavric: recognize: --far-anchor must be 0 (off) or at least 1, not %g\n", f.far_anchor);
+        return 2;
+    }
     if (distractor && rig_is_hardware()) {
         fprintf(stderr, "mavric: recognize: --control distractor drives the simulator's second arm; there is none "
                         "on hardware\n");
@@ -263,7 +267,7 @@ static int cmd_recognize(int argc, char **argv)
     rp.grid_far_anchor = f.far_anchor > 0;
     rp.fallback_near = f.fallback_near;
     if (f.far_anchor > 0)
-        rp.grid_far_ratio = f.far_anchor < 1 ? 1.0 : f.far_anchor;
+        rp.grid_far_ratio = f.far_anchor;
     rp.resp.use_depth = f.use_depth;
     if (!camera_info(rig.cell.camera)->has_depth) {
         /* No depth is a mode: (du, dv) only, and the MRCP stays in the image. */

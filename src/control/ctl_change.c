@@ -82,9 +82,11 @@ int ctl_change_frame_motion(ctl_change *c, double moved_px, double points_px, co
 {
     const int known = points_d && pred_d && isfinite(points_d[0]) && isfinite(points_d[1]) && isfinite(pred_d[0]) &&
                       isfinite(pred_d[1]);
+    /* how far the points landed from where J A put them */
+    const double r[2] = {known ? points_d[0] - pred_d[0] : 0.0, known ? points_d[1] - pred_d[1] : 0.0};
     if (known) {
-        c->resid[0] += points_d[0] - pred_d[0];
-        c->resid[1] += points_d[1] - pred_d[1];
+        c->resid[0] += r[0];
+        c->resid[1] += r[1];
     } else {
         c->unknown++;
     }
@@ -92,7 +94,7 @@ int ctl_change_frame_motion(ctl_change *c, double moved_px, double points_px, co
     /* the unexplained leap: the points themselves carried away from where
      * the action should have put them (a ratio of motion scales, ctl_change.h) */
     const double ub = c->p.leap_unexplained * c->scale_px;
-    const double miss = known ? hypot(points_d[0] - pred_d[0], points_d[1] - pred_d[1]) : 0.0;
+    const double miss = hypot(r[0], r[1]);
     const int unexplained = known && c->p.leap_unexplained > 0 && hypot(points_d[0], points_d[1]) > ub &&
                             miss > ub && miss > c->p.unexplained_rel * hypot(pred_d[0], pred_d[1]);
     const int leap =

@@ -88,14 +88,13 @@ int recog_far_anchor(const recog_particle *coarse, int n, double rel, double rat
          * MRCP had none). */
         if (bg && !(coarse[i].depth0_mm > 0 && coarse[i].depth_mm > 0))
             continue;
-        const int on0 = bg && coarse[i].depth0_mm > 0
-                            ? bg_on_at(bg, (int)lround(coarse[i].u0_px), (int)lround(coarse[i].v0_px),
-                                       (int)lround(coarse[i].depth0_mm), tol_mm)
-                            : 0;
-        const int on1 = bg && coarse[i].depth_mm > 0
-                            ? bg_on_at(bg, (int)lround(coarse[i].u_px), (int)lround(coarse[i].v_px),
-                                       (int)lround(coarse[i].depth_mm), tol_mm)
-                            : 0;
+        /* (with bg both readings are there: above) */
+        const int on0 = bg ? bg_on_at(bg, (int)lround(coarse[i].u0_px), (int)lround(coarse[i].v0_px),
+                                      (int)lround(coarse[i].depth0_mm), tol_mm)
+                           : 0;
+        const int on1 = bg ? bg_on_at(bg, (int)lround(coarse[i].u_px), (int)lround(coarse[i].v_px),
+                                      (int)lround(coarse[i].depth_mm), tol_mm)
+                           : 0;
         if (on0 != 1 && on1 != 1 && coarse[i].var_px2 > coarse[a].var_px2 && coarse[i].var_px2 > floor_var)
             a = i;
     }
