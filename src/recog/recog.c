@@ -399,6 +399,19 @@ static mv_status add_body_corners(recog *r, const mv_image_u8 *g0, int *nc)
  * candidate. */
 static double grid_reach_px(const recog *r) { return (r->p.grid_side / 2) * r->p.grid_spacing_px; }
 
+/* The MRCP from out->top: their mean, moved to the tip (tip_extend). */
+static void mrcp_from_top(recog *r, recog_result *out, int frames)
+{
+    recog_mrcp_of(out->top, out->top_n, out->mean0, out->mean, r->p.mrcp_axis);
+    memcpy(out->mrcp0, out->mean0, sizeof out->mrcp0);
+    memcpy(out->mrcp, out->mean, sizeof out->mrcp);
+    out->mrcp_source = RECOG_MRCP_MEAN;
+    out->tip_reject = 0;
+    out->tip_dir0[0] = out->tip_dir0[1] = out->tip_dir[0] = out->tip_dir[1] = 0.0;
+    if (r->p.tip_extend)
+        recog_extend_to_tip(r, out, frames);
+}
+
 mv_status recog_run(recog *r, recog_result *out)
 {
     if (!r || !out)
@@ -522,23 +535,44 @@ mv_status recog_run(recog *r, recog_result *out)
      * responsive one that moved the farthest. */
     const int grid_lost = r->p.method == RECOG_MAVRIC && last == r->fine &&
                           recog_best_grid_lost(r->fine_parent, r->fine, fine_kept, r->coarse[0].track);
-    if (grid_lost || (fell_back && r->p.fallback_near)) {
-        const int anchor = r->p.grid_far_anchor ? recog_far_anchor(r->coarse, n_coarse, rel, r->p.grid_far_ratio,
-                                                                   r->bg_active ? &r->bg : NULL, r->bg_tol_mm)
-                                                : 0;
-        out->top_n = recog_near_best(r->coarse, n_coarse, anchor, r->p.top_k, rel, grid_reach_px(r), out->top);
+    const int near_rule = grid_lost || (fell_back && r->p.fallback_near);
+    const int far = near_rule && r->p.grid_far_anchor ? recog_far_anchor(r->coarse, n_coarse, rel, r->p.grid_far_ratio,
+                                                                          r->bg_active ? &r->bg : NULL, r->bg_tol_mm)
+                                                      : 0;
+    /* The grid rule's far anchor is its second choice when there is a walk
+     * to judge the first by: the top K near the best particle first, and
+     * the far anchor's only when the walk from those was rejected and the
+     * walk from the far anchor's is not. Where the best's walk reaches an
+     * end the far anchor moves the top K onto another point of the same
+     * part, or off it: a point that moved a little more because the
+     * tracker slid on the dark link or because it is a corner of the
+     * outline against the table (real C following, tuning seeds 6 and 8:
+     * the best on the right finger, the far anchor on the wrist and on the
+     * hand at variance ratios of 1.14 and 1.08; seed 6's recognition went
+     * 0.90 -> 14.07 cm, seed 8's kept its MRCP but the servo then tracked
+     * the hand's point and followed 3.50 -> 16.63 px rms). The fallback
+     * (fallback_near) takes the far anchor at once: its first choice, the
+     * coarse ranking's top K over the whole arm, is what it replaces. */
+    const int second = grid_lost && r->p.tip_extend && far != 0;
+    if (near_rule) {
+        out->top_n = recog_near_best(r->coarse, n_coarse, second ? 0 : far, r->p.top_k, rel, grid_reach_px(r),
+                                     out->top);
         out->top_stage = 1;
     } else {
         out->top_n = n_last < r->p.top_k ? n_last : r->p.top_k;
         memcpy(out->top, last, (size_t)out->top_n * sizeof *out->top);
         out->top_n = recog_trim_top(out->top, out->top_n, r->p.mrcp_trim, &out->top_trimmed);
     }
-    recog_mrcp_of(out->top, out->top_n, out->mean0, out->mean, r->p.mrcp_axis);
-    memcpy(out->mrcp0, out->mean0, sizeof out->mrcp0);
-    memcpy(out->mrcp, out->mean, sizeof out->mrcp);
-    out->mrcp_source = RECOG_MRCP_MEAN;
-    if (r->p.tip_extend)
-        recog_extend_to_tip(r, out, frames);
+    mrcp_from_top(r, out, frames);
+    if (second && out->mrcp_source != RECOG_MRCP_TIP) {
+        /* On the stack, no allocation; the first choice is kept unless the
+         * far anchor's walk is accepted. */
+        recog_result first = *out;
+        out->top_n = recog_near_best(r->coarse, n_coarse, far, r->p.top_k, rel, grid_reach_px(r), out->top);
+        mrcp_from_top(r, out, frames);
+        if (out->mrcp_source != RECOG_MRCP_TIP)
+            *out = first;
+    }
 
     return recog_control_points(r, r->coarse, n_coarse, out);
 }
