@@ -157,20 +157,26 @@ typedef struct {
                                   nearly featureless arm beside bright labels and clutter keeps no
                                   corner above 1% of the image's strongest); needs bg_margin > 0 (1);
                                   0: one pass */
-    int grid_far_anchor;       /* 1: when the grid rule takes the top K from the coarse stage (the best
-                                  coarse particle's fine grid was lost), they are the responsive coarse
-                                  particles within the grid of the responsive one whose image position
-                                  spreads the most over the exploration (not one whose own frame-0 reading
-                                  is the static scene's): among points the ranking scores alike, the
-                                  arm's far end moves farthest; 0: within the best one's grid (0: off
-                                  since the sixteenth session's merge, real following got worse on
-                                  tuning seeds with it, docs/results/real-cell.md) */
+    int grid_far_anchor;       /* 1: the far anchor, the responsive coarse particle whose image position
+                                  spreads the most over the exploration (not one whose own reading at
+                                  frame 0 or the last frame is the static scene's, or missing): among
+                                  points the ranking scores alike, the arm's far end moves farthest.
+                                  When the grid rule takes the top K from the coarse stage (the best
+                                  coarse particle's fine grid was lost) it is a second choice: the top K
+                                  are the responsive coarse particles within the best one's grid, and
+                                  within the far anchor's only when the walk to the tip from the first
+                                  was rejected and the walk from the second is not (with tip_extend;
+                                  without, the far anchor's at once). With fallback_near it is that
+                                  rule's anchor. 0: the best one's (1; recog16's far anchor taken at
+                                  once made real following worse on its tuning seeds,
+                                  docs/results/real-cell.md, seventeenth session) */
     double grid_far_ratio;     /* the far anchor must spread more than this times the best particle's
                                   position variance (1: any more; >= 1) */
     int fallback_near;         /* 1: when fewer than 3 fine particles are responsive (the fine stage lost
-                                  the part) the top K are the grid rule's (the responsive coarse particles
-                                  within one fine grid of its anchor) rather than the coarse ranking's top
-                                  K, trimmed; 0: the coarse ranking's (0, as grid_far_anchor) */
+                                  the part) the top K are the responsive coarse particles within one
+                                  fine grid of the far anchor (grid_far_anchor; else of the best one)
+                                  rather than the coarse ranking's top K, trimmed; 0: the coarse
+                                  ranking's (1) */
     lk_params lk;              /* tracker: 15 px window, levels 0..2, 10 iterations, 0.03 px */
     int fine_win_px;           /* the fine stage's LK window side, odd, 3..LK_MAX_WIN: its grids sit on
                                   the end-effector, often a thin part, where a smaller window holds
