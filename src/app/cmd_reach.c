@@ -38,9 +38,16 @@ static void print_events(const mv_rig *rig, const ctl_task *t, const eval_reach_
             printf(",\"mrcp_source\":\"%s\",\"tip_reject\":%d", r->recog_tip[k] ? "tip" : "mean",
                    r->recog_tip_reject[k]);
         }
+        /* the recognitions run again after it (p.recheck): the last is in use */
+        const int n = t->events[i].rechecks, u = k + n;
+        printf(",\"rechecks\":%d", n);
+        if (n > 0 && r && u >= 0 && u < r->n_recogs) {
+            printf(",\"used_ee_error_cm\":");
+            json_number(stdout, r->recog_error_cm[u]);
+        }
         printf("}");
     }
-    printf("],\"reseeds\":%d", t->reseeds);
+    printf("],\"reseeds\":%d,\"rechecks\":%d", t->reseeds, t->rechecks);
 }
 
 /* ,"steps":[...],"ends":[...],"final_err_px":[...] of the goals' results. */
@@ -312,6 +319,7 @@ static int cmd_reach(int argc, char **argv)
     int goals = 9, max_steps = 150, explore_steps = -1, json = 0, quiet = 0, tip = 1, rerecog = -1;
     int goals_given = 0, radius_given = 0, accept = 0, detect_change = 0, pose = 0, position_only = 0;
     int reacquire = -1, reseed_lost = -1, refind = -1, return_search = -1, lost_return = 1, rebase_recovery = 0;
+    int recheck = -1;
     double pose_tol = -1, pose_depth2 = -1;
     const char *goal_url = NULL;
     double goal_wait_s = 60;
@@ -339,6 +347,7 @@ static int cmd_reach(int argc, char **argv)
         {"--refind", ARG_INT, &refind, "0|1", "1: live points a frame's search loses (Lucas-Kanade gives up, or it ends on the surface behind) are searched again from the kept points' motion and the servo's prediction before they count as lost (control/ctl_live.h); default as --reacquire", 0, 1, 0},
         {"--return-search", ARG_INT, &return_search, "0|1|2", "with --between return, at the start pose: the first recognition's points searched from its frame 0 onto the frame there (control/ctl_task.h): 0 never, 1 when the live points were lost on the way back, before self-recognition runs again, 2 after every return (the default)", 0, 2, 0},
         {"--lost-return", ARG_INT, &lost_return, "0|1", "with --between return and --return-search 1 or 2: live points lost toward a goal send the arm back to the start pose, where they are searched from the first recognition's frame 0, before self-recognition runs again (default 1)", 0, 1, 0},
+        {"--recheck", ARG_INT, &recheck, "N", "with --detect-tool-change: a self-recognition within a goal whose tip lies farther from where the old one was than a leap of S*, or whose walks end on different things, runs again from the pose it began at, up to N times, until one is plausible or two find the same tip (control/ctl_task.h; default 2, 0 never)", 0, 10, 0},
         {"--rerecog", ARG_INT, &rerecog, "N", "self-recognitions per goal after the tracked points are lost (default 2)", 0, 10, 0},
         {"--accept-goals", ARG_FLAG, &accept, 0, "after self-recognition, reach each goal sent on MAVRIC_GOAL (off by default: nothing listens without it)", 0, 0, 0},
         {"--goal-url", ARG_STRING, &goal_url, "URL", "LCM URL the goals come on (default: --lcm-url, else LCM_DEFAULT_URL)", 0, 0, 0},
@@ -514,6 +523,8 @@ static int cmd_reach(int argc, char **argv)
     tp.servo.detect_change = detect_change;
     tp.servo.rebase_recovery = rebase_recovery;
     tp.reseed_lost = reseed_lost >= 0 ? reseed_lost : detect_change ? 2 : 0;
+    if (recheck >= 0)
+        tp.recheck = recheck;
     if (return_search >= 0)
         tp.return_search = return_search;
     tp.lost_return = ro.between == CTL_BETWEEN_RETURN && tp.return_search > 0 && lost_return;

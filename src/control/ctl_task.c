@@ -37,6 +37,10 @@ void ctl_task_params_default(ctl_task_params *p)
      * noise is a fraction of a pixel; a point that went to another surface
      * (the shadow, the table) comes back elsewhere. */
     p->return_fb_px = 1.0;
+    /* Two more looks at most: on the real cell's tuning runs the first
+     * recognition after the swap was implausible on 6 of 20 runs
+     * (docs/results/any-point.md, seventeenth session). */
+    p->recheck = 2;
 }
 
 void ctl_task_destroy(ctl_task *t)
@@ -96,6 +100,7 @@ static mv_status recognise_and_seed(ctl_task *t, ctl_cell *cell)
     ep.seed += (uint64_t)t->recognitions * 7919u; /* a new plan for a new look */
     ctl_explore_options eo = {.progress = t->p.progress};
     const int first = t->recognitions == 0 && t->ref[0].grey;
+    memcpy(t->explore_from, cell->sent_rad, sizeof t->explore_from);
     if (first) {
         eo.grey_first = t->ref[0].grey;
         eo.depth_first = t->ref[0].depth;
@@ -157,6 +162,15 @@ static mv_status recognise_and_seed(ctl_task *t, ctl_cell *cell)
     }
     float u[RECOG_MAX_TOP_K], v[RECOG_MAX_TOP_K];
     int n = mrcp_top_k(&t->res, NULL, NULL, u, v, NULL);
+    if (t->trace) {
+        double S_was[3];
+        ctl_servo_last(t->sr, S_was, NULL);
+        fprintf(stderr, "recog-trace result %d S_was %.1f %.1f mrcp0 %.1f %.1f mrcp %.1f %.1f mean0 %.1f %.1f mean %.1f "
+                "%.1f motion %.2f source %d reject %d top_n %d stage %d\n", t->recognitions, S_was[0], S_was[1],
+                t->res.mrcp0[0], t->res.mrcp0[1], t->res.mrcp[0], t->res.mrcp[1], t->res.mean0[0], t->res.mean0[1],
+                t->res.mean[0], t->res.mean[1], t->res.motion_px, t->res.mrcp_source, t->res.tip_reject, t->res.top_n,
+                t->res.top_stage);
+    }
     if (t->trace)
         for (int i = 0; i < n; i++)
             fprintf(stderr, "recog-trace top %d u0 %.1f %.1f u %.1f %.1f\n", i, t->res.top[i].u0_px,
@@ -321,9 +335,11 @@ static int points_held(const ctl_task *t)
     return n >= ctl_servo_get_params(t->sr)->min_points;
 }
 
-/* One drive back to the marked pose; *lost set when the live set fell below
- * min_points on the way (the drive goes on: it needs no image). */
-static mv_status drive_back(ctl_task *t, ctl_cell *cell, int *steps, int *lost)
+/* One drive to the pose where cell->sent_rad was `to` (NULL: the marked
+ * pose, zero); *lost set when the live set fell below min_points on the way
+ * (the drive goes on: it needs no image). measure 0: the live set is not
+ * measured on the way (*lost then says only how it was at the start). */
+static mv_status drive_to(ctl_task *t, ctl_cell *cell, const double *to, int measure, int *steps, int *lost)
 {
     const ctl_servo_params *sp = ctl_servo_get_params(t->sr);
     double cap[MV_MAX_DOF], vel[MV_MAX_DOF];
@@ -343,7 +359,7 @@ static mv_status drive_back(ctl_task *t, ctl_cell *cell, int *steps, int *lost)
     for (int step = 0; step < 1000; step++) {
         double need = 0;
         for (int i = 0; i < cell->dof; i++) {
-            double n = fabs(cell->sent_rad[i]) / (cap[i] * sp->step_s);
+            double n = fabs(cell->sent_rad[i] - (to ? to[i] : 0.0)) / (cap[i] * sp->step_s);
             if (n > need)
                 need = n;
         }
@@ -351,21 +367,21 @@ static mv_status drive_back(ctl_task *t, ctl_cell *cell, int *steps, int *lost)
          * servos' 0.29 deg (5e-3 rad) resolution. */
         int left = 0;
         for (int i = 0; i < cell->dof; i++)
-            left |= fabs(cell->sent_rad[i]) > 1e-9;
+            left |= fabs(cell->sent_rad[i] - (to ? to[i] : 0.0)) > 1e-9;
         if (!left)
             break;
         const double scale = need > 1 ? 1.0 / need : 1.0;
         for (int i = 0; i < cell->dof; i++)
-            vel[i] = -cell->sent_rad[i] / sp->step_s * scale;
+            vel[i] = -(cell->sent_rad[i] - (to ? to[i] : 0.0)) / sp->step_s * scale;
         mv_status s = ctl_act(cell, step, vel, sp->step_s);
         if (s == MV_OK)
             s = ctl_grab(cell);
         if (s != MV_OK)
             return s;
         (*steps)++;
-        if (!*lost && ctl_servo_measure(t->sr, cell, NULL, NULL) != MV_OK)
+        if (measure && !*lost && ctl_servo_measure(t->sr, cell, NULL, NULL) != MV_OK)
             *lost = 1;
-        if (t->trace) {
+        if (t->trace && measure) {
             double S[3];
             int np;
             ctl_servo_last(t->sr, S, &np);
@@ -436,7 +452,7 @@ mv_status ctl_task_return(ctl_task *t, ctl_cell *cell, int *steps)
     mv_status s = MV_OK;
     ctl_report_phase(cell, "return");
     for (int tries = 0;; tries++) {
-        s = drive_back(t, cell, &n, &lost);
+        s = drive_to(t, cell, NULL, 1, &n, &lost);
         if (s != MV_OK || t->p.source)
             break;
         if ((lost && t->p.return_search >= 1) || (t->p.return_search == 2 && t->ref[0].have)) {
@@ -547,15 +563,80 @@ typedef struct {
     void *ctx;
     const double *G;
     double reach_px;
+    double S1[3], S2[3]; /* S* on the last frame and on the one before it */
 } kept_step;
 
 static void keep_step(void *ctx, const ctl_cell *cell, int step, const double S[3])
 {
     kept_step *k = ctx;
+    memcpy(k->S2, k->S1, sizeof k->S2);
+    memcpy(k->S1, S, sizeof k->S1);
     if (hypot(S[0] - k->G[0], S[1] - k->G[1]) <= k->reach_px)
         memcpy(k->t->S_kept, S, sizeof k->t->S_kept);
     if (k->fn)
         k->fn(k->ctx, cell, step, S);
+}
+
+int ctl_task_recog_implausible(const recog_result *res, const double S_before[2], double bound, double *far_sc,
+                               double *split_sc)
+{
+    const double sc = res->motion_px > 0 ? res->motion_px : 1.0;
+    const double far = hypot(res->mrcp0[0] - S_before[0], res->mrcp0[1] - S_before[1]) / sc;
+    const double split = hypot(res->mrcp[0] - res->mrcp0[0] - (res->mean[0] - res->mean0[0]),
+                               res->mrcp[1] - res->mrcp0[1] - (res->mean[1] - res->mean0[1])) / sc;
+    if (far_sc)
+        *far_sc = far;
+    if (split_sc)
+        *split_sc = split;
+    return !(far <= bound) || !(split <= bound);
+}
+
+int ctl_task_recogs_agree(const recog_result *a, const recog_result *b, double bound)
+{
+    const double sc = b->motion_px > 0 ? b->motion_px : 1.0;
+    return hypot(a->mrcp0[0] - b->mrcp0[0], a->mrcp0[1] - b->mrcp0[1]) <= bound * sc;
+}
+
+/* A self-recognition within a goal, judged by what the run knew before it:
+ * S* on the frame before the one that stopped the arm (S_before) is where
+ * the old tip was at the pose the exploration began at; a new tool is held
+ * where the old one was. A tip found farther from there than a leap of
+ * S* (ctl_change_params.leap motion scales: what the monitor takes for a
+ * jump of the end-effector), or whose walk ended on different things on
+ * the exploration's first and last frames, is looked at again: the arm is
+ * driven back to the pose the exploration began at and recognition runs
+ * again with the next plan, until one is plausible, two in a row found the
+ * same tip there (the tool is another: its tip is where it is), or
+ * p.recheck more have run. The last one is in use (the live points are
+ * seeded from it). Returns the recognitions run again; *steps counts the
+ * drives. */
+static int recheck(ctl_task *t, ctl_cell *cell, const double S_before[3], int *steps, mv_status *st)
+{
+    const double bound = t->p.servo.change.leap;
+    int n = 0;
+    *st = MV_OK;
+    for (;;) {
+        double far, split;
+        const int bad = ctl_task_recog_implausible(&t->res, S_before, bound, &far, &split);
+        const int agree = n > 0 && ctl_task_recogs_agree(&t->prev_res, &t->res, bound);
+        if (t->trace)
+            fprintf(stderr, "recheck-trace %d: S_before %.1f %.1f mrcp0 %.1f %.1f far %.1f split %.1f scales "
+                    "(bound %.1f)%s%s\n", n, S_before[0], S_before[1], t->res.mrcp0[0], t->res.mrcp0[1], far, split,
+                    bound, bad ? " implausible" : "", agree ? ", the same tip as the last" : "");
+        if (!bad || agree || n >= t->p.recheck)
+            return n;
+        t->prev_res = t->res;
+        int k = 0, lost = 0;
+        if ((*st = drive_to(t, cell, t->explore_from, 0, &k, &lost)) != MV_OK)
+            return n;
+        *steps += k;
+        fprintf(stderr, "mavric: the tip recognised lies %.1f motion scales from where the old one was (its walks "
+                        "%.1f apart): back %d actions, self-recognition again\n", far, split, k);
+        if ((*st = recognise(t, cell)) != MV_OK)
+            return n;
+        n++;
+        t->rechecks++;
+    }
 }
 
 mv_status ctl_task_goal(ctl_task *t, ctl_cell *cell, const double *G, int goal_index, ctl_step_fn fn, void *ctx,
@@ -565,6 +646,8 @@ mv_status ctl_task_goal(ctl_task *t, ctl_cell *cell, const double *G, int goal_i
     kept_step ks = {.t = t, .fn = fn, .ctx = ctx, .G = G};
     for (;;) {
         ctl_servo_last(t->sr, t->S_kept, NULL);
+        memcpy(ks.S1, t->S_kept, sizeof ks.S1);
+        memcpy(ks.S2, t->S_kept, sizeof ks.S2);
         ks.reach_px = ctl_task_goal_reach_px(t->S_kept, G, t->p.servo.servo.tol_px);
         mv_status s = ctl_servo_goal(t->sr, cell, G, goal_index, keep_step, &ks, out);
         if (s != MV_OK)
@@ -592,7 +675,7 @@ mv_status ctl_task_goal(ctl_task *t, ctl_cell *cell, const double *G, int goal_i
                             "start to find them again from its reference frame\n", goal_index,
                     out->points);
             ctl_report_phase(cell, "return");
-            if ((s = drive_back(t, cell, &n, &lost)) != MV_OK)
+            if ((s = drive_to(t, cell, NULL, 1, &n, &lost)) != MV_OK)
                 return s;
             steps += n;
             ctl_report_phase(cell, "servo");
@@ -610,15 +693,29 @@ mv_status ctl_task_goal(ctl_task *t, ctl_cell *cell, const double *G, int goal_i
         } else {
             return MV_OK;
         }
-        if (t->n_events < CTL_TASK_MAX_EVENTS) {
-            t->events[t->n_events].grabs = cell->grabs;
-            t->events[t->n_events].why = out->end == CTL_END_CHANGED ? out->change : -1;
-            t->events[t->n_events].recognition = t->recognitions;
+        const int ev = t->n_events < CTL_TASK_MAX_EVENTS ? t->n_events : -1;
+        if (ev >= 0) {
+            t->events[ev].grabs = cell->grabs;
+            t->events[ev].why = out->end == CTL_END_CHANGED ? out->change : -1;
+            t->events[ev].recognition = t->recognitions;
+            t->events[ev].rechecks = 0;
             t->n_events++;
         }
+        /* where the old tip was before the frame that stopped the arm */
+        double S_before[3];
+        memcpy(S_before, ks.S2, sizeof S_before);
         if ((s = recognise(t, cell)) != MV_OK) {
             robot_stop(cell->robot);
             return MV_OK; /* out still says LOST */
+        }
+        if (t->p.recheck > 0 && t->p.servo.detect_change && t->p.point.kind == CTL_POINT_MRCP) {
+            const int n = recheck(t, cell, S_before, &steps, &s);
+            if (ev >= 0)
+                t->events[ev].rechecks = n;
+            if (s != MV_OK) {
+                robot_stop(cell->robot);
+                return MV_OK;
+            }
         }
     }
 }

@@ -43,6 +43,10 @@ typedef struct {
                               driven back to the start pose (as ctl_task_return) and the points are searched
                               from the first recognition's frame 0 there, before self-recognition runs again
                               (0, the default: never; reach --between return sets 1) */
+    int recheck;           /* with servo.detect_change: a self-recognition within a goal (a change, lost
+                              points) whose tip is implausible (ctl_task_recog_implausible) is run again
+                              from the pose it began at, up to this many times, until one is plausible or
+                              two in a row find the same tip (2; 0: never) */
 } ctl_task_params;
 
 /* The recog and servo defaults, the default plan, two re-recognitions; the
@@ -79,6 +83,7 @@ typedef struct ctl_task {
         long grabs;
         int why;
         int recognition;          /* the recognition it ran: its number, 0 the first */
+        int rechecks;             /* recognitions run again after it (p.recheck); the last is in use */
     } events[CTL_TASK_MAX_EVENTS];
     /* Called after every self-recognition, once the live points are seeded
      * from it (NULL: nothing): an evaluation judges each recognition there
@@ -103,6 +108,11 @@ typedef struct ctl_task {
      * self-recognition carries its point from there, not from the frame the
      * points were lost on (their S* can leap as the set dies). */
     double S_kept[3];
+    /* cell->sent_rad when the last exploration began (the pose a recheck
+     * drives back to), and the recognition a recheck replaced */
+    double explore_from[MV_MAX_DOF];
+    recog_result prev_res;
+    int rechecks;                 /* recognitions run again, all goals (p.recheck) */
 } ctl_task;
 
 mv_status ctl_task_create(const ctl_task_params *p, const ctl_cell *cell, ctl_task **out);
@@ -188,5 +198,19 @@ mv_status ctl_task_goal(ctl_task *t, ctl_cell *cell, const double *G, int goal_i
  * robots explore with the same plan, so the ratio of two reaches maps one
  * view's displacements into the other's (imitation). NaN without one. */
 double ctl_task_explore_reach_px(const ctl_task *t);
+
+/* Whether a self-recognition run where S* was S_before (the frame before
+ * the one that stopped the arm) gives an implausible tip: its MRCP on the
+ * exploration's first frame lies more than `bound` motion scales from
+ * S_before (res->motion_px), or its tip moved against its top K's mean
+ * over the exploration by more than `bound` motion scales (the two frames'
+ * walks ended on different things). far_sc, split_sc (NULL: not wanted):
+ * the two distances in motion scales. */
+int ctl_task_recog_implausible(const recog_result *res, const double S_before[2], double bound, double *far_sc,
+                               double *split_sc);
+
+/* Whether two recognitions begun at the same pose found the same tip: their
+ * first frames' MRCPs within `bound` motion scales (b->motion_px). */
+int ctl_task_recogs_agree(const recog_result *a, const recog_result *b, double bound);
 
 #endif
