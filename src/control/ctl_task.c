@@ -577,11 +577,13 @@ static void keep_step(void *ctx, const ctl_cell *cell, int step, const double S[
         k->fn(k->ctx, cell, step, S);
 }
 
-int ctl_task_recog_implausible(const recog_result *res, const double S_before[2], double bound, double *far_sc,
-                               double *split_sc)
+int ctl_task_recog_implausible(const recog_result *res, const double S_stop[2], const double S_before[2],
+                               double bound, double *far_sc, double *split_sc)
 {
     const double sc = res->motion_px > 0 ? res->motion_px : 1.0;
-    const double far = hypot(res->mrcp0[0] - S_before[0], res->mrcp0[1] - S_before[1]) / sc;
+    const double d0 = hypot(res->mrcp0[0] - S_stop[0], res->mrcp0[1] - S_stop[1]) / sc;
+    const double d1 = hypot(res->mrcp0[0] - S_before[0], res->mrcp0[1] - S_before[1]) / sc;
+    const double far = fmin(d0, d1); /* NaN only when neither is known */
     const double split = hypot(res->mrcp[0] - res->mrcp0[0] - (res->mean[0] - res->mean0[0]),
                                res->mrcp[1] - res->mrcp0[1] - (res->mean[1] - res->mean0[1])) / sc;
     if (far_sc)
@@ -599,8 +601,9 @@ int ctl_task_recogs_agree(const recog_result *a, const recog_result *b, double b
 
 /* A self-recognition within a goal, judged by what the run knew before it:
  * S* on the frame before the one that stopped the arm (S_before) is where
- * the old tip was at the pose the exploration began at; a new tool is held
- * where the old one was. A tip found farther from there than a leap of
+ * the old tip was at the pose the exploration began at, S* on that frame
+ * (S_stop) where the monitor saw it go (a leap, a jump); a new tool is held
+ * where the old one was. A tip found farther from both than a leap of
  * S* (ctl_change_params.leap motion scales: what the monitor takes for a
  * jump of the end-effector), or whose walk ended on different things on
  * the exploration's first and last frames, is looked at again: the arm is
@@ -610,18 +613,20 @@ int ctl_task_recogs_agree(const recog_result *a, const recog_result *b, double b
  * p.recheck more have run. The last one is in use (the live points are
  * seeded from it). Returns the recognitions run again; *steps counts the
  * drives. */
-static int recheck(ctl_task *t, ctl_cell *cell, const double S_before[3], int *steps, mv_status *st)
+static int recheck(ctl_task *t, ctl_cell *cell, const double S_stop[3], const double S_before[3], int *steps,
+                   mv_status *st)
 {
     const double bound = t->p.servo.change.leap;
     int n = 0;
     *st = MV_OK;
     for (;;) {
         double far, split;
-        const int bad = ctl_task_recog_implausible(&t->res, S_before, bound, &far, &split);
+        const int bad = ctl_task_recog_implausible(&t->res, S_stop, S_before, bound, &far, &split);
         const int agree = n > 0 && ctl_task_recogs_agree(&t->prev_res, &t->res, bound);
         if (t->trace)
-            fprintf(stderr, "recheck-trace %d: S_before %.1f %.1f mrcp0 %.1f %.1f far %.1f split %.1f scales "
-                    "(bound %.1f)%s%s\n", n, S_before[0], S_before[1], t->res.mrcp0[0], t->res.mrcp0[1], far, split,
+            fprintf(stderr, "recheck-trace %d: S_stop %.1f %.1f S_before %.1f %.1f mrcp0 %.1f %.1f far %.1f split %.1f "
+                    "scales (bound %.1f)%s%s\n", n, S_stop[0], S_stop[1], S_before[0], S_before[1], t->res.mrcp0[0],
+                    t->res.mrcp0[1], far, split,
                     bound, bad ? " implausible" : "", agree ? ", the same tip as the last" : "");
         if (!bad || agree || n >= t->p.recheck)
             return n;
@@ -630,7 +635,7 @@ static int recheck(ctl_task *t, ctl_cell *cell, const double S_before[3], int *s
         if ((*st = drive_to(t, cell, t->explore_from, 0, &k, &lost)) != MV_OK)
             return n;
         *steps += k;
-        fprintf(stderr, "mavric: the tip recognised lies %.1f motion scales from where the old one was (its walks "
+        fprintf(stderr, "mavric: the tip recognised lies %.1f motion scales from where S* was (its walks "
                         "%.1f apart): back %d actions, self-recognition again\n", far, split, k);
         if ((*st = recognise(t, cell)) != MV_OK)
             return n;
@@ -701,15 +706,16 @@ mv_status ctl_task_goal(ctl_task *t, ctl_cell *cell, const double *G, int goal_i
             t->events[ev].rechecks = 0;
             t->n_events++;
         }
-        /* where the old tip was before the frame that stopped the arm */
-        double S_before[3];
+        /* S* on the frame that stopped the arm and on the one before it */
+        double S_stop[3], S_before[3];
+        memcpy(S_stop, ks.S1, sizeof S_stop);
         memcpy(S_before, ks.S2, sizeof S_before);
         if ((s = recognise(t, cell)) != MV_OK) {
             robot_stop(cell->robot);
             return MV_OK; /* out still says LOST */
         }
         if (t->p.recheck > 0 && t->p.servo.detect_change && t->p.point.kind == CTL_POINT_MRCP) {
-            const int n = recheck(t, cell, S_before, &steps, &s);
+            const int n = recheck(t, cell, S_stop, S_before, &steps, &s);
             if (ev >= 0)
                 t->events[ev].rechecks = n;
             if (s != MV_OK) {

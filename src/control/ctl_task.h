@@ -199,15 +199,17 @@ mv_status ctl_task_goal(ctl_task *t, ctl_cell *cell, const double *G, int goal_i
  * view's displacements into the other's (imitation). NaN without one. */
 double ctl_task_explore_reach_px(const ctl_task *t);
 
-/* Whether a self-recognition run where S* was S_before (the frame before
- * the one that stopped the arm) gives an implausible tip: its MRCP on the
- * exploration's first frame lies more than `bound` motion scales from
- * S_before (res->motion_px), or its tip moved against its top K's mean
- * over the exploration by more than `bound` motion scales (the two frames'
- * walks ended on different things). far_sc, split_sc (NULL: not wanted):
- * the two distances in motion scales. */
-int ctl_task_recog_implausible(const recog_result *res, const double S_before[2], double bound, double *far_sc,
-                               double *split_sc);
+/* Whether a self-recognition begun where the arm stopped gives an
+ * implausible tip: its MRCP on the exploration's first frame lies more than
+ * `bound` motion scales (res->motion_px) from both S_stop and S_before (S*
+ * on the frame that stopped the arm and on the one before it: where the
+ * monitor saw the tip go, and where the old tip was), or its tip moved
+ * against its top K's mean over the exploration by more than `bound` motion
+ * scales (the two frames' walks ended on different things). far_sc,
+ * split_sc (NULL: not wanted): the nearer of the two distances and the
+ * split, in motion scales. */
+int ctl_task_recog_implausible(const recog_result *res, const double S_stop[2], const double S_before[2],
+                               double bound, double *far_sc, double *split_sc);
 
 /* Whether two recognitions begun at the same pose found the same tip: their
  * first frames' MRCPs within `bound` motion scales (b->motion_px). */

@@ -363,43 +363,45 @@ static recog_result recog_at(const double mrcp0[2], const double mrcp[2], const 
 
 /* The real cell's tuning runs (MV_REACH_TRACE, docs/results/any-point.md,
  * seventeenth session): seed 3's recognition on the swap's frame found a
- * tip 35 motion scales from where S* was the frame before (16.4 cm off the
- * pencil's tip); the one run again from the same pose found it 1.8 scales
- * from there (0.27 cm). Seed 4's first and last frames' walks ended 25
- * scales apart (22.8 cm off). Seed 5's, 4 actions after the swap, lay 5.9
- * scales from S* (which still had the marker's offset) and was right
- * (0.23 cm). */
+ * tip 35 motion scales from where S* was the frame before and 24 from where
+ * it leapt to (16.4 cm off the pencil's tip); the one run again from the
+ * same pose found it 1.8 scales from there (0.27 cm). Seed 4's first and
+ * last frames' walks ended 25 scales apart (22.8 cm off). Seed 5's, 11
+ * actions after the swap, lay 5.5-5.9 scales from S* (which still had the
+ * marker's offset) and was right (0.23 cm). */
 static void test_that_a_recognised_tip_far_from_the_old_one_or_split_is_implausible_and_a_near_one_is_not(void **state)
 {
     (void)state;
     const double leap = ctl_change_params_default().leap;
     double far, split;
-    const double S3[2] = {276.6, 291.9};
+    const double S3[2] = {276.6, 291.9}, S3_stop[2] = {235.7, 265.2};
     const recog_result r3a = recog_at((double[]){191.5, 175.1}, (double[]){191.0, 175.5}, (double[]){169.4, 220.8},
                                       (double[]){167.9, 219.5}, 4.13);
-    assert_true(ctl_task_recog_implausible(&r3a, S3, leap, &far, &split));
-    assert_true(far > 30 && split < 1);
+    assert_true(ctl_task_recog_implausible(&r3a, S3_stop, S3, leap, &far, &split));
+    assert_true(far > 20 && split < 1);
     const recog_result r3b = recog_at((double[]){267.3, 299.1}, (double[]){265.9, 298.7}, (double[]){172.7, 217.1},
                                       (double[]){172.5, 218.5}, 6.52);
-    assert_false(ctl_task_recog_implausible(&r3b, S3, leap, &far, &split));
+    assert_false(ctl_task_recog_implausible(&r3b, S3_stop, S3, leap, &far, &split));
     assert_true(far < 2);
     /* the two looks from the same pose found different tips */
     assert_false(ctl_task_recogs_agree(&r3a, &r3b, leap));
     assert_true(ctl_task_recogs_agree(&r3b, &r3b, leap));
     /* seed 4: the first frame's walk on the tip, the last frame's elsewhere */
-    const double S4[2] = {295.5, 266.3};
+    const double S4[2] = {295.5, 266.3}, S4_stop[2] = {258.1, 242.4};
     const recog_result r4 = recog_at((double[]){304.3, 281.8}, (double[]){148.7, 142.9}, (double[]){219.0, 204.0},
                                      (double[]){213.6, 202.7}, 8.13);
-    assert_true(ctl_task_recog_implausible(&r4, S4, leap, &far, &split));
+    assert_true(ctl_task_recog_implausible(&r4, S4_stop, S4, leap, &far, &split));
     assert_true(far < 3 && split > 20);
     /* seed 5: near enough */
-    const double S5[2] = {189.3, 289.0};
+    const double S5[2] = {189.3, 289.0}, S5_stop[2] = {189.9, 291.4};
     const recog_result r5 = recog_at((double[]){206.6, 319.9}, (double[]){205.4, 329.0}, (double[]){202.0, 312.5},
                                      (double[]){200.5, 320.3}, 6.03);
-    assert_false(ctl_task_recog_implausible(&r5, S5, leap, &far, &split));
-    /* no motion scale measured: implausible whenever not finite */
+    assert_false(ctl_task_recog_implausible(&r5, S5_stop, S5, leap, &far, &split));
+    /* near the old tip or near where it went: either will do */
+    assert_false(ctl_task_recog_implausible(&r3b, S3, S3_stop, leap, NULL, NULL));
+    /* no S* known: implausible */
     const double nan2[2] = {NAN, NAN};
-    assert_true(ctl_task_recog_implausible(&r5, nan2, leap, NULL, NULL));
+    assert_true(ctl_task_recog_implausible(&r5, nan2, nan2, leap, NULL, NULL));
 }
 
 static void test_that_the_change_is_detected_once_on_a_recorded_run(void **state)
