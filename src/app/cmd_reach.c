@@ -38,10 +38,13 @@ static void print_events(const mv_rig *rig, const ctl_task *t, const eval_reach_
             printf(",\"mrcp_source\":\"%s\",\"tip_reject\":%d", r->recog_tip[k] ? "tip" : "mean",
                    r->recog_tip_reject[k]);
         }
-        /* the recognitions run again after it (p.recheck): the last is in use */
-        const int n = t->events[i].rechecks, u = k + n;
+        /* the recognitions run again after it (p.recheck): the last is in use, or
+         * the first frame of one of them (first_frame_of: 0 the event's own) */
+        const int n = t->events[i].rechecks, ff = t->events[i].first_frame, u = k + n;
         printf(",\"rechecks\":%d", n);
-        if (n > 0 && r && u >= 0 && u < r->n_recogs) {
+        if (ff >= 0)
+            printf(",\"first_frame_of\":%d", ff); /* seeded on that one's first frame: no error of its own */
+        else if (n > 0 && r && u >= 0 && u < r->n_recogs) {
             printf(",\"used_ee_error_cm\":");
             json_number(stdout, r->recog_error_cm[u]);
         }

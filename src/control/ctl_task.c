@@ -611,26 +611,35 @@ int ctl_task_recogs_agree(const recog_result *a, const recog_result *b, double b
  * again with the next plan, until one is plausible, two in a row found the
  * same tip there (the tool is another: its tip is where it is), or
  * p.recheck more have run. The last one is in use (the live points are
- * seeded from it). Returns the recognitions run again; *steps counts the
- * drives. */
+ * seeded from it), unless none was plausible and one of them had its first
+ * frame's tip near S* (its last frame's walk ended elsewhere): the arm is
+ * then driven back once more and the live points are seeded from that
+ * one's first frame, where its tip was plausible (*first_frame: its index,
+ * else -1). Returns the recognitions run again; *steps counts the drives. */
 static int recheck(ctl_task *t, ctl_cell *cell, const double S_stop[3], const double S_before[3], int *steps,
-                   mv_status *st)
+                   int *first_frame, mv_status *st)
 {
     const double bound = t->p.servo.change.leap;
+    const int most = t->p.recheck < CTL_TASK_MAX_RECHECK ? t->p.recheck : CTL_TASK_MAX_RECHECK;
+    double far_of[CTL_TASK_MAX_RECHECK + 1];
     int n = 0;
     *st = MV_OK;
+    *first_frame = -1;
     for (;;) {
         double far, split;
         const int bad = ctl_task_recog_implausible(&t->res, S_stop, S_before, bound, &far, &split);
-        const int agree = n > 0 && ctl_task_recogs_agree(&t->prev_res, &t->res, bound);
+        const int agree = n > 0 && ctl_task_recogs_agree(&t->cand[n - 1], &t->res, bound);
+        t->cand[n] = t->res;
+        far_of[n] = far;
         if (t->trace)
             fprintf(stderr, "recheck-trace %d: S_stop %.1f %.1f S_before %.1f %.1f mrcp0 %.1f %.1f far %.1f split %.1f "
                     "scales (bound %.1f)%s%s\n", n, S_stop[0], S_stop[1], S_before[0], S_before[1], t->res.mrcp0[0],
-                    t->res.mrcp0[1], far, split,
-                    bound, bad ? " implausible" : "", agree ? ", the same tip as the last" : "");
-        if (!bad || agree || n >= t->p.recheck)
+                    t->res.mrcp0[1], far, split, bound, bad ? " implausible" : "",
+                    agree ? ", the same tip as the last" : "");
+        if (!bad)
             return n;
-        t->prev_res = t->res;
+        if (agree || n >= most)
+            break;
         int k = 0, lost = 0;
         if ((*st = drive_to(t, cell, t->explore_from, 0, &k, &lost)) != MV_OK)
             return n;
@@ -642,6 +651,37 @@ static int recheck(ctl_task *t, ctl_cell *cell, const double S_stop[3], const do
         n++;
         t->rechecks++;
     }
+    /* none plausible: the one whose first frame's tip lay nearest S*, if within the bound */
+    int best = -1;
+    for (int i = 0; i <= n; i++)
+        if (far_of[i] <= bound && (best < 0 || far_of[i] < far_of[best]))
+            best = i;
+    if (best < 0)
+        return n;
+    int k = 0, lost = 0;
+    if ((*st = drive_to(t, cell, t->explore_from, 0, &k, &lost)) != MV_OK || (*st = ctl_grab(cell)) != MV_OK)
+        return n;
+    *steps += k;
+    t->res = t->cand[best];
+    float u0[RECOG_MAX_TOP_K], v0[RECOG_MAX_TOP_K];
+    const int m = mrcp_top_k(&t->res, u0, v0, NULL, NULL, NULL);
+    ctl_servo_set_change_scale(t->sr, t->res.motion_px);
+    if (t->p.servo.m == 3)
+        ctl_servo_set_scene(t->sr, &t->p.recog, &t->res);
+    else
+        ctl_servo_set_tip_gap(t->sr, t->res.mrcp_source == RECOG_MRCP_TIP ? t->res.tip_walk.gap_px : 0);
+    if ((*st = ctl_servo_seed(t->sr, cell, u0, v0, m, t->res.tip_dir0)) != MV_OK)
+        return n;
+    *first_frame = best;
+    double S[3];
+    ctl_servo_last(t->sr, S, NULL);
+    fprintf(stderr, "mavric: none of the %d tips recognised is plausible: back %d actions, the live points seeded "
+                    "on the first frame of recognition %d of them (its tip %.1f motion scales from where S* was)\n",
+            n + 1, k, best + 1, far_of[best]);
+    if (t->trace)
+        fprintf(stderr, "recheck-trace first frame of %d: S* seeded %.1f %.1f (its mrcp0 %.1f %.1f)\n", best, S[0],
+                S[1], t->res.mrcp0[0], t->res.mrcp0[1]);
+    return n;
 }
 
 mv_status ctl_task_goal(ctl_task *t, ctl_cell *cell, const double *G, int goal_index, ctl_step_fn fn, void *ctx,
@@ -704,6 +744,7 @@ mv_status ctl_task_goal(ctl_task *t, ctl_cell *cell, const double *G, int goal_i
             t->events[ev].why = out->end == CTL_END_CHANGED ? out->change : -1;
             t->events[ev].recognition = t->recognitions;
             t->events[ev].rechecks = 0;
+            t->events[ev].first_frame = -1;
             t->n_events++;
         }
         /* S* on the frame that stopped the arm and on the one before it */
@@ -715,9 +756,12 @@ mv_status ctl_task_goal(ctl_task *t, ctl_cell *cell, const double *G, int goal_i
             return MV_OK; /* out still says LOST */
         }
         if (t->p.recheck > 0 && t->p.servo.detect_change && t->p.point.kind == CTL_POINT_MRCP) {
-            const int n = recheck(t, cell, S_stop, S_before, &steps, &s);
-            if (ev >= 0)
+            int ff = -1;
+            const int n = recheck(t, cell, S_stop, S_before, &steps, &ff, &s);
+            if (ev >= 0) {
                 t->events[ev].rechecks = n;
+                t->events[ev].first_frame = ff;
+            }
             if (s != MV_OK) {
                 robot_stop(cell->robot);
                 return MV_OK;

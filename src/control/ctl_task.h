@@ -16,6 +16,7 @@
 #include "recog/recog.h"
 
 #define CTL_TASK_MAX_EVENTS 32
+#define CTL_TASK_MAX_RECHECK 4 /* ctl_task_params.recheck at most */
 
 typedef struct {
     ctl_servo_params servo;
@@ -45,8 +46,8 @@ typedef struct {
                               (0, the default: never; reach --between return sets 1) */
     int recheck;           /* with servo.detect_change: a self-recognition within a goal (a change, lost
                               points) whose tip is implausible (ctl_task_recog_implausible) is run again
-                              from the pose it began at, up to this many times, until one is plausible or
-                              two in a row find the same tip (2; 0: never) */
+                              from the pose it began at, up to this many times (CTL_TASK_MAX_RECHECK at
+                              most), until one is plausible or two in a row find the same tip (2; 0: never) */
 } ctl_task_params;
 
 /* The recog and servo defaults, the default plan, two re-recognitions; the
@@ -84,6 +85,9 @@ typedef struct ctl_task {
         int why;
         int recognition;          /* the recognition it ran: its number, 0 the first */
         int rechecks;             /* recognitions run again after it (p.recheck); the last is in use */
+        int first_frame;          /* >= 0: none was plausible, and the live points were seeded on the first
+                                     frame of this one of them (0 the event's own recognition), back at the
+                                     pose they began at: its first frame's tip was plausible; -1: not */
     } events[CTL_TASK_MAX_EVENTS];
     /* Called after every self-recognition, once the live points are seeded
      * from it (NULL: nothing): an evaluation judges each recognition there
@@ -111,7 +115,7 @@ typedef struct ctl_task {
     /* cell->sent_rad when the last exploration began (the pose a recheck
      * drives back to), and the recognition a recheck replaced */
     double explore_from[MV_MAX_DOF];
-    recog_result prev_res;
+    recog_result cand[CTL_TASK_MAX_RECHECK + 1];
     int rechecks;                 /* recognitions run again, all goals (p.recheck) */
 } ctl_task;
 
