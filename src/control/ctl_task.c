@@ -37,8 +37,9 @@ void ctl_task_params_default(ctl_task_params *p)
      * noise is a fraction of a pixel; a point that went to another surface
      * (the shadow, the table) comes back elsewhere. */
     p->return_fb_px = 1.0;
-    /* Two more looks at most: on the real cell's tuning runs the first
-     * recognition after the swap was implausible on 6 of 20 runs
+    /* Two more looks at most: on the real cell's tuning runs (seeds 1-10,
+     * 21-30) the first recognition after the swap was implausible on 7 of
+     * 20, and seed 2's first plausible look was its third
      * (docs/results/any-point.md, seventeenth session). */
     p->recheck = 2;
 }
