@@ -37,6 +37,11 @@ void ctl_task_params_default(ctl_task_params *p)
      * noise is a fraction of a pixel; a point that went to another surface
      * (the shadow, the table) comes back elsewhere. */
     p->return_fb_px = 1.0;
+    /* Two more looks at most: on the real cell's tuning runs (seeds 1-10,
+     * 21-30) the first recognition after the swap was implausible on 7 of
+     * 20, and seed 2's first plausible look was its third
+     * (docs/results/any-point.md, seventeenth session). */
+    p->recheck = 2;
 }
 
 void ctl_task_destroy(ctl_task *t)
@@ -96,6 +101,7 @@ static mv_status recognise_and_seed(ctl_task *t, ctl_cell *cell)
     ep.seed += (uint64_t)t->recognitions * 7919u; /* a new plan for a new look */
     ctl_explore_options eo = {.progress = t->p.progress};
     const int first = t->recognitions == 0 && t->ref[0].grey;
+    memcpy(t->explore_from, cell->sent_rad, sizeof t->explore_from);
     if (first) {
         eo.grey_first = t->ref[0].grey;
         eo.depth_first = t->ref[0].depth;
@@ -157,6 +163,15 @@ static mv_status recognise_and_seed(ctl_task *t, ctl_cell *cell)
     }
     float u[RECOG_MAX_TOP_K], v[RECOG_MAX_TOP_K];
     int n = mrcp_top_k(&t->res, NULL, NULL, u, v, NULL);
+    if (t->trace) {
+        double S_was[3];
+        ctl_servo_last(t->sr, S_was, NULL);
+        fprintf(stderr, "recog-trace result %d S_was %.1f %.1f mrcp0 %.1f %.1f mrcp %.1f %.1f mean0 %.1f %.1f mean %.1f "
+                "%.1f motion %.2f source %d reject %d top_n %d stage %d\n", t->recognitions, S_was[0], S_was[1],
+                t->res.mrcp0[0], t->res.mrcp0[1], t->res.mrcp[0], t->res.mrcp[1], t->res.mean0[0], t->res.mean0[1],
+                t->res.mean[0], t->res.mean[1], t->res.motion_px, t->res.mrcp_source, t->res.tip_reject, t->res.top_n,
+                t->res.top_stage);
+    }
     if (t->trace)
         for (int i = 0; i < n; i++)
             fprintf(stderr, "recog-trace top %d u0 %.1f %.1f u %.1f %.1f\n", i, t->res.top[i].u0_px,
@@ -321,9 +336,11 @@ static int points_held(const ctl_task *t)
     return n >= ctl_servo_get_params(t->sr)->min_points;
 }
 
-/* One drive back to the marked pose; *lost set when the live set fell below
- * min_points on the way (the drive goes on: it needs no image). */
-static mv_status drive_back(ctl_task *t, ctl_cell *cell, int *steps, int *lost)
+/* One drive to the pose where cell->sent_rad was `to` (NULL: the marked
+ * pose, zero); *lost set when the live set fell below min_points on the way
+ * (the drive goes on: it needs no image). measure 0: the live set is not
+ * measured on the way (*lost then says only how it was at the start). */
+static mv_status drive_to(ctl_task *t, ctl_cell *cell, const double *to, int measure, int *steps, int *lost)
 {
     const ctl_servo_params *sp = ctl_servo_get_params(t->sr);
     double cap[MV_MAX_DOF], vel[MV_MAX_DOF];
@@ -343,7 +360,7 @@ static mv_status drive_back(ctl_task *t, ctl_cell *cell, int *steps, int *lost)
     for (int step = 0; step < 1000; step++) {
         double need = 0;
         for (int i = 0; i < cell->dof; i++) {
-            double n = fabs(cell->sent_rad[i]) / (cap[i] * sp->step_s);
+            double n = fabs(cell->sent_rad[i] - (to ? to[i] : 0.0)) / (cap[i] * sp->step_s);
             if (n > need)
                 need = n;
         }
@@ -351,21 +368,21 @@ static mv_status drive_back(ctl_task *t, ctl_cell *cell, int *steps, int *lost)
          * servos' 0.29 deg (5e-3 rad) resolution. */
         int left = 0;
         for (int i = 0; i < cell->dof; i++)
-            left |= fabs(cell->sent_rad[i]) > 1e-9;
+            left |= fabs(cell->sent_rad[i] - (to ? to[i] : 0.0)) > 1e-9;
         if (!left)
             break;
         const double scale = need > 1 ? 1.0 / need : 1.0;
         for (int i = 0; i < cell->dof; i++)
-            vel[i] = -cell->sent_rad[i] / sp->step_s * scale;
+            vel[i] = -(cell->sent_rad[i] - (to ? to[i] : 0.0)) / sp->step_s * scale;
         mv_status s = ctl_act(cell, step, vel, sp->step_s);
         if (s == MV_OK)
             s = ctl_grab(cell);
         if (s != MV_OK)
             return s;
         (*steps)++;
-        if (!*lost && ctl_servo_measure(t->sr, cell, NULL, NULL) != MV_OK)
+        if (measure && !*lost && ctl_servo_measure(t->sr, cell, NULL, NULL) != MV_OK)
             *lost = 1;
-        if (t->trace) {
+        if (t->trace && measure) {
             double S[3];
             int np;
             ctl_servo_last(t->sr, S, &np);
@@ -436,7 +453,7 @@ mv_status ctl_task_return(ctl_task *t, ctl_cell *cell, int *steps)
     mv_status s = MV_OK;
     ctl_report_phase(cell, "return");
     for (int tries = 0;; tries++) {
-        s = drive_back(t, cell, &n, &lost);
+        s = drive_to(t, cell, NULL, 1, &n, &lost);
         if (s != MV_OK || t->p.source)
             break;
         if ((lost && t->p.return_search >= 1) || (t->p.return_search == 2 && t->ref[0].have)) {
@@ -547,15 +564,125 @@ typedef struct {
     void *ctx;
     const double *G;
     double reach_px;
+    double S1[3], S2[3]; /* S* on the last frame and on the one before it */
 } kept_step;
 
 static void keep_step(void *ctx, const ctl_cell *cell, int step, const double S[3])
 {
     kept_step *k = ctx;
+    memcpy(k->S2, k->S1, sizeof k->S2);
+    memcpy(k->S1, S, sizeof k->S1);
     if (hypot(S[0] - k->G[0], S[1] - k->G[1]) <= k->reach_px)
         memcpy(k->t->S_kept, S, sizeof k->t->S_kept);
     if (k->fn)
         k->fn(k->ctx, cell, step, S);
+}
+
+int ctl_task_recog_implausible(const recog_result *res, const double S_stop[2], const double S_before[2],
+                               double bound, double *far_sc, double *split_sc)
+{
+    const double sc = res->motion_px > 0 ? res->motion_px : 1.0;
+    const double d0 = hypot(res->mrcp0[0] - S_stop[0], res->mrcp0[1] - S_stop[1]) / sc;
+    const double d1 = hypot(res->mrcp0[0] - S_before[0], res->mrcp0[1] - S_before[1]) / sc;
+    const double far = fmin(d0, d1); /* NaN only when neither is known */
+    const double split = hypot(res->mrcp[0] - res->mrcp0[0] - (res->mean[0] - res->mean0[0]),
+                               res->mrcp[1] - res->mrcp0[1] - (res->mean[1] - res->mean0[1])) / sc;
+    if (far_sc)
+        *far_sc = far;
+    if (split_sc)
+        *split_sc = split;
+    return !(far <= bound) || !(split <= bound);
+}
+
+int ctl_task_recogs_agree(const recog_result *a, const recog_result *b, double bound)
+{
+    const double sc = b->motion_px > 0 ? b->motion_px : 1.0;
+    return hypot(a->mrcp0[0] - b->mrcp0[0], a->mrcp0[1] - b->mrcp0[1]) <= bound * sc;
+}
+
+/* A self-recognition within a goal, judged by what the run knew before it:
+ * S* on the frame before the one that stopped the arm (S_before) is where
+ * the old tip was at the pose the exploration began at, S* on that frame
+ * (S_stop) where the monitor saw it go (a leap, a jump); a new tool is held
+ * where the old one was. A tip found farther from both than a leap of
+ * S* (ctl_change_params.leap motion scales: what the monitor takes for a
+ * jump of the end-effector), or whose walk ended on different things on
+ * the exploration's first and last frames, is looked at again: the arm is
+ * driven back to the pose the exploration began at and recognition runs
+ * again with the next plan, until one is plausible, two in a row found the
+ * same tip there (the tool is another: its tip is where it is), or
+ * p.recheck more have run. The last one is in use (the live points are
+ * seeded from it), unless none was plausible and one of them had its first
+ * frame's tip near S* (its last frame's walk ended elsewhere): the arm is
+ * then driven back once more and the live points are seeded from that
+ * one's first frame, where its tip was plausible (*first_frame: its index,
+ * else -1). Returns the recognitions run again; *steps counts the drives. */
+static int recheck(ctl_task *t, ctl_cell *cell, const double S_stop[3], const double S_before[3], int *steps,
+                   int *first_frame, mv_status *st)
+{
+    const double bound = t->p.servo.change.leap;
+    const int most = t->p.recheck < CTL_TASK_MAX_RECHECK ? t->p.recheck : CTL_TASK_MAX_RECHECK;
+    double far_of[CTL_TASK_MAX_RECHECK + 1];
+    int n = 0;
+    *st = MV_OK;
+    *first_frame = -1;
+    for (;;) {
+        double far, split;
+        const int bad = ctl_task_recog_implausible(&t->res, S_stop, S_before, bound, &far, &split);
+        const int agree = n > 0 && ctl_task_recogs_agree(&t->cand[n - 1], &t->res, bound);
+        t->cand[n] = t->res;
+        far_of[n] = far;
+        if (t->trace)
+            fprintf(stderr, "recheck-trace %d: S_stop %.1f %.1f S_before %.1f %.1f mrcp0 %.1f %.1f far %.1f split %.1f "
+                    "scales (bound %.1f)%s%s\n", n, S_stop[0], S_stop[1], S_before[0], S_before[1], t->res.mrcp0[0],
+                    t->res.mrcp0[1], far, split, bound, bad ? " implausible" : "",
+                    agree ? ", the same tip as the last" : "");
+        if (!bad)
+            return n;
+        if (agree || n >= most)
+            break;
+        int k = 0, lost = 0;
+        if ((*st = drive_to(t, cell, t->explore_from, 0, &k, &lost)) != MV_OK)
+            return n;
+        *steps += k;
+        fprintf(stderr, "mavric: the tip recognised lies %.1f motion scales from where S* was (its walks "
+                        "%.1f apart): back %d actions, self-recognition again\n", far, split, k);
+        if ((*st = recognise(t, cell)) != MV_OK)
+            return n;
+        n++;
+        t->rechecks++;
+    }
+    /* none plausible: the one whose first frame's tip lay nearest S*, if within the bound */
+    int best = -1;
+    for (int i = 0; i <= n; i++)
+        if (far_of[i] <= bound && (best < 0 || far_of[i] < far_of[best]))
+            best = i;
+    if (best < 0)
+        return n;
+    int k = 0, lost = 0;
+    if ((*st = drive_to(t, cell, t->explore_from, 0, &k, &lost)) != MV_OK || (*st = ctl_grab(cell)) != MV_OK)
+        return n;
+    *steps += k;
+    t->res = t->cand[best];
+    float u0[RECOG_MAX_TOP_K], v0[RECOG_MAX_TOP_K];
+    const int m = mrcp_top_k(&t->res, u0, v0, NULL, NULL, NULL);
+    ctl_servo_set_change_scale(t->sr, t->res.motion_px);
+    if (t->p.servo.m == 3)
+        ctl_servo_set_scene(t->sr, &t->p.recog, &t->res);
+    else
+        ctl_servo_set_tip_gap(t->sr, t->res.mrcp_source == RECOG_MRCP_TIP ? t->res.tip_walk.gap_px : 0);
+    if ((*st = ctl_servo_seed(t->sr, cell, u0, v0, m, t->res.tip_dir0)) != MV_OK)
+        return n;
+    *first_frame = best;
+    double S[3];
+    ctl_servo_last(t->sr, S, NULL);
+    fprintf(stderr, "mavric: none of the %d tips recognised is plausible: back %d actions, the live points seeded "
+                    "on the first frame of recognition %d of them (its tip %.1f motion scales from where S* was)\n",
+            n + 1, k, best + 1, far_of[best]);
+    if (t->trace)
+        fprintf(stderr, "recheck-trace first frame of %d: S* seeded %.1f %.1f (its mrcp0 %.1f %.1f)\n", best, S[0],
+                S[1], t->res.mrcp0[0], t->res.mrcp0[1]);
+    return n;
 }
 
 mv_status ctl_task_goal(ctl_task *t, ctl_cell *cell, const double *G, int goal_index, ctl_step_fn fn, void *ctx,
@@ -565,6 +692,8 @@ mv_status ctl_task_goal(ctl_task *t, ctl_cell *cell, const double *G, int goal_i
     kept_step ks = {.t = t, .fn = fn, .ctx = ctx, .G = G};
     for (;;) {
         ctl_servo_last(t->sr, t->S_kept, NULL);
+        memcpy(ks.S1, t->S_kept, sizeof ks.S1);
+        memcpy(ks.S2, t->S_kept, sizeof ks.S2);
         ks.reach_px = ctl_task_goal_reach_px(t->S_kept, G, t->p.servo.servo.tol_px);
         mv_status s = ctl_servo_goal(t->sr, cell, G, goal_index, keep_step, &ks, out);
         if (s != MV_OK)
@@ -592,7 +721,7 @@ mv_status ctl_task_goal(ctl_task *t, ctl_cell *cell, const double *G, int goal_i
                             "start to find them again from its reference frame\n", goal_index,
                     out->points);
             ctl_report_phase(cell, "return");
-            if ((s = drive_back(t, cell, &n, &lost)) != MV_OK)
+            if ((s = drive_to(t, cell, NULL, 1, &n, &lost)) != MV_OK)
                 return s;
             steps += n;
             ctl_report_phase(cell, "servo");
@@ -610,15 +739,34 @@ mv_status ctl_task_goal(ctl_task *t, ctl_cell *cell, const double *G, int goal_i
         } else {
             return MV_OK;
         }
-        if (t->n_events < CTL_TASK_MAX_EVENTS) {
-            t->events[t->n_events].grabs = cell->grabs;
-            t->events[t->n_events].why = out->end == CTL_END_CHANGED ? out->change : -1;
-            t->events[t->n_events].recognition = t->recognitions;
+        const int ev = t->n_events < CTL_TASK_MAX_EVENTS ? t->n_events : -1;
+        if (ev >= 0) {
+            t->events[ev].grabs = cell->grabs;
+            t->events[ev].why = out->end == CTL_END_CHANGED ? out->change : -1;
+            t->events[ev].recognition = t->recognitions;
+            t->events[ev].rechecks = 0;
+            t->events[ev].first_frame = -1;
             t->n_events++;
         }
+        /* S* on the frame that stopped the arm and on the one before it */
+        double S_stop[3], S_before[3];
+        memcpy(S_stop, ks.S1, sizeof S_stop);
+        memcpy(S_before, ks.S2, sizeof S_before);
         if ((s = recognise(t, cell)) != MV_OK) {
             robot_stop(cell->robot);
             return MV_OK; /* out still says LOST */
+        }
+        if (t->p.recheck > 0 && t->p.servo.detect_change && t->p.point.kind == CTL_POINT_MRCP) {
+            int ff = -1;
+            const int n = recheck(t, cell, S_stop, S_before, &steps, &ff, &s);
+            if (ev >= 0) {
+                t->events[ev].rechecks = n;
+                t->events[ev].first_frame = ff;
+            }
+            if (s != MV_OK) {
+                robot_stop(cell->robot);
+                return MV_OK;
+            }
         }
     }
 }
