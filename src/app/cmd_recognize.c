@@ -25,7 +25,7 @@ typedef struct {
     double noise_var, noise_rel, grid_spacing, threshold, outlier_var, trim, candidate_sep;
     int steps_given, depth_given, noise_var_given, noise_rel_given;
     double depth_gate;
-    int compensate_camera, tip, fallback_near;
+    int compensate_camera, tip, fallback_near, best_group;
     double tip_band, far_anchor;
 } recognize_flags;
 
@@ -57,7 +57,8 @@ static void print_json(const mv_rig *rig, const recognize_flags *f, const recog_
     json_number(stdout, res->motion_px);
     printf(",\"noise_draws\":%d,\"fine_win\":%d,\"fine_guess\":%d", p->noise_draws, p->fine_win_px, p->fine_guess);
     printf(",\"compensate_camera\":%d,\"tip\":%d", p->compensate_camera, p->tip_extend);
-    printf(",\"top_k\":%d,\"top_used\":%d,\"steps\":%d,\"mrcp\":", p->top_k, res->top_n, res->steps);
+    printf(",\"top_k\":%d,\"top_used\":%d,\"top_grouped\":%d,\"steps\":%d,\"mrcp\":", p->top_k, res->top_n,
+           res->top_grouped, res->steps);
     json_triple(res->mrcp);
     printf(",\"mrcp0\":");
     json_triple(res->mrcp0);
@@ -146,6 +147,7 @@ static int cmd_recognize(int argc, char **argv)
         .use_depth = rp.resp.use_depth,
         .compensate_camera = rp.compensate_camera, .tip = rp.tip_extend, .tip_band = rp.tip.band_px,
         .far_anchor = rp.grid_far_anchor ? rp.grid_far_ratio : 0, .fallback_near = rp.fallback_near,
+        .best_group = rp.top_best_group,
     };
     const arg_spec specs[] = {
         RIG_ARG_SPECS(o),
@@ -156,6 +158,7 @@ static int cmd_recognize(int argc, char **argv)
         {"--noise-draws", ARG_INT, &f.noise_draws, "N", "average the scores over N independent noise draws (default 16)", 1, 64, 0},
         {"--far-anchor", ARG_DOUBLE, &f.far_anchor, "R", "when the fine grids lost the end, the top K are anchored on the responsive coarse particle that moved farthest, by more than R times the best's position variance (R >= 1; default 0: on the best; docs/results/real-cell.md, sixteenth session)", 0, 99, 0},
         {"--fallback-near", ARG_INT, &f.fallback_near, "0|1", "1: when fewer than 3 fine particles are responsive, the top K are the coarse particles within one grid of that anchor; 0: the coarse ranking's top K, trimmed (default 0)", 0, 1, 0},
+        {"--best-group", ARG_INT, &f.best_group, "0|1", "1: when the trim drops the best particle, the top K are its group (the top K within one fine grid of it) if that group scores higher on average than what the trim kept; 0: as trimmed (default 1)", 0, 1, 0},
         {"--candidate-sep", ARG_DOUBLE, &f.candidate_sep, "PX", "fine-stage candidates at least this far apart at frame 0 (default 20; 0: the plain top N)", 0, 1000, 0},
         {"--top-k", ARG_INT, &f.top_k, "K", "particles averaged into the MRCP (default 15)", 1, RECOG_MAX_TOP_K, 0},
         {"--candidates", ARG_INT, &f.candidates, "N", "coarse particles the fine stage searches around (default 8)", 1, 64, 0},
@@ -266,6 +269,7 @@ static int cmd_recognize(int argc, char **argv)
     rp.candidate_sep_px = f.candidate_sep;
     rp.grid_far_anchor = f.far_anchor > 0;
     rp.fallback_near = f.fallback_near;
+    rp.top_best_group = f.best_group;
     if (f.far_anchor > 0)
         rp.grid_far_ratio = f.far_anchor;
     rp.resp.use_depth = f.use_depth;

@@ -38,6 +38,7 @@ static const field fields[] = {
     F("noise-draws", F_INT, noise_draws),
     F("candidate-sep-px", F_DOUBLE, candidate_sep_px),
     F("mrcp-trim", F_DOUBLE, mrcp_trim),
+    F("top-best-group", F_INT, top_best_group),
     F("tip-extend", F_INT, tip_extend),
     F("tip-ref", F_INT, tip_ref),
     F("tip.step-mm", F_DOUBLE, tip.step_mm),

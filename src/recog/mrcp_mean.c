@@ -48,6 +48,41 @@ int recog_trim_top(recog_particle *top, int n, double trim, int *trimmed)
     return k;
 }
 
+/* The trim above keeps the majority's place, which is the most responsive
+ * part's when the top K lie on one part. On a dark end (the real look's
+ * matte black hand and fingers) few fine grid points last the exploration,
+ * while the textured link behind it keeps many that score a little less:
+ * the top K are then the end's few, the best among them, and the link's
+ * many, and the trim around their median drops the best (real imitation
+ * target, tuning seeds 2, 6, 24, 26, 28: the MRCP on the forearm, 170-200
+ * px from the end). The best's group, the top K within one fine grid of
+ * it (the reach its own grid was searched in), takes the top K's place
+ * when it scores higher on average than what the trim kept: the group the
+ * responsiveness ranks first, not the one with more points. A lone particle
+ * is not a group (one track that slipped). No length but the grid's own;
+ * the comparison is in the scores' own nats. */
+int recog_best_group(const recog_particle *all, int n_all, recog_particle *kept, int n_kept, double reach_px)
+{
+    if (n_all < 2 || n_kept < 1 || kept[0].track == all[0].track)
+        return n_kept;
+    double s_kept = 0, s_group = 0;
+    int m = 0;
+    for (int i = 0; i < n_kept; i++)
+        s_kept += kept[i].score;
+    for (int i = 0; i < n_all; i++)
+        if (hypot(all[i].u0_px - all[0].u0_px, all[i].v0_px - all[0].v0_px) <= reach_px) {
+            s_group += all[i].score;
+            m++;
+        }
+    if (m < 2 || !(s_group / m > s_kept / n_kept))
+        return n_kept;
+    int k = 0;
+    for (int i = 0; i < n_all; i++)
+        if (hypot(all[i].u0_px - all[0].u0_px, all[i].v0_px - all[0].v0_px) <= reach_px)
+            kept[k++] = all[i];
+    return k;
+}
+
 /* The median of the positive depths among the top K (0 when none). */
 static double median_depth(const recog_particle *top, int n, int first)
 {

@@ -171,6 +171,13 @@ typedef struct {
                                   the part) the top K are the grid rule's (the responsive coarse particles
                                   within one fine grid of its anchor) rather than the coarse ranking's top
                                   K, trimmed; 0: the coarse ranking's (0, as grid_far_anchor) */
+    int top_best_group;        /* 1: when the trim (mrcp_trim) drops the stage's best particle, the top K
+                                  are the best's group instead (the top-K particles within one fine
+                                  grid of it at frame 0, at least 2) if that group scores higher on
+                                  average than the particles the trim kept: a dark end keeps a few
+                                  grid points, the textured link behind it many, and the trim around
+                                  their median kept the link (real imitation target, tuning seeds 2,
+                                  6, 24, 26, 28; docs/results/real-cell.md, seventeenth session) */
     lk_params lk;              /* tracker: 15 px window, levels 0..2, 10 iterations, 0.03 px */
     int fine_win_px;           /* the fine stage's LK window side, odd, 3..LK_MAX_WIN: its grids sit on
                                   the end-effector, often a thin part, where a smaller window holds
@@ -337,6 +344,7 @@ typedef struct {
                                       the last stage, less the spatial outliers (mrcp_trim) */
     int top_n;                     /* how many */
     int top_trimmed;               /* top-K particles left out as spatial outliers */
+    int top_grouped;               /* 1: the top K are the best's group (recog_params.top_best_group) */
     int top_stage;                 /* the stage the top K come from: 2 fine, 1 coarse (top_rel), 0
                                       with one stage */
     double motion_px;              /* motion scale of the exploration (noise_rel), px per step */

@@ -168,7 +168,13 @@ int recog_rim_end_unseen(const tip_info *walk, const tip_info *walk_on);
  * count kept and writes the count dropped to *trimmed (none with trim <= 0
  * or n < 3). recog_mrcp_of: the mean (u, v, depth) of top[0..n) at frame 0
  * into first[] and at the last frame into last[] (depth: the mean of the
- * positive depths, or with median their median; 0 without any). */
+ * positive depths, or with median their median; 0 without any).
+ * recog_best_group (recog_params.top_best_group): all[0..n_all) the top K
+ * before the trim (score order), kept[0..n_kept) after it; when the trim
+ * dropped all[0], the particles of all[] within reach_px of it at frame 0
+ * replace kept[] if there are at least 2 and their mean score is above
+ * kept[]'s. Returns the count in kept[] (n_kept when nothing changed). */
+int recog_best_group(const recog_particle *all, int n_all, recog_particle *kept, int n_kept, double reach_px);
 int recog_responsive_count(const recog_particle *best, int n, double rel);
 int recog_trim_top(recog_particle *top, int n, double trim, int *trimmed);
 void recog_mrcp_of(const recog_particle *top, int n, double first[3], double last[3], int median);

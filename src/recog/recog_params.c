@@ -77,6 +77,7 @@ recog_params recog_params_default(void)
         .grid_far_anchor = 0,
         .grid_far_ratio = 1.0,
         .fallback_near = 0,
+        .top_best_group = 1,
         .lk = lk,
         .fine_win_px = 7,
         .fine_guess = 1,
@@ -161,6 +162,8 @@ mv_status recog_check_knobs(const recog_params *p)
         return MV_FAIL(MV_ERR_ARG, "body_corners must be 0 or 1, got %d", p->body_corners);
     if (!(p->grid_far_ratio >= 1 && p->grid_far_ratio < 100))
         return MV_FAIL(MV_ERR_ARG, "grid_far_ratio must be in [1, 100), got %g", p->grid_far_ratio);
+    if (p->top_best_group != 0 && p->top_best_group != 1)
+        return MV_FAIL(MV_ERR_ARG, "top_best_group must be 0 or 1, got %d", p->top_best_group);
     if ((p->grid_far_anchor != 0 && p->grid_far_anchor != 1) || (p->fallback_near != 0 && p->fallback_near != 1))
         return MV_FAIL(MV_ERR_ARG, "grid_far_anchor and fallback_near must be 0 or 1, got %d and %d",
                        p->grid_far_anchor, p->fallback_near);

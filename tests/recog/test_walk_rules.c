@@ -422,6 +422,66 @@ static void test_the_sensor_noise_is_read_off_one_image(void **state)
     assert_true(recog_sensor_noise_mm(&tiny) == 0);
 }
 
+/* The best's group (recog_best_group): a dark end keeps 3 grid points, the
+ * best of the top K, and the textured link behind it 9 that score a little
+ * less, 100 px back. The trim around the top K's median keeps the link's 9
+ * and drops the end; the best's group (within the 14 px grid reach at frame
+ * 0) scores higher on average and replaces them, and the mean is the end's.
+ * Unchanged when the group scores lower, when the best is alone in its
+ * reach, or when the trim kept the best. */
+static void make_end_and_link(recog_particle *all, int *n)
+{
+    memset(all, 0, 12 * sizeof *all);
+    for (int i = 0; i < 12; i++) {
+        const int end = i < 3;
+        all[i].u0_px = end ? 20.0f + 3 * i : 120.0f + (i % 3);
+        all[i].v0_px = end ? 30.0f : 30.0f + (i % 4);
+        all[i].u_px = all[i].u0_px + 5;
+        all[i].v_px = all[i].v0_px;
+        all[i].depth0_mm = all[i].depth_mm = 500;
+        all[i].score = end ? 0.39 - 0.02 * i : 0.26 - 0.005 * i;
+        all[i].track = 100 + i;
+        all[i].stage = 2;
+    }
+    *n = 12;
+}
+
+static void test_a_trim_that_drops_the_best_gives_the_top_k_to_the_best_s_group(void **state)
+{
+    (void)state;
+    recog_particle all[12], top[12];
+    int n, trimmed;
+    make_end_and_link(all, &n);
+    memcpy(top, all, sizeof all);
+    int k = recog_trim_top(top, n, 3.0, &trimmed);
+    assert_int_equal(k, 9); /* the trim alone: the link */
+    assert_int_equal(top[0].track, 103);
+    k = recog_best_group(all, n, top, k, 14.0);
+    assert_int_equal(k, 3);
+    double m0[3], m1[3];
+    recog_mrcp_of(top, k, m0, m1, 0);
+    assert_true(fabs(m0[0] - 23.0) < 1e-6 && fabs(m0[1] - 30.0) < 1e-6);
+    /* The group scoring lower than what the trim kept: the trim's. */
+    make_end_and_link(all, &n);
+    all[1].score = all[2].score = 0.1;
+    memcpy(top, all, sizeof all);
+    k = recog_trim_top(top, n, 3.0, &trimmed);
+    assert_int_equal(recog_best_group(all, n, top, k, 14.0), 9);
+    assert_int_equal(top[0].track, 103);
+    /* The best alone within its reach: not a group. */
+    make_end_and_link(all, &n);
+    all[1].u0_px = all[2].u0_px = 60;
+    memcpy(top, all, sizeof all);
+    k = recog_trim_top(top, n, 3.0, &trimmed);
+    assert_int_equal(recog_best_group(all, n, top, k, 14.0), k);
+    assert_int_equal(top[0].track, 103);
+    /* The trim kept the best: nothing to do. */
+    make_end_and_link(all, &n);
+    memcpy(top, all, sizeof all);
+    assert_int_equal(recog_best_group(all, n, top, n, 14.0), n);
+    assert_int_equal(top[0].track, 100);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -430,6 +490,7 @@ int main(void)
         cmocka_unit_test(test_the_responsive_centre_leaves_out_the_static_scene),
         cmocka_unit_test(test_a_lost_grid_gives_the_coarse_particles_near_the_best),
         cmocka_unit_test(test_the_lost_grid_is_anchored_on_the_responsive_particle_that_moved_farthest),
+        cmocka_unit_test(test_a_trim_that_drops_the_best_gives_the_top_k_to_the_best_s_group),
         cmocka_unit_test(test_the_motion_trend_says_which_way_the_part_ends),
         cmocka_unit_test(test_a_walk_turned_back_along_the_part_falls_and_the_reverse_reaches_the_end),
         cmocka_unit_test(test_a_walk_on_its_rim_whose_surface_runs_on_saw_no_end),
