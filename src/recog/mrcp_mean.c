@@ -59,10 +59,23 @@ int recog_trim_top(recog_particle *top, int n, double trim, int *trimmed)
  * it (the reach its own grid was searched in), takes the top K's place
  * when it scores higher on average than what the trim kept: the group the
  * responsiveness ranks first, not the one with more points. A lone particle
- * is not a group (one track that slipped). No length but the grid's own;
- * the comparison is in the scores' own nats. */
-int recog_best_group(const recog_particle *all, int n_all, recog_particle *kept, int n_kept, double reach_px)
+ * is not a group (one track that slipped), nor is a point on the end's
+ * outline whose depth is the scene behind it (recog_reads_scene, the far
+ * anchor's test: on tuning seeds 26 and 28 the best's group was two such
+ * points beside the fingers, 680 mm against the hand's 490, and the target
+ * servo seeded on them drew 28.64 -> 91.26 and 30.53 -> 435.65 px). No
+ * length but the grid's own; the comparison is in the scores' own nats,
+ * the scene test in the background's noise-scaled tolerance. */
+static int in_group(const recog_particle *all, int i, double reach_px, const recog_background *bg, double tol_mm)
 {
+    return hypot(all[i].u0_px - all[0].u0_px, all[i].v0_px - all[0].v0_px) <= reach_px &&
+           !recog_reads_scene(&all[i], bg, tol_mm);
+}
+
+int recog_best_group(const recog_particle *all, int n_all, recog_particle *kept, int n_kept, double reach_px,
+                     const recog_background *bg, double tol_mm, int *taken)
+{
+    *taken = 0;
     if (n_all < 2 || n_kept < 1 || kept[0].track == all[0].track)
         return n_kept;
     double s_kept = 0, s_group = 0;
@@ -70,7 +83,7 @@ int recog_best_group(const recog_particle *all, int n_all, recog_particle *kept,
     for (int i = 0; i < n_kept; i++)
         s_kept += kept[i].score;
     for (int i = 0; i < n_all; i++)
-        if (hypot(all[i].u0_px - all[0].u0_px, all[i].v0_px - all[0].v0_px) <= reach_px) {
+        if (in_group(all, i, reach_px, bg, tol_mm)) {
             s_group += all[i].score;
             m++;
         }
@@ -78,8 +91,9 @@ int recog_best_group(const recog_particle *all, int n_all, recog_particle *kept,
         return n_kept;
     int k = 0;
     for (int i = 0; i < n_all; i++)
-        if (hypot(all[i].u0_px - all[0].u0_px, all[i].v0_px - all[0].v0_px) <= reach_px)
+        if (in_group(all, i, reach_px, bg, tol_mm))
             kept[k++] = all[i];
+    *taken = 1;
     return k;
 }
 

@@ -535,11 +535,9 @@ mv_status recog_run(recog *r, recog_result *out)
         out->top_n = recog_trim_top(out->top, out->top_n, r->p.mrcp_trim, &out->top_trimmed);
         /* The best's group when the trim dropped the best (top_best_group;
          * `last` still holds the top K before the trim, in score order). */
-        if (r->p.top_best_group && r->p.method == RECOG_MAVRIC) {
-            const int best_dropped = out->top_n > 0 && out->top[0].track != last[0].track;
-            out->top_n = recog_best_group(last, n_all, out->top, out->top_n, grid_reach_px(r));
-            out->top_grouped = best_dropped && out->top[0].track == last[0].track;
-        }
+        if (r->p.top_best_group && r->p.method == RECOG_MAVRIC)
+            out->top_n = recog_best_group(last, n_all, out->top, out->top_n, grid_reach_px(r),
+                                          r->bg_active ? &r->bg : NULL, r->bg_tol_mm, &out->top_grouped);
     }
     recog_mrcp_of(out->top, out->top_n, out->mean0, out->mean, r->p.mrcp_axis);
     memcpy(out->mrcp0, out->mean0, sizeof out->mrcp0);

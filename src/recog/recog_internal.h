@@ -173,8 +173,16 @@ int recog_rim_end_unseen(const tip_info *walk, const tip_info *walk_on);
  * before the trim (score order), kept[0..n_kept) after it; when the trim
  * dropped all[0], the particles of all[] within reach_px of it at frame 0
  * replace kept[] if there are at least 2 and their mean score is above
- * kept[]'s. Returns the count in kept[] (n_kept when nothing changed). */
-int recog_best_group(const recog_particle *all, int n_all, recog_particle *kept, int n_kept, double reach_px);
+ * kept[]'s; with bg, members whose own reading at frame 0 or the last frame
+ * is the static scene's or missing (recog_reads_scene) are not counted.
+ * Returns the count in kept[] (n_kept when nothing changed; *taken 1 when
+ * the group replaced them).
+ * recog_reads_scene: 1 when bg is given and p has no reading at frame 0 or
+ * at the last frame, or either reading lies on the static scene (bg_on_at
+ * with tol_mm); 0 without bg. */
+int recog_best_group(const recog_particle *all, int n_all, recog_particle *kept, int n_kept, double reach_px,
+                     const recog_background *bg, double tol_mm, int *taken);
+int recog_reads_scene(const recog_particle *p, const recog_background *bg, double tol_mm);
 int recog_responsive_count(const recog_particle *best, int n, double rel);
 int recog_trim_top(recog_particle *top, int n, double trim, int *trimmed);
 void recog_mrcp_of(const recog_particle *top, int n, double first[3], double last[3], int median);

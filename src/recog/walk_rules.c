@@ -71,6 +71,16 @@ int recog_near_best(const recog_particle *coarse, int n, int anchor, int k, doub
     return m;
 }
 
+int recog_reads_scene(const recog_particle *p, const recog_background *bg, double tol_mm)
+{
+    if (!bg)
+        return 0;
+    if (!(p->depth0_mm > 0 && p->depth_mm > 0))
+        return 1;
+    return bg_on_at(bg, (int)lround(p->u0_px), (int)lround(p->v0_px), (int)lround(p->depth0_mm), tol_mm) == 1 ||
+           bg_on_at(bg, (int)lround(p->u_px), (int)lround(p->v_px), (int)lround(p->depth_mm), tol_mm) == 1;
+}
+
 int recog_far_anchor(const recog_particle *coarse, int n, double rel, double ratio, const recog_background *bg,
                      double tol_mm)
 {
@@ -86,16 +96,8 @@ int recog_far_anchor(const recog_particle *coarse, int n, double rel, double rat
          * nor told from the scene behind (a point leaving the sensor's
          * range at the image's edge gave the top K no depth at all: the
          * MRCP had none). */
-        if (bg && !(coarse[i].depth0_mm > 0 && coarse[i].depth_mm > 0))
-            continue;
-        /* (with bg both readings are there: above) */
-        const int on0 = bg ? bg_on_at(bg, (int)lround(coarse[i].u0_px), (int)lround(coarse[i].v0_px),
-                                      (int)lround(coarse[i].depth0_mm), tol_mm)
-                           : 0;
-        const int on1 = bg ? bg_on_at(bg, (int)lround(coarse[i].u_px), (int)lround(coarse[i].v_px),
-                                      (int)lround(coarse[i].depth_mm), tol_mm)
-                           : 0;
-        if (on0 != 1 && on1 != 1 && coarse[i].var_px2 > coarse[a].var_px2 && coarse[i].var_px2 > floor_var)
+        if (!recog_reads_scene(&coarse[i], bg, tol_mm) && coarse[i].var_px2 > coarse[a].var_px2 &&
+            coarse[i].var_px2 > floor_var)
             a = i;
     }
     return a;

@@ -450,36 +450,57 @@ static void test_a_trim_that_drops_the_best_gives_the_top_k_to_the_best_s_group(
 {
     (void)state;
     recog_particle all[12], top[12];
-    int n, trimmed;
+    int n, trimmed, taken;
     make_end_and_link(all, &n);
     memcpy(top, all, sizeof all);
     int k = recog_trim_top(top, n, 3.0, &trimmed);
     assert_int_equal(k, 9); /* the trim alone: the link */
     assert_int_equal(top[0].track, 103);
-    k = recog_best_group(all, n, top, k, 14.0);
+    k = recog_best_group(all, n, top, k, 14.0, NULL, 0, &taken);
     assert_int_equal(k, 3);
+    assert_int_equal(taken, 1);
     double m0[3], m1[3];
     recog_mrcp_of(top, k, m0, m1, 0);
     assert_true(fabs(m0[0] - 23.0) < 1e-6 && fabs(m0[1] - 30.0) < 1e-6);
+    /* The end's points reading the scene behind (an outline beside a
+     * finger): not a group. One of the three on the scene leaves two. */
+    uint16_t far[W * H];
+    for (int i = 0; i < W * H; i++)
+        far[i] = 700; /* the static scene, 0.7 m; the arm at 0.5 m */
+    recog_background bg = {.far_mm = far, .max_width = W, .max_height = H, .width = W, .height = H, .frames = 10};
+    make_end_and_link(all, &n);
+    for (int i = 0; i < 12; i++)
+        all[i].u0_px -= 10, all[i].u_px -= 10; /* inside the 64 px background */
+    for (int i = 0; i < 3; i++)
+        all[i].depth0_mm = all[i].depth_mm = 695;
+    memcpy(top, all, sizeof all);
+    k = recog_trim_top(top, n, 3.0, &trimmed);
+    assert_int_equal(recog_best_group(all, n, top, k, 14.0, &bg, 30.0, &taken), 9);
+    assert_int_equal(top[0].track, 103);
+    all[1].depth0_mm = all[1].depth_mm = all[2].depth0_mm = all[2].depth_mm = 500;
+    assert_int_equal(recog_best_group(all, n, top, k, 14.0, &bg, 30.0, &taken), 2);
+    assert_int_equal(top[0].track, 101);
+    assert_int_equal(top[1].track, 102);
     /* The group scoring lower than what the trim kept: the trim's. */
     make_end_and_link(all, &n);
     all[1].score = all[2].score = 0.1;
     memcpy(top, all, sizeof all);
     k = recog_trim_top(top, n, 3.0, &trimmed);
-    assert_int_equal(recog_best_group(all, n, top, k, 14.0), 9);
+    assert_int_equal(recog_best_group(all, n, top, k, 14.0, NULL, 0, &taken), 9);
     assert_int_equal(top[0].track, 103);
     /* The best alone within its reach: not a group. */
     make_end_and_link(all, &n);
     all[1].u0_px = all[2].u0_px = 60;
     memcpy(top, all, sizeof all);
     k = recog_trim_top(top, n, 3.0, &trimmed);
-    assert_int_equal(recog_best_group(all, n, top, k, 14.0), k);
+    assert_int_equal(recog_best_group(all, n, top, k, 14.0, NULL, 0, &taken), k);
     assert_int_equal(top[0].track, 103);
     /* The trim kept the best: nothing to do. */
     make_end_and_link(all, &n);
     memcpy(top, all, sizeof all);
-    assert_int_equal(recog_best_group(all, n, top, n, 14.0), n);
+    assert_int_equal(recog_best_group(all, n, top, n, 14.0, NULL, 0, &taken), n);
     assert_int_equal(top[0].track, 100);
+    assert_int_equal(taken, 0);
 }
 
 int main(void)
