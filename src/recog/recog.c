@@ -561,7 +561,13 @@ mv_status recog_run(recog *r, recog_result *out)
     } else {
         out->top_n = n_last < r->p.top_k ? n_last : r->p.top_k;
         memcpy(out->top, last, (size_t)out->top_n * sizeof *out->top);
+        const int n_all = out->top_n;
         out->top_n = recog_trim_top(out->top, out->top_n, r->p.mrcp_trim, &out->top_trimmed);
+        /* The best's group when the trim dropped the best (top_best_group;
+         * `last` still holds the top K before the trim, in score order). */
+        if (r->p.top_best_group && r->p.method == RECOG_MAVRIC)
+            out->top_n = recog_best_group(last, n_all, out->top, out->top_n, grid_reach_px(r),
+                                          r->bg_active ? &r->bg : NULL, r->bg_tol_mm, &out->top_grouped);
     }
     mrcp_from_top(r, out, frames);
     if (second && out->mrcp_source != RECOG_MRCP_TIP) {
