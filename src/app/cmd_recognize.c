@@ -41,7 +41,8 @@ static void json_triple(const double v[3])
 }
 
 static void print_json(const mv_rig *rig, const recognize_flags *f, const recog_params *p, const recog_result *res,
-                       const eval_recog_result *ev, int have_eval, double explore_ms, double compute_ms, int ok)
+                       const eval_recog_result *ev, int have_eval, const double err0[5], double explore_ms,
+                       double compute_ms, int ok)
 {
     printf("{\"command\":\"recognize\",\"scenario\":");
     json_string(stdout, rig->sc.path);
@@ -69,6 +70,7 @@ static void print_json(const mv_rig *rig, const recognize_flags *f, const recog_
     printf(",\"mrcp_source\":\"%s\",\"tip_reject\":%d,\"depth_noise_mm\":", res->mrcp_source == RECOG_MRCP_TIP ? "tip" : "mean",
            res->tip_reject);
     json_number(stdout, res->depth_noise_mm);
+    printf(",\"mrcp0_carried\":%d", res->mrcp0_carried);
     /* Particles ranked last as lying on the static scene (shadows sliding
      * over the table: recog_params.bg_margin). */
     printf(",\"bg_tol_mm\":");
@@ -78,6 +80,16 @@ static void print_json(const mv_rig *rig, const recognize_flags *f, const recog_
     json_number(stdout, have_eval ? ev->ee_error_cm : NAN);
     printf(",\"ee_error_px\":");
     json_number(stdout, have_eval ? ev->ee_error_px : NAN);
+    /* The frame-0 MRCP against the end-effector on the first frame. */
+    printf(",\"ee0_error_cm\":");
+    json_number(stdout, have_eval ? err0[0] : NAN);
+    printf(",\"ee0_error_px\":");
+    json_number(stdout, have_eval ? err0[1] : NAN);
+    printf(",\"ee0_true\":");
+    if (have_eval && isfinite(err0[0]))
+        json_triple(err0 + 2);
+    else
+        printf("null");
     printf(",\"region_hit\":%s", have_eval ? (ev->region_hit ? "true" : "false") : "null");
     printf(",\"top_on_ee\":");
     json_number(stdout, have_eval ? ev->top_on_ee : NAN);
@@ -308,6 +320,9 @@ static int cmd_recognize(int argc, char **argv)
     int status = 0;
     double t0 = mv_clock_now_s();
     ctl_explore_options eo = {.progress = 1, .rgb_first = rgb0};
+    sim_point ee0;
+    const int have_ee0 = rig.world.sim && sim_gt_ee(rig.world.sim, rig.cell.arm, &ee0) == MV_OK;
+    double err0[5] = {NAN, NAN, NAN, NAN, NAN};
     mv_status s = ctl_explore(&rig.cell, ep, rec, &eo);
     double t1 = mv_clock_now_s();
     recog_result res;
@@ -337,6 +352,13 @@ static int cmd_recognize(int argc, char **argv)
                 status = 1;
             if (rig.world.sim)
                 have_eval = eval_recog(&rig.cell, &rig.world, rig.cell.arm, &res, &ev) == MV_OK;
+            if (have_eval && have_ee0)
+                eval_recog_first(&rig.world, &ee0, &res, &err0[0], &err0[1]);
+            if (have_eval && have_ee0) {
+                err0[2] = ee0.u;
+                err0[3] = ee0.v;
+                err0[4] = 1e3 * ee0.depth_m;
+            }
             if (!f.no_pictures &&
                 recog_pictures(rig.run_dir, rgb0, scratch, rig.cell.width, rig.cell.height, rec, &res) != MV_OK) {
                 fprintf(stderr, "mavric: recognize: could not write the pictures in %s\n", rig.run_dir);
@@ -346,7 +368,7 @@ static int cmd_recognize(int argc, char **argv)
     }
     telemetry_phase(rig.tel, rig_time_s(&rig), "done", status ? "fault" : "ok");
     if (f.json)
-        print_json(&rig, &f, &rp, &res, &ev, have_eval, 1e3 * (t1 - t0), compute_ms, status == 0);
+        print_json(&rig, &f, &rp, &res, &ev, have_eval, err0, 1e3 * (t1 - t0), compute_ms, status == 0);
     recog_destroy(rec);
     free(rgb0);
     free(scratch);

@@ -112,3 +112,18 @@ mv_status eval_recog(const ctl_cell *cell, const eval_world *w, int arm, const r
         out->body_recall = (double)ctrl_body / body;
     return MV_OK;
 }
+
+void eval_recog_first(const eval_world *w, const sim_point *ee0, const recog_result *res, double *cm, double *px)
+{
+    *cm = *px = NAN;
+    if (!w || !w->sim || !ee0 || !res || res->top_n < 1)
+        return;
+    const sim_camera_params *c = &sim_get_params(w->sim)->camera;
+    const double z = res->mrcp0[2] * 1e-3;
+    const double m[3] = {(res->mrcp0[0] - c->cx) * z / c->fx, (res->mrcp0[1] - c->cy) * z / c->fy, z};
+    double e2 = 0;
+    for (int d = 0; d < 3; d++)
+        e2 += (m[d] - ee0->cam[d]) * (m[d] - ee0->cam[d]);
+    *cm = z > 0 ? 100.0 * sqrt(e2) : NAN;
+    *px = hypot(res->mrcp0[0] - ee0->u, res->mrcp0[1] - ee0->v);
+}

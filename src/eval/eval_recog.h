@@ -44,4 +44,10 @@ typedef struct {
 mv_status eval_recog(const ctl_cell *cell, const eval_world *w, int arm, const recog_result *res,
                      eval_recog_result *out);
 
+/* The frame-0 MRCP (res->mrcp0, which every goal after a reset seeds the
+ * live points on) against the true end-effector ee0 taken on the first
+ * frame, before the exploration moved the arm: the 3-D distance, cm, and
+ * the image distance, px (NaN without depth at mrcp0). */
+void eval_recog_first(const eval_world *w, const sim_point *ee0, const recog_result *res, double *cm, double *px);
+
 #endif

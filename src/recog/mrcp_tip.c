@@ -567,6 +567,54 @@ static void set_walk(recog *r, recog_result *out, int frames)
     r->walk = w;
 }
 
+/* The frame-0 MRCP judged against the last frame's, which recognition's
+ * tests and error are on. Every reaching goal after a reset seeds the live
+ * points on frame 0 anchored on mrcp0, and frame 0's walk is a walk of its
+ * own from the same top K on another image: it can end on another surface
+ * or another part (tuning draws 1-50: draw 14, an amputated arm, walked 72
+ * px past the top K where the last frame's walk stayed on them, 75 px from
+ * the end-effector; draw 27, a pencil, stopped on the hand 115 mm in front
+ * of the point the last frame's walk had hopped to; draw 5 ended 18 px from
+ * it). The last frame's MRCP carried back by the top K's mean motion (their
+ * mean at frame 0 plus the MRCP's offset from their mean at the last
+ * frame, in u, v and depth: the same particles tracked through the
+ * exploration, which ends near where it began) is a second measure of the
+ * point on frame 0: on draws 1-50 it lay a median 6.0 px from the true
+ * point in the image and within 25 mm in depth but on draws 18 (33) and
+ * 26 (111: recognition's own MRCP 11 cm off there).
+ * Frame 0's walk is kept unless it ends more than RECOG_FIRST_BANDS tip
+ * bands from the carried point in the image, or on another surface than
+ * it in depth (farther than walk_change_mm, moving_frac's notion of a
+ * moved surface: the tracker's depth gate grown with the sensor's noise);
+ * then mrcp0 is the carried point. A similarity fitted to the top K's two
+ * positions instead (turn and scale) carried it worse (median 7.6 px;
+ * 23-43 px off on draws 36 and 38, where the compact top K made the turn
+ * up). At 3 bands the walks of draws 5, 14, 39 are replaced (3.2-13.6 bands
+ * off), in depth those of 14 and 27 (91 and 115 mm); at 2 bands draw 24's
+ * walk, 1.4 px from the point, would give way to a carried point 6.6 px
+ * off. Lengths: the walk's band and depth gate, already scaled to the
+ * scene. */
+#define RECOG_FIRST_BANDS 3.0
+static void first_from_last(recog *r, recog_result *out)
+{
+    out->mrcp0_carried = 0;
+    if (!r->p.tip_first_carry || out->mrcp_source != RECOG_MRCP_TIP)
+        return;
+    double c[3];
+    for (int k = 0; k < 3; k++)
+        c[k] = out->mean0[k] + out->mrcp[k] - out->mean[k];
+    const int depth_ok = out->mrcp0[2] > 0 && out->mean0[2] > 0 && out->mean[2] > 0 && out->mrcp[2] > 0;
+    const int far_px = hypot(out->mrcp0[0] - c[0], out->mrcp0[1] - c[1]) > RECOG_FIRST_BANDS * r->walk.band_px;
+    const int far_mm = depth_ok && fabs(out->mrcp0[2] - c[2]) > r->walk_change_mm;
+    if (!far_px && !far_mm)
+        return;
+    if (!depth_ok) /* no depth to carry: frame 0's own, as the servo's seed has it */
+        c[2] = out->mrcp0[2];
+    memcpy(out->mrcp0, c, sizeof c);
+    memcpy(out->tip_dir0, out->tip_dir, sizeof out->tip_dir0);
+    out->mrcp0_carried = 1;
+}
+
 /* The MRCP at frame 0 and the last frame from the tip walks, or the mean at
  * both when the last frame's walk is not to be trusted (the MRCP the
  * result is judged by, and the one the servo carries on); frame 0 keeps
@@ -608,4 +656,5 @@ void recog_extend_to_tip(recog *r, recog_result *out, int frames)
     memcpy(out->mrcp, tip1, sizeof tip1);
     memcpy(out->tip_dir, dir1, sizeof dir1);
     out->mrcp_source = RECOG_MRCP_TIP;
+    first_from_last(r, out);
 }

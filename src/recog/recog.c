@@ -537,6 +537,7 @@ mv_status recog_run(recog *r, recog_result *out)
     memcpy(out->mrcp0, out->mean0, sizeof out->mrcp0);
     memcpy(out->mrcp, out->mean, sizeof out->mrcp);
     out->mrcp_source = RECOG_MRCP_MEAN;
+    out->mrcp0_carried = 0;
     if (r->p.tip_extend)
         recog_extend_to_tip(r, out, frames);
 

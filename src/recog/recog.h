@@ -291,6 +291,12 @@ typedef struct {
                                       extreme, at its outline's median depth (tip_params.face_turn,
                                       tip.c face_end: only a face on the walk's surface); the walk
                                       and its tests are as without; 0: off */
+    int tip_first_carry;           /* 1 (reach17): the frame-0 MRCP (mrcp0, which every reaching
+                                      goal after a reset seeds on) is the last frame's trusted MRCP
+                                      carried back by the top K's own motion when frame 0's walk
+                                      ends more than RECOG_FIRST_BANDS tip bands or twice the
+                                      walk's seed tolerance in depth from it (mrcp_tip.c
+                                      first_from_last); 0: frame 0's walk as it ended */
 } recog_params;
 
 recog_params recog_params_default(void);
@@ -352,6 +358,8 @@ typedef struct {
     int mrcp_source;               /* RECOG_MRCP_TIP: mrcp and mrcp0 are the tip walk's; RECOG_MRCP_MEAN:
                                       the top-K mean (no tip_extend, no depth, or the walk failed) */
     int tip_reject;                /* why the walk was not used: RECOG_TIP_* bits, 0 when it was */
+    int mrcp0_carried;             /* 1: mrcp0 is the last frame's MRCP carried back to frame 0
+                                      (tip_first_carry), not frame 0's own walk */
     tip_info tip_walk;             /* the last frame's walk */
     double tip_resp;               /* responsiveness where the last frame's walk ended, from the
                                       particles nearest it: 0 the coarse particles' median (the static

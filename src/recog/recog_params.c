@@ -95,6 +95,7 @@ recog_params recog_params_default(void)
         .tip_noise_spatial = 1,
         .tip_axis_ratio = 4.0,
         .tip_face_turn = 1,
+        .tip_first_carry = 1,
     };
     return p;
 }
@@ -146,6 +147,8 @@ mv_status recog_check_knobs(const recog_params *p)
                        p->tip_axis_ratio, p->tip_axis_any);
     if (p->tip_face_turn != 0 && p->tip_face_turn != 1)
         return MV_FAIL(MV_ERR_ARG, "tip_face_turn must be 0 or 1, got %d", p->tip_face_turn);
+    if (p->tip_first_carry != 0 && p->tip_first_carry != 1)
+        return MV_FAIL(MV_ERR_ARG, "tip_first_carry must be 0 or 1, got %d", p->tip_first_carry);
     if (p->tip_far_turn != 0 && p->tip_far_turn != 1)
         return MV_FAIL(MV_ERR_ARG, "tip_far_turn must be 0 or 1, got %d", p->tip_far_turn);
     if ((p->tip_rim_grow != 0 && p->tip_rim_grow != 1) || (p->tip_hop_static != 0 && p->tip_hop_static != 1) ||

@@ -153,11 +153,99 @@ static void test_bad_input_exits_2_with_one_message(void **state)
     assert_non_null(strstr(r.out, "--control"));
 }
 
+/* Tuning draws 14 and 7 of `mavric eval --random` (scenarios/README.md),
+ * as eval writes them. */
+static const char draw14_ini[] =
+    "[scene]\n"
+    "seed = 14\n"
+    "clutter = 2\n"
+    "light_dir = -0.793066, -0.600694, 0.101057\n"
+    "ambient = 0.3942\n"
+    "[camera]\n"
+    "width = 424\n"
+    "height = 240\n"
+    "fx = 360.9310\n"
+    "fy = 360.9310\n"
+    "cx = 212.0\n"
+    "cy = 120.0\n"
+    "eye = -0.052728, -0.055308, 0.746323\n"
+    "target = 0.283643, 0.019872, 0.241461\n"
+    "up = 0.799071, 0.209440, 0.563578\n"
+    "shake_rot_deg = 0.4602\n"
+    "shake_trans_mm = 1.4037\n"
+    "pixel_noise = 3.6936\n"
+    "depth_noise_mm = 3.4593\n"
+    "[robot]\n"
+    "tool = none\n"
+    "amputate = 2\n"
+    "act_noise = 0.1663\n"
+    "[explore]\n"
+    "steps = 82\n";
+static const char draw7_ini[] =
+    "[scene]\n"
+    "seed = 7\n"
+    "clutter = 6\n"
+    "light_dir = 0.515988, -0.581492, -0.628987\n"
+    "ambient = 0.2526\n"
+    "[camera]\n"
+    "width = 424\n"
+    "height = 240\n"
+    "fx = 431.8567\n"
+    "fy = 431.8567\n"
+    "cx = 212.0\n"
+    "cy = 120.0\n"
+    "eye = 0.476558, 0.307150, 1.027509\n"
+    "target = 0.185467, -0.067658, 0.146685\n"
+    "up = -0.581439, -0.661511, 0.473637\n"
+    "shake_rot_deg = 0.2279\n"
+    "shake_trans_mm = 2.4803\n"
+    "pixel_noise = 2.0013\n"
+    "depth_noise_mm = 1.3451\n"
+    "[robot]\n"
+    "tool = none\n"
+    "amputate = 0\n"
+    "act_noise = 0.2086\n"
+    "[explore]\n"
+    "steps = 48\n";
+
+/* The frame-0 MRCP (mrcp0: every reaching goal after a reset seeds on it)
+ * judged as the last frame's is: against the end-effector on the first
+ * frame (ee0_error_cm). Draw 14 (an amputated arm, 424x240): frame 0's
+ * walk ran 72 px past the top K onto another surface, 13.36 cm from the
+ * end-effector, where the last frame's MRCP is 1.29 cm off; the last
+ * frame's MRCP carried back by the top K (recog_params.tip_first_carry)
+ * replaces it. Draw 7 (no tool): frame 0's walk agrees with the carried
+ * point and is kept. */
+static void test_the_frame0_mrcp_is_as_good_as_the_last_frames(void **state)
+{
+    const char *inis[2] = {draw14_ini, draw7_ini};
+    const int carried[2] = {1, 0};
+    const double bound_cm[2] = {BOUND14, BOUND7};
+    for (int k = 0; k < 2; k++) {
+        char path[400], args[1200];
+        snprintf(path, sizeof path, "%s/draw%d.ini", dir, k);
+        FILE *f = fopen(path, "w");
+        assert_non_null(f);
+        fputs(inis[k], f);
+        fclose(f);
+        cmd_result r;
+        snprintf(args, sizeof args, "recognize --scenario %s --tip 1 --json --no-log --no-pictures --out %s/first%d", path,
+                 dir, k);
+        cmd_run(&r, args);
+        assert_int_equal(r.status, 0);
+        const double e0 = json_num(r.out, "ee0_error_cm"), e = json_num(r.out, "ee_error_cm");
+        if ((int)json_num(r.out, "mrcp0_carried") != carried[k] || !(e0 < bound_cm[k]))
+            fail_msg("draw %s: mrcp0 %.2f cm from the first frame's end-effector (carried %d), the MRCP %.2f cm",
+                     k ? "7" : "14", e0, (int)json_num(r.out, "mrcp0_carried"), e);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_recognize_finds_the_tool_and_reports_json),
         cmocka_unit_test(test_the_tip_walk_brings_the_mrcp_to_the_tools_tip),
+        cmocka_unit_test(test_the_frame0_mrcp_is_as_good_as_the_last_frames),
         cmocka_unit_test(test_maxmotion_runs_behind_the_same_interface),
         cmocka_unit_test(test_control_distractor_evaluates_against_the_driven_arm),
         cmocka_unit_test(test_bad_input_exits_2_with_one_message),
