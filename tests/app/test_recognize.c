@@ -220,7 +220,7 @@ static void test_the_frame0_mrcp_is_as_good_as_the_last_frames(void **state)
 {
     const char *inis[2] = {draw14_ini, draw7_ini};
     const int carried[2] = {1, 0};
-    const double bound_cm[2] = {BOUND14, BOUND7};
+    const double bound_cm[2] = {3.0, 2.0}; /* measured: 1.40 (13.36 without the carry) and 1.27 */
     for (int k = 0; k < 2; k++) {
         char path[400], args[1200];
         snprintf(path, sizeof path, "%s/draw%d.ini", dir, k);
