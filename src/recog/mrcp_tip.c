@@ -582,19 +582,22 @@ static void set_walk(recog *r, recog_result *out, int frames)
  * point on frame 0: on draws 1-50 it lay a median 6.0 px from the true
  * point in the image and within 25 mm in depth but on draws 18 (33) and
  * 26 (111: recognition's own MRCP 11 cm off there).
- * Frame 0's walk is kept unless it ends more than RECOG_FIRST_BANDS tip
- * bands from the carried point in the image, or on another surface than
- * it in depth (farther than walk_change_mm, moving_frac's notion of a
- * moved surface: the tracker's depth gate grown with the sensor's noise);
- * then mrcp0 is the carried point. A similarity fitted to the top K's two
- * positions instead (turn and scale) carried it worse (median 7.6 px;
- * 23-43 px off on draws 36 and 38, where the compact top K made the turn
- * up). At 3 bands the walks of draws 5, 14, 39 are replaced (3.2-13.6 bands
- * off), in depth those of 14 and 27 (91 and 115 mm); at 2 bands draw 24's
- * walk, 1.4 px from the point, would give way to a carried point 6.6 px
- * off. Lengths: the walk's band and depth gate, already scaled to the
- * scene. */
-#define RECOG_FIRST_BANDS 3.0
+ * Frame 0's walk is kept unless it ends on another surface than the
+ * carried point: their depths differ by more than walk_change_mm
+ * (moving_frac's notion of a moved surface, the tracker's depth gate grown
+ * with the sensor's noise); then mrcp0 is the carried point. On draws 1-50
+ * that is 14 and 27 (91 and 115 mm) and 11 (23 mm, the walk 22 mm in front
+ * of the point, the carried one 1 mm); the next differences are 20 mm and
+ * less. A similarity fitted to the top K's two positions instead (turn and
+ * scale) carried the point worse (median 7.6 px; 23-43 px off on draws 36
+ * and 38, where the compact top K made the turn up). Replacing also the
+ * walks that end more than 3 tip bands from the carried point in the image
+ * (draws 5 and 39: 18 and 9 px off, the carried point 3.6 and 11 px) gave
+ * draw 5 a better seed, 5.8 px off instead of 13, which the live walks
+ * then left: five of them in a row agreed 32 px away and the servo took
+ * theirs (ctl_tip walk_offset), reach 2.47 -> 5.44 cm; the image test was
+ * taken out (docs/results/random-scenes.md, seventeenth session). No
+ * length of its own: the walk's depth gate, already scaled. */
 static void first_from_last(recog *r, recog_result *out)
 {
     out->mrcp0_carried = 0;
@@ -603,13 +606,10 @@ static void first_from_last(recog *r, recog_result *out)
     double c[3];
     for (int k = 0; k < 3; k++)
         c[k] = out->mean0[k] + out->mrcp[k] - out->mean[k];
+    /* Without a depth at either end there is no surface to compare: the walk stays. */
     const int depth_ok = out->mrcp0[2] > 0 && out->mean0[2] > 0 && out->mean[2] > 0 && out->mrcp[2] > 0;
-    const int far_px = hypot(out->mrcp0[0] - c[0], out->mrcp0[1] - c[1]) > RECOG_FIRST_BANDS * r->walk.band_px;
-    const int far_mm = depth_ok && fabs(out->mrcp0[2] - c[2]) > r->walk_change_mm;
-    if (!far_px && !far_mm)
+    if (!depth_ok || !(fabs(out->mrcp0[2] - c[2]) > r->walk_change_mm))
         return;
-    if (!depth_ok) /* no depth to carry: frame 0's own, as the servo's seed has it */
-        c[2] = out->mrcp0[2];
     memcpy(out->mrcp0, c, sizeof c);
     memcpy(out->tip_dir0, out->tip_dir, sizeof out->tip_dir0);
     out->mrcp0_carried = 1;

@@ -293,10 +293,10 @@ typedef struct {
                                       and its tests are as without; 0: off */
     int tip_first_carry;           /* 1 (reach17): the frame-0 MRCP (mrcp0, which every reaching
                                       goal after a reset seeds on) is the last frame's trusted MRCP
-                                      carried back by the top K's own motion when frame 0's walk
-                                      ends more than RECOG_FIRST_BANDS tip bands or twice the
-                                      walk's seed tolerance in depth from it (mrcp_tip.c
-                                      first_from_last); 0: frame 0's walk as it ended */
+                                      carried back by the top K's mean motion when frame 0's walk
+                                      ends on another surface than that point (their depths more
+                                      than walk_change_mm apart; mrcp_tip.c first_from_last); 0:
+                                      frame 0's walk as it ended */
 } recog_params;
 
 recog_params recog_params_default(void);
