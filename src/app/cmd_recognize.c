@@ -41,7 +41,8 @@ static void json_triple(const double v[3])
 }
 
 static void print_json(const mv_rig *rig, const recognize_flags *f, const recog_params *p, const recog_result *res,
-                       const eval_recog_result *ev, int have_eval, double explore_ms, double compute_ms, int ok)
+                       const eval_recog_result *ev, int have_eval, const double err0[5], double explore_ms,
+                       double compute_ms, int ok)
 {
     printf("{\"command\":\"recognize\",\"scenario\":");
     json_string(stdout, rig->sc.path);
@@ -70,6 +71,7 @@ static void print_json(const mv_rig *rig, const recognize_flags *f, const recog_
     printf(",\"mrcp_source\":\"%s\",\"tip_reject\":%d,\"depth_noise_mm\":", res->mrcp_source == RECOG_MRCP_TIP ? "tip" : "mean",
            res->tip_reject);
     json_number(stdout, res->depth_noise_mm);
+    printf(",\"mrcp0_carried\":%d", res->mrcp0_carried);
     /* Particles ranked last as lying on the static scene (shadows sliding
      * over the table: recog_params.bg_margin). */
     printf(",\"bg_tol_mm\":");
@@ -79,6 +81,16 @@ static void print_json(const mv_rig *rig, const recognize_flags *f, const recog_
     json_number(stdout, have_eval ? ev->ee_error_cm : NAN);
     printf(",\"ee_error_px\":");
     json_number(stdout, have_eval ? ev->ee_error_px : NAN);
+    /* The frame-0 MRCP against the end-effector on the first frame. */
+    printf(",\"ee0_error_cm\":");
+    json_number(stdout, have_eval ? err0[0] : NAN);
+    printf(",\"ee0_error_px\":");
+    json_number(stdout, have_eval ? err0[1] : NAN);
+    printf(",\"ee0_true\":");
+    if (have_eval && isfinite(err0[0]))
+        json_triple(err0 + 2);
+    else
+        printf("null");
     printf(",\"region_hit\":%s", have_eval ? (ev->region_hit ? "true" : "false") : "null");
     printf(",\"top_on_ee\":");
     json_number(stdout, have_eval ? ev->top_on_ee : NAN);
@@ -194,7 +206,8 @@ static int cmd_recognize(int argc, char **argv)
         "test, clustered into links by K-means on their position histories.\n"
         "With the simulator the result is evaluated against ground truth the method never\n"
         "sees: ee_error_cm (3-D distance of the back-projected MRCP from the true end-effector\n"
-        "point, at the last frame), region_hit (a pixel within 3 px of the MRCP shows the\n"
+        "point, at the last frame), ee0_error_cm (the same for the frame-0 MRCP, mrcp0, against\n"
+        "the end-effector on the first frame), region_hit (a pixel within 3 px of the MRCP shows the\n"
         "end-effector region), body_precision and body_recall of the control points.\n"
         "Writes coarse.png, fine.png, mrcp.png and links.png (drawn on frame 0) and\n"
         "particles.csv (every scored particle) in the run directory, and publishes MAVRIC_RECOG_COARSE, MAVRIC_RECOG_FINE, MAVRIC_MRCP and\n"
@@ -312,6 +325,9 @@ static int cmd_recognize(int argc, char **argv)
     int status = 0;
     double t0 = mv_clock_now_s();
     ctl_explore_options eo = {.progress = 1, .rgb_first = rgb0};
+    sim_point ee0;
+    const int have_ee0 = rig.world.sim && sim_gt_ee(rig.world.sim, rig.cell.arm, &ee0) == MV_OK;
+    double err0[5] = {NAN, NAN, NAN, NAN, NAN};
     mv_status s = ctl_explore(&rig.cell, ep, rec, &eo);
     double t1 = mv_clock_now_s();
     recog_result res;
@@ -341,6 +357,13 @@ static int cmd_recognize(int argc, char **argv)
                 status = 1;
             if (rig.world.sim)
                 have_eval = eval_recog(&rig.cell, &rig.world, rig.cell.arm, &res, &ev) == MV_OK;
+            if (have_eval && have_ee0)
+                eval_recog_first(&rig.world, &ee0, &res, &err0[0], &err0[1]);
+            if (have_eval && have_ee0) {
+                err0[2] = ee0.u;
+                err0[3] = ee0.v;
+                err0[4] = 1e3 * ee0.depth_m;
+            }
             if (!f.no_pictures &&
                 recog_pictures(rig.run_dir, rgb0, scratch, rig.cell.width, rig.cell.height, rec, &res) != MV_OK) {
                 fprintf(stderr, "mavric: recognize: could not write the pictures in %s\n", rig.run_dir);
@@ -350,7 +373,7 @@ static int cmd_recognize(int argc, char **argv)
     }
     telemetry_phase(rig.tel, rig_time_s(&rig), "done", status ? "fault" : "ok");
     if (f.json)
-        print_json(&rig, &f, &rp, &res, &ev, have_eval, 1e3 * (t1 - t0), compute_ms, status == 0);
+        print_json(&rig, &f, &rp, &res, &ev, have_eval, err0, 1e3 * (t1 - t0), compute_ms, status == 0);
     recog_destroy(rec);
     free(rgb0);
     free(scratch);

@@ -406,6 +406,7 @@ static void mrcp_from_top(recog *r, recog_result *out, int frames)
     memcpy(out->mrcp0, out->mean0, sizeof out->mrcp0);
     memcpy(out->mrcp, out->mean, sizeof out->mrcp);
     out->mrcp_source = RECOG_MRCP_MEAN;
+    out->mrcp0_carried = 0;
     out->tip_reject = 0;
     out->tip_dir0[0] = out->tip_dir0[1] = out->tip_dir[0] = out->tip_dir[1] = 0.0;
     if (r->p.tip_extend)
