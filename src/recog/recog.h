@@ -183,7 +183,9 @@ typedef struct {
                                   average than the particles the trim kept: a dark end keeps a few
                                   grid points, the textured link behind it many, and the trim around
                                   their median kept the link (real imitation target, tuning seeds 2,
-                                  6, 24, 26, 28; docs/results/real-cell.md, seventeenth session) */
+                                  6, 24, 26, 28; docs/results/real-cell.md, seventeenth session); 0 by default:
+                                  on ideal random tuning draws 25 and 33 it took the top K off the end
+                                  (0.98 -> 75.9 cm, 0.27 -> 38.9 cm) */
     lk_params lk;              /* tracker: 15 px window, levels 0..2, 10 iterations, 0.03 px */
     int fine_win_px;           /* the fine stage's LK window side, odd, 3..LK_MAX_WIN: its grids sit on
                                   the end-effector, often a thin part, where a smaller window holds

@@ -77,7 +77,7 @@ recog_params recog_params_default(void)
         .grid_far_anchor = 1,
         .grid_far_ratio = 1.0,
         .fallback_near = 1,
-        .top_best_group = 1,
+        .top_best_group = 0,
         .lk = lk,
         .fine_win_px = 7,
         .fine_guess = 1,
