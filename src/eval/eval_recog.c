@@ -59,6 +59,24 @@ static int near_body(const judge *j, int arm, double u, double v)
     return 0;
 }
 
+/* An MRCP (u px, v px, depth mm) against the true end-effector ee: back-
+ * projected with the simulated camera's pinhole model into cam (camera
+ * frame, m), the 3-D distance in cm (NaN without depth) and the image
+ * distance in px. */
+static void point_error(const sim_camera_params *c, const double s[3], const sim_point *ee, double cam[3], double *cm,
+                        double *px)
+{
+    const double z = s[2] * 1e-3;
+    cam[0] = (s[0] - c->cx) * z / c->fx;
+    cam[1] = (s[1] - c->cy) * z / c->fy;
+    cam[2] = z;
+    double e2 = 0;
+    for (int d = 0; d < 3; d++)
+        e2 += (cam[d] - ee->cam[d]) * (cam[d] - ee->cam[d]);
+    *cm = z > 0 ? 100.0 * sqrt(e2) : NAN;
+    *px = hypot(s[0] - ee->u, s[1] - ee->v);
+}
+
 mv_status eval_recog(const ctl_cell *cell, const eval_world *w, int arm, const recog_result *res,
                      eval_recog_result *out)
 {
@@ -79,15 +97,7 @@ mv_status eval_recog(const ctl_cell *cell, const eval_world *w, int arm, const r
     out->ee_true[2] = ee.depth_m * 1e3;
 
     if (res->top_n > 0) {
-        double z = res->mrcp[2] * 1e-3;
-        out->mrcp_cam_m[0] = (res->mrcp[0] - c->cx) * z / c->fx;
-        out->mrcp_cam_m[1] = (res->mrcp[1] - c->cy) * z / c->fy;
-        out->mrcp_cam_m[2] = z;
-        double e2 = 0;
-        for (int d = 0; d < 3; d++)
-            e2 += (out->mrcp_cam_m[d] - ee.cam[d]) * (out->mrcp_cam_m[d] - ee.cam[d]);
-        out->ee_error_cm = z > 0 ? 100.0 * sqrt(e2) : NAN;
-        out->ee_error_px = hypot(res->mrcp[0] - ee.u, res->mrcp[1] - ee.v);
+        point_error(c, res->mrcp, &ee, out->mrcp_cam_m, &out->ee_error_cm, &out->ee_error_px);
         out->region_hit = near_ee(j, arm, res->mrcp[0], res->mrcp[1], EVAL_REGION_RADIUS_PX);
         int on = 0;
         for (int i = 0; i < res->top_n; i++)
@@ -118,12 +128,6 @@ void eval_recog_first(const eval_world *w, const sim_point *ee0, const recog_res
     *cm = *px = NAN;
     if (!w || !w->sim || !ee0 || !res || res->top_n < 1)
         return;
-    const sim_camera_params *c = &sim_get_params(w->sim)->camera;
-    const double z = res->mrcp0[2] * 1e-3;
-    const double m[3] = {(res->mrcp0[0] - c->cx) * z / c->fx, (res->mrcp0[1] - c->cy) * z / c->fy, z};
-    double e2 = 0;
-    for (int d = 0; d < 3; d++)
-        e2 += (m[d] - ee0->cam[d]) * (m[d] - ee0->cam[d]);
-    *cm = z > 0 ? 100.0 * sqrt(e2) : NAN;
-    *px = hypot(res->mrcp0[0] - ee0->u, res->mrcp0[1] - ee0->v);
+    double m[3];
+    point_error(&sim_get_params(w->sim)->camera, res->mrcp0, ee0, m, cm, px);
 }
